@@ -1,0 +1,32 @@
+# libhaselsim (all physics, files and reports) and the thin haselsim CLI.
+set(HASEL_LIB_SOURCES
+  status.c units.c
+  fibre/fibre.c fibre/geometry.c fibre/capacitance.c fibre/force.c fibre/breakdown.c fibre/energy.c
+  muscle/muscle.c muscle/frechet.c
+  scene/inifile.c scene/modelfile.c
+  analysis/curve.c
+  report/outfile.c report/plot.c report/curve_report.c)
+
+add_library(haselsim SHARED ${HASEL_LIB_SOURCES})
+set_target_properties(haselsim PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  C_VISIBILITY_PRESET default)
+target_include_directories(haselsim PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/haselsim>)
+target_compile_definitions(haselsim PUBLIC _POSIX_C_SOURCE=200809L)
+target_link_libraries(haselsim PUBLIC PkgConfig::GSL PRIVATE PkgConfig::INIH PkgConfig::CJSON m hasel_warnings)
+
+add_executable(haselsim_cli cli/main.c cli/curve.c)
+set_target_properties(haselsim_cli PROPERTIES OUTPUT_NAME haselsim RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_compile_definitions(haselsim_cli PRIVATE HASEL_VERSION="${PROJECT_VERSION}")
+target_link_libraries(haselsim_cli PRIVATE haselsim hasel_warnings)
+set_target_properties(haselsim_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+install(TARGETS haselsim haselsim_cli
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/haselsim
+  FILES_MATCHING PATTERN "*.h" PATTERN "cli" EXCLUDE)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/haselsim/models)
+configure_file(haselsim.pc.in ${PROJECT_BINARY_DIR}/haselsim.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/haselsim.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -1,0 +1,43 @@
+/* The quasi-static curve of one fibre: N states evenly spaced in alpha from alpha0 to alpha_end,
+ * with the summary figures a designer reads off it. No time integration, no circuit. */
+#ifndef HASEL_CURVE_H
+#define HASEL_CURVE_H
+
+#include <stddef.h>
+
+#include "../fibre/breakdown.h"
+#include "../fibre/capacitance.h"
+#include "../fibre/energy.h"
+
+typedef struct hasel_curve {
+    size_t n;
+    double *alpha;          /* rad */
+    double *zipped_length;  /* m */
+    double *strain;         /* 1 */
+    double *force;          /* N, energy-consistent, chosen model */
+    double *capacitance;    /* F, chosen model */
+    double *force_kellaris; /* N, closed form */
+    double *length;         /* actuator length, m */
+    double *dcapacitance;   /* dC/dalpha, F/rad */
+} hasel_curve;
+
+typedef struct hasel_curve_summary {
+    const char *model;           /* capacitance model name */
+    double alpha_end;            /* rad */
+    int stop;                    /* enum hasel_stop flags */
+    double max_strain;           /* strain at the stop */
+    double blocked_force;        /* force at zero strain, N (chosen model) */
+    double blocked_force_kellaris;
+    hasel_energy_qs energy;
+    hasel_breakdown breakdown;
+    double breakdown_voltage;    /* V at which the smaller known margin reaches 1; 0 if unknown */
+} hasel_curve_summary;
+
+hasel_curve *hasel_curve_alloc(size_t n);
+void hasel_curve_free(hasel_curve *c);
+
+/* Fills c (its n states) and s for the pouch at its voltage. */
+int hasel_curve_compute(hasel_curve *c, hasel_curve_summary *s, const hasel_pouch *p,
+                        const hasel_capacitance_type *model, int precision, hasel_error *err);
+
+#endif

@@ -1,0 +1,128 @@
+/* The parallel-plate and elliptic-integral capacitance models (see capacitance.h and
+ * docs/model.md section 3 for the reading of the paper's Eq. 5-9 and the choices made). */
+#include "capacitance.h"
+
+#include <math.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_sf_ellint.h>
+
+#include "geometry.h"
+
+static int pp_eval(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
+                   hasel_error *err)
+{
+    (void)precision;
+    (void)err;
+    const hasel_fibre *f = &p->fibre;
+    hasel_kinematics k;
+    hasel_geometry_eval(p, alpha, &k);
+    const double per_length = HASEL_EPS0 * f->eps_film * f->width / (2.0 * f->thickness);
+    out->zipped = per_length * k.zipped_length;
+    out->inner = 0.0;
+    out->outer = 0.0;
+    out->capacitance = out->zipped;
+    out->dcapacitance = per_length * k.dzipped;
+    return HASEL_OK;
+}
+
+/* Past this q, k = exp(-q) is below 1e-8 and K(k') = ln(4/k) to double precision. */
+#define WEDGE_ASYMPTOTIC_Q 20.0
+
+int hasel_capacitance_wedge(double q, int precision, double *g, double *dg_dq, hasel_error *err)
+{
+    if (!(q > 0.0) || !isfinite(q))
+        return hasel_error_set(err, HASEL_EINTERNAL, "wedge modulus parameter q = %g must be finite and > 0", q);
+    const gsl_mode_t mode = (gsl_mode_t)precision;
+    /* K(k) = R_F(0, 1 - k^2, 1); 1 - k^2 = -expm1(-2q) keeps k' accurate as k -> 1. */
+    const double kc2 = -expm1(-2.0 * q);
+    gsl_sf_result K, Kc;
+    int s = gsl_sf_ellint_RF_e(0.0, kc2, 1.0, mode, &K);
+    if (s != GSL_SUCCESS)
+        return hasel_error_set(err, HASEL_ESOLVER, "elliptic integral K failed at q = %g: %s", q, gsl_strerror(s));
+    if (q > WEDGE_ASYMPTOTIC_Q) {
+        Kc.val = log(4.0) + q;
+    } else {
+        s = gsl_sf_ellint_RF_e(0.0, exp(-2.0 * q), 1.0, mode, &Kc);
+        if (s != GSL_SUCCESS)
+            return hasel_error_set(err, HASEL_ESOLVER, "elliptic integral K' failed at q = %g: %s", q,
+                                   gsl_strerror(s));
+    }
+    *g = 0.5 * Kc.val / K.val;
+    *dg_dq = HASEL_PI / (4.0 * kc2 * K.val * K.val);
+    return HASEL_OK;
+}
+
+static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
+                         hasel_error *err)
+{
+    const hasel_fibre *f = &p->fibre;
+    const double t = f->thickness, Le = f->electrode_length;
+    hasel_kinematics k;
+    hasel_geometry_eval(p, alpha, &k);
+
+    const double per_length = HASEL_EPS0 * f->eps_film * f->width / (2.0 * t);
+    out->zipped = per_length * k.zipped_length;
+    double dC = per_length * k.dzipped;
+
+    /* Virtual wedge apex: the electrode gap 2 r sin(alpha) equals the two films 2t at radius r. */
+    const double sa = sin(alpha), ca = cos(alpha);
+    const double r = t / sa, dr = -t * ca / (sa * sa);
+    /* Unzipped electrode strip, floored smoothly at one film thickness (docs/model.md 3.3): the
+     * conformal map means nothing for a strip narrower than the gap, and the floor keeps the
+     * fringe of the electrode edge that remains when the electrode is fully zipped. */
+    double lu = Le - k.zipped_length;
+    if (lu < 0.0) lu = 0.0;
+    const double s = sqrt(lu * lu + t * t);
+    const double ds = (lu / s) * (-k.dzipped);
+    const double R = r + s, dR = dr + ds;
+    const double L = log1p(s / r), dL = dR / R - dr / r;
+
+    /* Inner wedge (opening 2 alpha): films in series with the liquid along each field arc. */
+    const double el = f->eps_liquid, ef = f->eps_film;
+    const double b = 2.0 * alpha / el, db = 2.0 / el;
+    const double c = 2.0 * t * (1.0 / ef - 1.0 / el);
+    const double D = c + b * r, dD = db * r + b * dr;
+    const double u = b * s / D, du = (db * s + b * ds) / D - b * s * dD / (D * D);
+    const double I_lay = log1p(u) / b;
+    const double dI_lay = -db / (b * b) * log1p(u) + du / ((1.0 + u) * b);
+    const double I_pure = L / (2.0 * alpha);
+    const double dI_pure = dL / (2.0 * alpha) - L / (2.0 * alpha * alpha);
+    const double eps_in = I_lay / I_pure;
+    const double deps_in = (dI_lay * I_pure - I_lay * dI_pure) / (I_pure * I_pure);
+
+    const double p_in = HASEL_PI / (2.0 * alpha), dp_in = -HASEL_PI / (2.0 * alpha * alpha);
+    const double p_out = HASEL_PI / (2.0 * (HASEL_PI - alpha));
+    const double dp_out = HASEL_PI / (2.0 * (HASEL_PI - alpha) * (HASEL_PI - alpha));
+    double g_in, dg_in, g_out, dg_out;
+    int st = hasel_capacitance_wedge(p_in * L, precision, &g_in, &dg_in, err);
+    if (st == HASEL_OK) st = hasel_capacitance_wedge(p_out * L, precision, &g_out, &dg_out, err);
+    if (st != HASEL_OK) return st;
+
+    const double scale = HASEL_EPS0 * f->width;
+    out->inner = scale * eps_in * g_in;
+    out->outer = scale * f->eps_outer * g_out;
+    dC += scale * (deps_in * g_in + eps_in * dg_in * (dp_in * L + p_in * dL));
+    dC += scale * f->eps_outer * dg_out * (dp_out * L + p_out * dL);
+    out->capacitance = out->zipped + out->inner + out->outer;
+    out->dcapacitance = dC;
+    return HASEL_OK;
+}
+
+const hasel_capacitance_type hasel_capacitance_parallel_plate = {
+    "parallel-plate", "zipped region only, C = eps0 epsr_f w le / (2t) (Kellaris et al. 2019)", pp_eval};
+
+const hasel_capacitance_type hasel_capacitance_elliptic = {
+    "elliptic", "zipped region plus conformal-map fields in the liquid wedge and outside (paper Eq. 5-9)",
+    elliptic_eval};
+
+const hasel_capacitance_type *const hasel_capacitance_types[] = {&hasel_capacitance_parallel_plate,
+                                                                 &hasel_capacitance_elliptic, NULL};
+
+const hasel_capacitance_type *hasel_capacitance_find(const char *name)
+{
+    for (const hasel_capacitance_type *const *t = hasel_capacitance_types; *t != NULL; ++t)
+        if (strcmp((*t)->name, name) == 0) return *t;
+    return NULL;
+}

@@ -1,0 +1,63 @@
+/* Atomic result files (see outfile.h). */
+#include "outfile.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+int hasel_outfile_open(hasel_outfile *o, const char *path, hasel_error *err)
+{
+    memset(o, 0, sizeof *o);
+    if (strcmp(path, "-") == 0) {
+        o->fp = stdout;
+        o->is_stdout = 1;
+        return HASEL_OK;
+    }
+    int n = snprintf(o->path, sizeof o->path, "%s", path);
+    int m = snprintf(o->tmp, sizeof o->tmp, "%s.tmp.XXXXXX", path);
+    if (n < 0 || m < 0 || (size_t)m >= sizeof o->tmp)
+        return hasel_error_set(err, HASEL_EINVAL, "output path '%s' is too long", path);
+    int fd = mkstemp(o->tmp);
+    if (fd < 0) {
+        o->tmp[0] = '\0';
+        return hasel_error_set(err, HASEL_EIO, "%s: cannot create: %s", path, strerror(errno));
+    }
+    o->fp = fdopen(fd, "w");
+    if (o->fp == NULL) {
+        close(fd);
+        unlink(o->tmp);
+        o->tmp[0] = '\0';
+        return hasel_error_set(err, HASEL_EIO, "%s: cannot open: %s", path, strerror(errno));
+    }
+    return HASEL_OK;
+}
+
+int hasel_outfile_commit(hasel_outfile *o, hasel_error *err)
+{
+    if (o->is_stdout) {
+        if (fflush(stdout) != 0 || ferror(stdout))
+            return hasel_error_set(err, HASEL_EIO, "standard output: write failed");
+        return HASEL_OK;
+    }
+    int failed = ferror(o->fp) != 0;
+    failed |= fclose(o->fp) != 0;
+    o->fp = NULL;
+    if (!failed && rename(o->tmp, o->path) == 0) {
+        o->tmp[0] = '\0';
+        return HASEL_OK;
+    }
+    int e = errno;
+    unlink(o->tmp);
+    o->tmp[0] = '\0';
+    return hasel_error_set(err, HASEL_EIO, "%s: write failed: %s", o->path, strerror(e));
+}
+
+void hasel_outfile_abort(hasel_outfile *o)
+{
+    if (o->is_stdout) return;
+    if (o->fp != NULL) fclose(o->fp);
+    o->fp = NULL;
+    if (o->tmp[0] != '\0') unlink(o->tmp);
+    o->tmp[0] = '\0';
+}

@@ -1,0 +1,23 @@
+/* Result files that appear complete or not at all: written to a temporary name in the target's
+ * folder, then renamed over it. "-" means standard output (written directly). */
+#ifndef HASEL_OUTFILE_H
+#define HASEL_OUTFILE_H
+
+#include <stdio.h>
+
+#include "../scene/inifile.h"
+
+typedef struct hasel_outfile {
+    FILE *fp;
+    int is_stdout;
+    char path[HASEL_PATH_MAX];
+    char tmp[HASEL_PATH_MAX];
+} hasel_outfile;
+
+int hasel_outfile_open(hasel_outfile *o, const char *path, hasel_error *err);
+/* Flushes, closes and renames; on any failure removes the temporary file. */
+int hasel_outfile_commit(hasel_outfile *o, hasel_error *err);
+/* Closes and removes the temporary file (safe to call after a failed open). */
+void hasel_outfile_abort(hasel_outfile *o);
+
+#endif

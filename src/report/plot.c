@@ -1,0 +1,104 @@
+/* gnuplot through a pipe (see plot.h). gnuplot's own messages go to a log whose first line
+ * becomes the error message, so a failed plot is one clear line, not a screenful. */
+#include "plot.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "../scene/inifile.h"
+
+struct hasel_plot {
+    FILE *pipe;
+    char path[HASEL_PATH_MAX];
+    char tmp[HASEL_PATH_MAX];
+    char log[64];
+};
+
+static const char *extension(const char *path)
+{
+    const char *dot = strrchr(path, '.');
+    return dot ? dot + 1 : "";
+}
+
+/* gnuplot single-quoted string: a quote is written twice. */
+static void put_quoted(FILE *fp, const char *s)
+{
+    fputc('\'', fp);
+    for (; *s; ++s) {
+        if (*s == '\'') fputc('\'', fp);
+        fputc(*s, fp);
+    }
+    fputc('\'', fp);
+}
+
+int hasel_plot_open(hasel_plot **out, const char *path, hasel_error *err)
+{
+    const char *ext = extension(path);
+    const char *terminal = NULL;
+    if (strcmp(ext, "png") == 0) terminal = "pngcairo size 1000,640 font 'sans,11'";
+    else if (strcmp(ext, "svg") == 0) terminal = "svg size 1000,640 font 'sans,11' dynamic";
+    else return hasel_error_set(err, HASEL_EINVAL, "plot file '%s': the name must end in .png or .svg", path);
+
+    hasel_plot *pl = calloc(1, sizeof *pl);
+    if (pl == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    int n = snprintf(pl->path, sizeof pl->path, "%s", path);
+    int m = snprintf(pl->tmp, sizeof pl->tmp, "%s.tmp.%ld.%s", path, (long)getpid(), ext);
+    if (n < 0 || m < 0 || (size_t)m >= sizeof pl->tmp) {
+        free(pl);
+        return hasel_error_set(err, HASEL_EINVAL, "plot path '%s' is too long", path);
+    }
+    snprintf(pl->log, sizeof pl->log, "/tmp/haselsim-gnuplot.XXXXXX");
+    int fd = mkstemp(pl->log);
+    if (fd < 0) {
+        free(pl);
+        return hasel_error_set(err, HASEL_EIO, "cannot create a log for gnuplot: %s", strerror(errno));
+    }
+    close(fd);
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "gnuplot 2>'%s'", pl->log); /* pl->log is ours: no user text in the shell */
+    pl->pipe = popen(cmd, "w");
+    if (pl->pipe == NULL) {
+        unlink(pl->log);
+        free(pl);
+        return hasel_error_set(err, HASEL_EEXTERNAL, "cannot start gnuplot: %s", strerror(errno));
+    }
+    fprintf(pl->pipe, "set terminal %s\nset output ", terminal);
+    put_quoted(pl->pipe, pl->tmp);
+    fputc('\n', pl->pipe);
+    *out = pl;
+    return HASEL_OK;
+}
+
+FILE *hasel_plot_stream(hasel_plot *pl) { return pl->pipe; }
+
+int hasel_plot_close(hasel_plot *pl, hasel_error *err)
+{
+    fprintf(pl->pipe, "unset output\nexit\n");
+    int rc = pclose(pl->pipe);
+    int status = HASEL_OK;
+    if (rc == -1 || !WIFEXITED(rc) || WEXITSTATUS(rc) != 0) {
+        char line[256] = "";
+        FILE *log = fopen(pl->log, "r");
+        if (log != NULL) {
+            while (fgets(line, sizeof line, log) != NULL)
+                if (strspn(line, " \t\r\n^") != strlen(line)) break; /* first line with text */
+            fclose(log);
+        }
+        line[strcspn(line, "\r\n")] = '\0';
+        if (rc != -1 && WIFEXITED(rc) && WEXITSTATUS(rc) == 127)
+            status = hasel_error_set(err, HASEL_EEXTERNAL, "gnuplot is not installed (needed for %s)", pl->path);
+        else
+            status = hasel_error_set(err, HASEL_EEXTERNAL, "gnuplot failed for %s: %s", pl->path,
+                                     line[0] ? line : "no message");
+        unlink(pl->tmp);
+    } else if (rename(pl->tmp, pl->path) != 0) {
+        status = hasel_error_set(err, HASEL_EIO, "%s: cannot write the figure: %s", pl->path, strerror(errno));
+        unlink(pl->tmp);
+    }
+    unlink(pl->log);
+    free(pl);
+    return status;
+}

@@ -1,0 +1,37 @@
+# Unit tests (cmocka, one program per module), CLI tests (shell), the FE validation and benchmarks.
+# Every numeric assertion compares against an independent reference with a stated tolerance.
+pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+
+function(hasel_add_test name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE HASEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${name} PRIVATE haselsim PkgConfig::CMOCKA PkgConfig::GSL PkgConfig::CJSON m hasel_warnings)
+  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+
+hasel_add_test(test_units test_units.c)
+hasel_add_test(test_geometry fibre/test_geometry.c)
+hasel_add_test(test_capacitance fibre/test_capacitance.c)
+hasel_add_test(test_force_energy fibre/test_force_energy.c)
+hasel_add_test(test_muscle muscle/test_muscle.c)
+hasel_add_test(test_frechet muscle/test_frechet.c)
+hasel_add_test(test_modelfile scene/test_modelfile.c)
+hasel_add_test(test_curve analysis/test_curve.c)
+hasel_add_test(test_capacitance_fe validation/test_capacitance_fe.c)
+
+add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:haselsim_cli>
+  ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+find_program(FREEFEM_EXECUTABLE FreeFem++-nw)
+if(FREEFEM_EXECUTABLE)
+  # Recomputes one reference state with FreeFEM and checks it against the stored table, so the
+  # table in validation/reference-states.csv cannot drift from the script that made it.
+  add_test(NAME freefem_reproduces_reference
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/validation/check-reference.sh ${FREEFEM_EXECUTABLE}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endif()
+
+add_executable(bench_curve bench/bench_curve.c)
+target_include_directories(bench_curve PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(bench_curve PRIVATE haselsim m hasel_warnings)

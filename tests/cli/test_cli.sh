@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# CLI contract of `haselsim curve`: each class of bad input gives a one-line message naming the
+# value at fault and exit status 2; a good run prints the documented header and N rows; failed runs
+# leave no result file behind. Usage: test_cli.sh HASELSIM_BINARY SOURCE_DIR
+set -u
+bin=$1
+src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work" || exit 1
+pass=0
+fail=0
+
+# expect STATUS REGEX -- args...: exit status and a one-line stderr matching REGEX
+expect() {
+  local want=$1 regex=$2
+  shift 3
+  "$bin" "$@" >out.txt 2>err.txt
+  local got=$?
+  local lines
+  lines=$(wc -l <err.txt)
+  local msg_ok=0
+  if [ -z "$regex" ]; then [ "$lines" -eq 0 ] && msg_ok=1; else grep -E -q -- "$regex" err.txt && [ "$lines" -eq 1 ] && msg_ok=1; fi
+  if [ "$got" -eq "$want" ] && [ "$msg_ok" -eq 1 ]; then
+    pass=$((pass + 1))
+  else
+    fail=$((fail + 1))
+    echo "FAIL: haselsim $* -> status $got (want $want), stderr: $(cat err.txt)"
+  fi
+}
+
+expect 2 "unknown option '--frobnicate'" -- curve --frobnicate
+expect 2 "unknown command 'curvy'" -- curvy
+expect 2 "thickness = 'abc': not a number" -- curve --thickness abc
+expect 2 "thickness = -2e-05 m: must be a finite number > 0" -- curve --thickness -20u
+expect 2 "thickness = 0 m: must be" -- curve --thickness 0
+expect 2 "alpha0 = 1.6 rad: must lie in \(0, pi/2\)" -- curve --alpha0 1.6
+expect 2 "alpha0 = 0 rad: must lie in" -- curve --alpha0 0
+expect 2 "electrode_length = 0.03 m: must not exceed pouch_length" -- curve --electrode-length 30m
+expect 2 "voltage = 'nan': not a" -- curve --voltage nan
+expect 2 "width = 'inf': not a" -- curve --width inf
+expect 2 "'M' is milli" -- curve --voltage 7.6M
+expect 2 "option '--points' needs a value" -- curve --points
+expect 2 "--points '1': expected a whole number" -- curve --points 1
+expect 2 "--points '10x'" -- curve --points 10x
+expect 2 "--capacitance 'magic'" -- curve --capacitance magic
+expect 2 "--format 'xml'" -- curve --format xml
+expect 2 "unexpected argument 'extra'" -- curve extra
+expect 2 "nowhere.ini: cannot open" -- curve --design nowhere.ini
+expect 2 "must end in .png or .svg" -- curve --plot figure.jpg
+printf '[design]\nname = x\nwidth = wide\n' >bad.ini
+expect 2 "bad.ini:3: \[design\] width = 'wide': not a number" -- curve --design bad.ini
+
+# Good runs.
+expect 0 "" -- curve --points 5
+if [ "$(head -1 out.txt)" = "alpha_rad,zipped_length_m,strain,force_N,capacitance_F,force_kellaris_N,actuator_length_m,dcapacitance_dalpha_F_rad" ] \
+   && [ "$(wc -l <out.txt)" -eq 6 ] && ! grep -q -i -E 'nan|inf' out.txt; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: CSV header or row count"; cat out.txt
+fi
+expect 0 "" -- curve --design "$src/models/designs/paper-validation.ini" --format json --points 3 --capacitance parallel-plate
+if grep -q '"max_strain"' out.txt && grep -q '"capacitance_model":[[:space:]]*"parallel-plate"' out.txt; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: JSON summary"; head -20 out.txt
+fi
+expect 0 "" -- --help
+expect 0 "" -- curve --help
+grep -q -- "--electrode-length" out.txt && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: curve --help"; }
+
+# --output writes atomically; a failing plot leaves no result file.
+expect 0 "" -- curve --output result.csv --points 4 --quiet
+[ -s result.csv ] && [ ! -s out.txt ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: --output"; }
+expect 2 "must end in" -- curve --output never.csv --plot bad.gif
+[ ! -e never.csv ] && ! ls ./*.tmp.* >/dev/null 2>&1 && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: partial file left"; }
+
+echo "cli: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
