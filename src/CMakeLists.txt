@@ -28,5 +28,7 @@ install(TARGETS haselsim haselsim_cli
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/haselsim
   FILES_MATCHING PATTERN "*.h" PATTERN "cli" EXCLUDE)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/haselsim/models)
+# The .pc file finds its prefix from its own location, so an installed tree can be moved.
+file(RELATIVE_PATH HASEL_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
 configure_file(haselsim.pc.in ${PROJECT_BINARY_DIR}/haselsim.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/haselsim.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

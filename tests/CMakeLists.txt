@@ -35,3 +35,5 @@ endif()
 add_executable(bench_curve bench/bench_curve.c)
 target_include_directories(bench_curve PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(bench_curve PRIVATE haselsim m hasel_warnings)
+
+add_test(NAME install_and_link COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check-install.sh ${PROJECT_BINARY_DIR})
