@@ -3,9 +3,12 @@ set(HASEL_LIB_SOURCES
   status.c units.c
   fibre/fibre.c fibre/geometry.c fibre/capacitance.c fibre/force.c fibre/breakdown.c fibre/energy.c
   muscle/muscle.c muscle/frechet.c
-  scene/inifile.c scene/modelfile.c
-  analysis/curve.c
-  report/outfile.c report/plot.c report/curve_report.c)
+  scene/inifile.c scene/modelfile.c scene/scene.c
+  effects/inertia.c effects/viscous.c effects/rayleigh.c effects/leakage.c effects/load_damper.c
+  effects/compliance.c
+  solve/drive.c solve/model.c solve/transient.c
+  analysis/curve.c analysis/sweep.c analysis/ringdown.c
+  report/outfile.c report/plot.c report/curve_report.c report/run_report.c report/sweep_report.c)
 
 add_library(haselsim SHARED ${HASEL_LIB_SOURCES})
 set_target_properties(haselsim PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
@@ -14,12 +17,14 @@ target_include_directories(haselsim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/haselsim>)
 target_compile_definitions(haselsim PUBLIC _POSIX_C_SOURCE=200809L)
-target_link_libraries(haselsim PUBLIC PkgConfig::GSL PRIVATE PkgConfig::INIH PkgConfig::CJSON m hasel_warnings)
+target_link_libraries(haselsim PUBLIC PkgConfig::GSL
+  PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  SUNDIALS::sunlinsoldense_shared PkgConfig::INIH PkgConfig::CJSON m hasel_warnings)
 
-add_executable(haselsim_cli cli/main.c cli/curve.c)
+add_executable(haselsim_cli cli/main.c cli/curve.c cli/run.c)
 set_target_properties(haselsim_cli PROPERTIES OUTPUT_NAME haselsim RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_compile_definitions(haselsim_cli PRIVATE HASEL_VERSION="${PROJECT_VERSION}")
-target_link_libraries(haselsim_cli PRIVATE haselsim hasel_warnings)
+target_link_libraries(haselsim_cli PRIVATE haselsim PkgConfig::CJSON hasel_warnings)
 set_target_properties(haselsim_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 install(TARGETS haselsim haselsim_cli

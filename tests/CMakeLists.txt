@@ -17,8 +17,11 @@ hasel_add_test(test_force_energy fibre/test_force_energy.c)
 hasel_add_test(test_muscle muscle/test_muscle.c)
 hasel_add_test(test_frechet muscle/test_frechet.c)
 hasel_add_test(test_modelfile scene/test_modelfile.c)
+hasel_add_test(test_scene scene/test_scene.c)
 hasel_add_test(test_curve analysis/test_curve.c)
+hasel_add_test(test_ringdown analysis/test_ringdown.c)
 hasel_add_test(test_capacitance_fe validation/test_capacitance_fe.c)
+hasel_add_test(test_transient solve/test_transient.c)
 
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:haselsim_cli>
   ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
@@ -35,5 +38,9 @@ endif()
 add_executable(bench_curve bench/bench_curve.c)
 target_include_directories(bench_curve PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(bench_curve PRIVATE haselsim m hasel_warnings)
+
+add_executable(bench_effects bench/bench_effects.c)
+target_include_directories(bench_effects PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(bench_effects PRIVATE haselsim m hasel_warnings)
 
 add_test(NAME install_and_link COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check-install.sh ${PROJECT_BINARY_DIR})

@@ -8,6 +8,7 @@
 enum { HASEL_EXIT_OK = 0, HASEL_EXIT_FAILURE = 1, HASEL_EXIT_USAGE = 2 };
 
 int hasel_cli_curve(int argc, char **argv);
+int hasel_cli_run(int argc, char **argv);
 
 /* Prints "haselsim: message" on stderr and returns the exit status for err's class. */
 int hasel_cli_fail(const hasel_error *err);

@@ -3,6 +3,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include <gsl/gsl_errno.h>
+
 #include "cli.h"
 
 static const char usage[] =
@@ -11,6 +13,7 @@ static const char usage[] =
     "Circuit-level electro-mechanical simulation of Peano-HASEL artificial-muscle fibres.\n"
     "\n"
     "commands:\n"
+    "  run       run a scene file: curve, transient (activation cycle) or sweep\n"
     "  curve     quasi-static force, strain and capacitance curve of one fibre design\n"
     "\n"
     "options:\n"
@@ -30,6 +33,8 @@ int main(int argc, char **argv)
 {
     /* gnuplot runs behind a pipe: if it dies, a write must fail with an error, not kill us. */
     signal(SIGPIPE, SIG_IGN);
+    /* GSL's default handler aborts; haselsim checks every status itself. */
+    gsl_set_error_handler_off();
     if (argc < 2) {
         fputs(usage, stderr);
         return HASEL_EXIT_USAGE;
@@ -44,6 +49,7 @@ int main(int argc, char **argv)
         return HASEL_EXIT_OK;
     }
     if (strcmp(cmd, "curve") == 0) return hasel_cli_curve(argc - 1, argv + 1);
+    if (strcmp(cmd, "run") == 0) return hasel_cli_run(argc - 1, argv + 1);
     fprintf(stderr, "haselsim: unknown command '%s' (try 'haselsim --help')\n", cmd);
     return HASEL_EXIT_USAGE;
 }

@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 int hasel_outfile_open(hasel_outfile *o, const char *path, hasel_error *err)
@@ -60,4 +61,38 @@ void hasel_outfile_abort(hasel_outfile *o)
     o->fp = NULL;
     if (o->tmp[0] != '\0') unlink(o->tmp);
     o->tmp[0] = '\0';
+}
+
+int hasel_outfile_mkdirs(const char *dir, hasel_error *err)
+{
+    char buf[HASEL_PATH_MAX];
+    int n = snprintf(buf, sizeof buf, "%s", dir);
+    if (n <= 0 || (size_t)n >= sizeof buf) return hasel_error_set(err, HASEL_EINVAL, "output folder '%s': bad path", dir);
+    for (char *p = buf + 1; ; ++p) {
+        const int end = (*p == '\0');
+        if (*p == '/' || end) {
+            char c = *p;
+            *p = '\0';
+            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+                return hasel_error_set(err, HASEL_EIO, "cannot create folder '%s': %s", buf, strerror(errno));
+            *p = c;
+        }
+        if (end) break;
+    }
+    struct stat st;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
+        return hasel_error_set(err, HASEL_EIO, "output path '%s' is not a folder", dir);
+    return HASEL_OK;
+}
+
+int hasel_outfile_write_text(const char *path, const char *text, hasel_error *err)
+{
+    hasel_outfile o;
+    int s = hasel_outfile_open(&o, path, err);
+    if (s != HASEL_OK) return s;
+    if (fputs(text, o.fp) < 0 || fputc('\n', o.fp) < 0) {
+        hasel_outfile_abort(&o);
+        return hasel_error_set(err, HASEL_EIO, "%s: write failed", path);
+    }
+    return hasel_outfile_commit(&o, err);
 }

@@ -20,4 +20,10 @@ int hasel_outfile_commit(hasel_outfile *o, hasel_error *err);
 /* Closes and removes the temporary file (safe to call after a failed open). */
 void hasel_outfile_abort(hasel_outfile *o);
 
+/* Creates the folder dir and its parents (mode 0777 less umask); an existing folder is fine. */
+int hasel_outfile_mkdirs(const char *dir, hasel_error *err);
+
+/* Writes text to path atomically. */
+int hasel_outfile_write_text(const char *path, const char *text, hasel_error *err);
+
 #endif

@@ -2,10 +2,14 @@
  * the handler records its message once and the loader prefixes file:line. */
 #include "inifile.h"
 
+#include <ctype.h>
 #include <errno.h>
+#include <limits.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include <ini.h>
 
@@ -19,6 +23,11 @@ typedef struct {
     unsigned char *target;
     unsigned char *seen;
     hasel_error *err;
+    FILE *fp;
+    int lineno;    /* lines read so far */
+    int indented;  /* the line just read starts with a blank: libinih passes it on as a continuation */
+    int too_long;  /* the first line that did not fit libinih's line buffer, or 0 */
+    int line_max;  /* the longest line that fits */
 } ini_context;
 
 void hasel_ini_dirname(const char *path, char *out, size_t size)
@@ -40,6 +49,109 @@ int hasel_ini_resolve(const char *dir, const char *path, char *out, size_t size,
     return HASEL_OK;
 }
 
+/* "must be >= 0 and <= 10", "must be > 0", "must be > 0 and < 1": the same words as
+ * hasel_units_parse_range for a closed finite upper end. */
+static int check_range(const hasel_ini_key *k, const char *label, const char *text, double x, hasel_error *err)
+{
+    int lo_ok = k->lo_open ? x > k->lo : x >= k->lo;
+    int hi_ok = k->hi_open ? x < k->hi : x <= k->hi;
+    if (lo_ok && hi_ok) return HASEL_OK;
+    char lo[64] = "", hi[64] = "";
+    if (!isinf(k->lo)) snprintf(lo, sizeof lo, "%s %g", k->lo_open ? ">" : ">=", k->lo);
+    if (!isinf(k->hi)) snprintf(hi, sizeof hi, "%s %g", k->hi_open ? "<" : "<=", k->hi);
+    return hasel_error_set(err, HASEL_ERANGE, "%s = '%s': must be %s%s%s", label, text, lo,
+                           lo[0] && hi[0] ? " and " : "", hi);
+}
+
+static int parse_number(const hasel_ini_key *k, const char *label, const char *value, double *out, hasel_error *err)
+{
+    double x = 0.0;
+    int s = hasel_units_parse(value, label, &x, err);
+    if (s == HASEL_OK) s = check_range(k, label, value, x, err);
+    if (s == HASEL_OK) *out = x;
+    return s;
+}
+
+static int parse_choice(const hasel_ini_key *k, const char *label, const char *value, int *out, hasel_error *err)
+{
+    if (k->names == NULL) return hasel_error_set(err, HASEL_EINTERNAL, "%s: no choices in the key table", label);
+    size_t n = 0;
+    for (; k->names[n] != NULL; ++n)
+        if (strcmp(k->names[n], value) == 0) {
+            *out = (int)n;
+            return HASEL_OK;
+        }
+    char list[256] = "";
+    size_t used = 0;
+    for (size_t i = 0; i < n && used < sizeof list; ++i)
+        used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", i == 0 ? "" : i + 1 == n ? " or " : ", ",
+                                 k->names[i]);
+    return hasel_error_set(err, HASEL_EINVAL, "%s = '%s': expected %s", label, value, list);
+}
+
+static int parse_switch(const char *label, const char *value, int *out, hasel_error *err)
+{
+    static const char *const on[] = {"on", "yes", "true", "1"}, *const off[] = {"off", "no", "false", "0"};
+    for (size_t i = 0; i < sizeof on / sizeof on[0]; ++i) {
+        if (strcasecmp(value, on[i]) == 0) { *out = 1; return HASEL_OK; }
+        if (strcasecmp(value, off[i]) == 0) { *out = 0; return HASEL_OK; }
+    }
+    return hasel_error_set(err, HASEL_EINVAL, "%s = '%s': expected on or off (or yes/no, true/false, 1/0)", label,
+                           value);
+}
+
+static int parse_integer(const hasel_ini_key *k, const char *label, const char *value, int *out, hasel_error *err)
+{
+    const char *p = value + (value[0] == '+' || value[0] == '-');
+    int digits = *p != '\0';
+    for (; *p != '\0'; ++p)
+        if (!isdigit((unsigned char)*p)) digits = 0;
+    if (!digits) return hasel_error_set(err, HASEL_EPARSE, "%s = '%s': not a whole number", label, value);
+    errno = 0;
+    long v = strtol(value, NULL, 10);
+    if (errno == ERANGE || v < INT_MIN || v > INT_MAX)
+        return hasel_error_set(err, HASEL_ERANGE, "%s = '%s': too large", label, value);
+    int s = check_range(k, label, value, (double)v, err);
+    if (s == HASEL_OK) *out = (int)v;
+    return s;
+}
+
+/* A list may go on over indented lines (append = 1); each line holds whole items, and may end in a
+ * comma. */
+static int parse_list(const hasel_ini_key *k, const char *label, const char *value, unsigned char *target, int append,
+                      hasel_error *err)
+{
+    double *out = (double *)(target + k->offset);
+    size_t capacity = k->size / sizeof(double), n = 0;
+    if (append) memcpy(&n, target + k->count_offset, sizeof n);
+    const char *p = value;
+    while (*p == ' ' || *p == '\t') ++p;
+    if (*p == '\0') return hasel_error_set(err, HASEL_EINVAL, "%s: empty list", label);
+    for (;;) {
+        const char *end = strchr(p, ',');
+        size_t len = end != NULL ? (size_t)(end - p) : strlen(p);
+        if (end != NULL && end[1 + strspn(end + 1, " \t")] == '\0' && len > 0) end = NULL; /* "1, 2," */
+        while (len > 0 && isspace((unsigned char)*p)) { ++p; --len; }
+        while (len > 0 && isspace((unsigned char)p[len - 1])) --len;
+        char item[64], item_label[160];
+        snprintf(item_label, sizeof item_label, "%s item %zu", label, n + 1);
+        if (len == 0) return hasel_error_set(err, HASEL_EPARSE, "%s = '%s': item %zu is empty", label, value, n + 1);
+        if (len >= sizeof item)
+            return hasel_error_set(err, HASEL_EPARSE, "%s: '%.*s' is too long for a number", item_label, (int)len, p);
+        if (n == capacity)
+            return hasel_error_set(err, HASEL_ERANGE, "%s = '%s': more than %zu values", label, value, capacity);
+        memcpy(item, p, len);
+        item[len] = '\0';
+        int s = parse_number(k, item_label, item, &out[n], err);
+        if (s != HASEL_OK) return s;
+        ++n;
+        if (end == NULL) break;
+        p = end + 1;
+    }
+    memcpy(target + k->count_offset, &n, sizeof n);
+    return HASEL_OK;
+}
+
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
     ini_context *c = user;
@@ -49,25 +161,39 @@ static int handler(void *user, const char *section, const char *name, const char
         if (strcmp(k->section, section) != 0) continue;
         section_known = 1;
         if (strcmp(k->name, name) != 0) continue;
+        char label[128];
+        snprintf(label, sizeof label, "[%s] %s", section, name);
+        if (c->seen[i] && c->indented) {
+            if (k->kind == HASEL_INI_LIST) return parse_list(k, label, value, c->target, 1, c->err) == HASEL_OK;
+            hasel_error_set(c->err, HASEL_EPARSE,
+                            "indented line '%s' would continue %s, which takes one line (remove the indentation)",
+                            value, label);
+            return 0;
+        }
         if (c->seen[i]) {
             hasel_error_set(c->err, HASEL_EPARSE, "[%s] %s is given twice", section, name);
             return 0;
         }
         c->seen[i] = 1;
         void *field = c->target + k->offset;
-        char label[128];
-        snprintf(label, sizeof label, "[%s] %s", section, name);
         int s = HASEL_OK;
-        if (k->kind == HASEL_INI_NUMBER) {
-            s = hasel_units_parse_range(value, label, k->lo, k->lo_open, k->hi, (double *)field, c->err);
-        } else if (k->kind == HASEL_INI_STRING) {
+        switch (k->kind) {
+        case HASEL_INI_NUMBER: s = parse_number(k, label, value, (double *)field, c->err); break;
+        case HASEL_INI_STRING:
             if (strlen(value) >= k->size)
                 s = hasel_error_set(c->err, HASEL_EINVAL, "%s: value longer than %zu characters", label, k->size - 1);
             else
                 memcpy(field, value, strlen(value) + 1);
-        } else {
+            break;
+        case HASEL_INI_PATH:
             if (value[0] == '\0') s = hasel_error_set(c->err, HASEL_EINVAL, "%s: empty path", label);
             else s = hasel_ini_resolve(c->dir, value, field, k->size, c->err);
+            break;
+        case HASEL_INI_CHOICE: s = parse_choice(k, label, value, (int *)field, c->err); break;
+        case HASEL_INI_SWITCH: s = parse_switch(label, value, (int *)field, c->err); break;
+        case HASEL_INI_INTEGER: s = parse_integer(k, label, value, (int *)field, c->err); break;
+        case HASEL_INI_LIST: s = parse_list(k, label, value, c->target, 0, c->err); break;
+        default: s = hasel_error_set(c->err, HASEL_EINTERNAL, "%s: unknown key kind %d", label, k->kind); break;
         }
         return s == HASEL_OK;
     }
@@ -80,6 +206,26 @@ static int handler(void *user, const char *section, const char *name, const char
     return 0;
 }
 
+/* fgets for libinih that counts lines, notes indentation, and stops at a line too long for libinih's
+ * buffer (which would otherwise go on with the rest of the line as if it were the next). */
+static char *reader(char *str, int num, void *stream)
+{
+    ini_context *c = stream;
+    if (c->too_long || fgets(str, num, c->fp) == NULL) return NULL;
+    ++c->lineno;
+    c->line_max = num - 1;
+    size_t n = strlen(str);
+    if (n + 1 == (size_t)num && str[n - 1] != '\n') {
+        int next = getc(c->fp); /* a line that fills the buffer exactly leaves only its newline */
+        if (next != EOF && next != '\n') {
+            c->too_long = c->lineno;
+            return NULL;
+        }
+    }
+    c->indented = str[0] == ' ' || str[0] == '\t';
+    return str;
+}
+
 int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, void *target, unsigned char *seen,
                    hasel_error *err)
 {
@@ -89,22 +235,31 @@ int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, vo
         seen = local_seen;
     }
     memset(seen, 0, nkeys);
-    ini_context c = {path, {0}, keys, nkeys, target, seen, err};
+    ini_context c = {path, {0}, keys, nkeys, target, seen, err, NULL, 0, 0, 0, 0};
     hasel_ini_dirname(path, c.dir, sizeof c.dir);
 
     hasel_error mine = {0};
     c.err = &mine;
     errno = 0;
-    int line = ini_parse(path, handler, &c);
-    if (line == -1)
+    c.fp = fopen(path, "r");
+    if (c.fp == NULL)
         return hasel_error_set(err, HASEL_ENOENT, "%s: cannot open: %s", path, strerror(errno ? errno : ENOENT));
+    int line = ini_parse_stream(reader, &c, handler, &c);
+    int read_error = ferror(c.fp) ? (errno ? errno : EIO) : 0;
+    fclose(c.fp);
     if (line == -2) return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory while reading", path);
+    if (read_error)
+        return hasel_error_set(err, HASEL_ENOENT, "%s: cannot read: %s", path, strerror(read_error));
     if (line > 0) {
         if (mine.status == HASEL_OK)
             return hasel_error_set(err, HASEL_EPARSE, "%s:%d: malformed line (expected 'key = value' or '[section]')",
                                    path, line);
         return hasel_error_set(err, mine.status, "%s:%d: %s", path, line, mine.message);
     }
+    if (c.too_long)
+        return hasel_error_set(err, HASEL_EPARSE,
+                               "%s:%d: line longer than %d characters (a list can go on over indented lines)", path,
+                               c.too_long, c.line_max);
     for (size_t i = 0; i < nkeys; ++i)
         if (keys[i].required && !seen[i])
             return hasel_error_set(err, HASEL_EINVAL, "%s: missing key '%s' in [%s]", path, keys[i].name,

@@ -13,7 +13,13 @@
 enum hasel_ini_kind {
     HASEL_INI_NUMBER, /* double, engineering notation, range-checked */
     HASEL_INI_STRING, /* char[size] */
-    HASEL_INI_PATH    /* char[size]; a relative path resolves against the file's folder */
+    HASEL_INI_PATH,   /* char[size]; a relative path resolves against the file's folder */
+    HASEL_INI_CHOICE, /* int: the index of the value in names (NULL-terminated, exact match) */
+    HASEL_INI_SWITCH, /* int: 1 for on|yes|true|1, 0 for off|no|false|0 (case-insensitive) */
+    HASEL_INI_INTEGER, /* int, decimal digits only, range-checked like a number */
+    HASEL_INI_LIST    /* double[size / sizeof(double)]: comma-separated numbers, each as a NUMBER with
+                       * the key's range; the count goes to the size_t at count_offset. The list may
+                       * go on over indented lines and end in a comma. */
 };
 
 typedef struct hasel_ini_key {
@@ -21,14 +27,20 @@ typedef struct hasel_ini_key {
     const char *name;
     int kind;
     size_t offset;  /* offsetof the field in the target struct */
-    size_t size;    /* strings and paths: the buffer size */
-    double lo, hi;  /* numbers: accepted range */
-    int lo_open;    /* numbers: 1 for lo < x, 0 for lo <= x */
+    size_t size;    /* strings and paths: the buffer size; lists: sizeof the double array */
+    double lo, hi;  /* numbers, integers, list items: accepted range (hi = HUGE_VAL: no upper bound) */
+    int lo_open;    /* numbers, integers, list items: 1 for lo < x, 0 for lo <= x */
     int required;
+    /* For the kinds added with the scene files. A positional table gives them as NULL, 0, 0; a
+     * table with designated initializers may leave out what its kind does not use. */
+    const char *const *names; /* choices: the accepted values, NULL-terminated */
+    size_t count_offset;      /* lists: offsetof the size_t that receives the count */
+    int hi_open;              /* numbers, integers, list items: 1 for x < hi, 0 for x <= hi */
 } hasel_ini_key;
 
 /* Reads path into target. seen (nkeys flags, may be NULL) tells which keys were present; a required
- * key that is missing is an error naming the file and the key. */
+ * key that is missing is an error naming the file and the key. A line longer than libinih's buffer
+ * (199 characters by default) is an error, not cut in two. */
 int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, void *target, unsigned char *seen,
                    hasel_error *err);
 

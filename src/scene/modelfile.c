@@ -7,9 +7,9 @@
 #include <string.h>
 
 #define NUM(sec, key, type, field, lo, open, hi, req) \
-    {sec, key, HASEL_INI_NUMBER, offsetof(type, field), 0, lo, hi, open, req}
+    {sec, key, HASEL_INI_NUMBER, offsetof(type, field), 0, lo, hi, open, req, NULL, 0, 0}
 #define STR(sec, key, type, field, req) \
-    {sec, key, HASEL_INI_STRING, offsetof(type, field), sizeof(((type *)0)->field), 0, 0, 0, req}
+    {sec, key, HASEL_INI_STRING, offsetof(type, field), sizeof(((type *)0)->field), 0, 0, 0, req, NULL, 0, 0}
 
 static const hasel_ini_key material_keys[] = {
     STR("material", "name", hasel_material, name, 1),
@@ -49,9 +49,9 @@ static const hasel_ini_key design_keys[] = {
     NUM("design", "thickness", design_file, d.fibre.thickness, 0.0, 1, 1e-2, 1),
     NUM("design", "alpha0", design_file, d.fibre.alpha0, 0.0, 1, 1.5707963267948966, 1),
     NUM("design", "voltage", design_file, d.fibre.voltage, 0.0, 0, 1e6, 1),
-    {"design", "film", HASEL_INI_PATH, offsetof(design_file, film), HASEL_PATH_MAX, 0, 0, 0, 1},
-    {"design", "liquid", HASEL_INI_PATH, offsetof(design_file, liquid), HASEL_PATH_MAX, 0, 0, 0, 1},
-    {"design", "outer", HASEL_INI_PATH, offsetof(design_file, outer), HASEL_PATH_MAX, 0, 0, 0, 0},
+    {"design", "film", HASEL_INI_PATH, offsetof(design_file, film), HASEL_PATH_MAX, 0, 0, 0, 1, NULL, 0, 0},
+    {"design", "liquid", HASEL_INI_PATH, offsetof(design_file, liquid), HASEL_PATH_MAX, 0, 0, 0, 1, NULL, 0, 0},
+    {"design", "outer", HASEL_INI_PATH, offsetof(design_file, outer), HASEL_PATH_MAX, 0, 0, 0, 0, NULL, 0, 0},
 };
 
 static int load_role(const char *design_path, const char *path, const char *role, hasel_material *m,

@@ -75,5 +75,26 @@ expect 0 "" -- curve --output result.csv --points 4 --quiet
 expect 2 "must end in" -- curve --output never.csv --plot bad.gif
 [ ! -e never.csv ] && ! ls ./*.tmp.* >/dev/null 2>&1 && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: partial file left"; }
 
+# haselsim run: scene errors give exit 2 with file:line; a curve scene runs no integrator.
+expect 2 "expected exactly one scene file" -- run
+expect 2 "nowhere.ini: cannot open" -- run nowhere.ini
+printf '[scene]\nanalysis = transient\n[load]\nmass = heavy\n' >bad-scene.ini
+expect 2 "bad-scene.ini:4: \[load\] mass = 'heavy': not a number" -- run bad-scene.ini
+printf '[scene]\nanalysis = transient\n[effects]\ninertia = off\nviscous = off\n' >still.ini
+expect 2 "transient needs inertia or a dissipative effect" -- run still.ini
+printf '[scene]\nanalysis = transient\n[drive]\nkind = netlist\nnetlist = x.cir\n' >netlist.ini
+expect 2 "netlist" -- run netlist.ini
+printf '[scene]\nname = qs\nanalysis = curve\n[fibre]\ndesign = %s/models/designs/paper-optimum.ini\n[output]\nplots = none\n' "$src" >qs.ini
+expect 0 "" -- run qs.ini --out qs-out --quiet
+[ -s qs-out/curve.csv ] && [ -s qs-out/summary.json ] && [ ! -e qs-out/timeseries.csv ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: curve scene outputs"; }
+grep -q '"analysis":[[:space:]]*"curve"' qs-out/summary.json && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: curve summary"; }
+printf '[scene]\nname = tr\nanalysis = transient\n[drive]\nramp = 5m\nhold = 5m\nfall = 5m\n[load]\nforce = 1\nmass = 10m\n[output]\nplots = none\n' >tr.ini
+expect 0 "" -- run tr.ini --out tr-out --json
+for key in scene analysis effects max_strain final_strain peak_current_A supply_J stored_J mechanical_J kinetic_J losses_J balance_error_rel steps rhs_evals rejected wall_s; do
+  grep -q "\"$key\"" out.txt && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: summary lacks $key"; }
+done
+[ "$(head -1 tr-out/timeseries.csv | cut -d, -f1-8)" = "time_s,voltage_V,charge_C,current_A,alpha_rad,strain,velocity_m_s,force_N" ] \
+  && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: timeseries header"; head -1 tr-out/timeseries.csv; }
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,0 +1,124 @@
+/* One transient per sweep value (see sweep.h). Each run is independent: the scene is copied,
+ * changed, assembled into a model and integrated; the workspaces are made once per sweep. */
+#include "sweep.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../fibre/force.h"
+#include "../solve/transient.h"
+
+int hasel_sweep_apply(hasel_scene *s, int parameter, double value, hasel_error *err)
+{
+    switch (parameter) {
+    case HASEL_SWEEP_LOAD_FORCE: s->load_force = value; break;
+    case HASEL_SWEEP_VOLTAGE: s->voltage = value; s->design.fibre.voltage = value; break;
+    case HASEL_SWEEP_MASS: s->load_mass = value; break;
+    case HASEL_SWEEP_SCALE: {
+        /* Geometric similarity: every length of the design times the value; materials and load stay. */
+        hasel_fibre *f = &s->design.fibre;
+        f->pouch_length *= value;
+        f->electrode_length *= value;
+        f->width *= value;
+        f->thickness *= value;
+        break;
+    }
+    default: return hasel_error_set(err, HASEL_EINVAL, "unknown sweep parameter %d", parameter);
+    }
+    return hasel_fibre_check(&s->design.fibre, err);
+}
+
+static void record_point(const hasel_scene *s, const hasel_transient_result *r, hasel_ringdown_workspace *w,
+                         hasel_sweep_point *pt)
+{
+    const double t_hold_end = s->ramp + s->hold;
+    /* Static strain: the mean over the last quarter of the hold, so that a ring that has not died
+     * out yet still gives its equilibrium. */
+    const double t_from = s->ramp + 0.75 * s->hold;
+    double sum = 0.0;
+    size_t count = 0;
+    for (size_t i = 0; i < r->n && r->samples[i].time <= t_hold_end * (1 + 1e-12); ++i)
+        if (r->samples[i].time >= t_from) {
+            sum += r->samples[i].strain;
+            ++count;
+        }
+    pt->static_strain = count ? sum / count : r->samples[0].strain;
+    pt->reached = 0;
+    pt->velocity = 0.0;
+    for (size_t i = 1; i < r->n; ++i) {
+        const hasel_sample *a = &r->samples[i - 1], *b = &r->samples[i];
+        if (a->strain < s->reference_strain && b->strain >= s->reference_strain) {
+            const double f = (s->reference_strain - a->strain) / (b->strain - a->strain);
+            pt->velocity = a->velocity + f * (b->velocity - a->velocity);
+            pt->reached = 1;
+            break;
+        }
+    }
+    pt->ring_ok = 0;
+    if (s->sweep_record == HASEL_RECORD_RINGDOWN && w != NULL) {
+        /* The free decay during the hold, after the ramp has ended. */
+        size_t i0 = 0, i1 = 0;
+        while (i0 < r->n && r->samples[i0].time < s->ramp) ++i0;
+        i1 = i0;
+        while (i1 < r->n && r->samples[i1].time <= t_hold_end) ++i1;
+        size_t n = i1 > i0 ? i1 - i0 : 0;
+        double *t = malloc(n * sizeof *t), *x = malloc(n * sizeof *x);
+        if (t != NULL && x != NULL && n >= 8) {
+            for (size_t i = 0; i < n; ++i) {
+                t[i] = r->samples[i0 + i].time;
+                x[i] = r->samples[i0 + i].contraction;
+            }
+            hasel_error e = {0};
+            pt->ring_ok = hasel_ringdown_analyse(w, t, x, n, &pt->ring, &e) == HASEL_OK;
+        }
+        free(t);
+        free(x);
+    }
+}
+
+int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progress_fn progress, void *user,
+                    hasel_error *err)
+{
+    if (s->sweep_count == 0) return hasel_error_set(err, HASEL_EINVAL, "%s: the sweep has no values", s->path);
+    hasel_scene *copy = malloc(sizeof *copy);
+    hasel_transient_result *r = hasel_transient_alloc();
+    hasel_ringdown_workspace *w = s->sweep_record == HASEL_RECORD_RINGDOWN ? hasel_ringdown_alloc(4096) : NULL;
+    int status = HASEL_OK;
+    if (copy == NULL || r == NULL || (s->sweep_record == HASEL_RECORD_RINGDOWN && w == NULL))
+        status = hasel_error_set(err, HASEL_ENOMEM, "out of memory for the sweep");
+    out->n = 0;
+    hasel_pouch p;
+    if (status == HASEL_OK) status = hasel_pouch_init(&p, &s->design.fibre, err);
+    if (status == HASEL_OK) {
+        out->blocked_force = s->count * hasel_force_kellaris(&p, p.fibre.alpha0, s->voltage);
+        hasel_kinematics k;
+        hasel_geometry_eval(&p, p.alpha_end, &k);
+        out->max_strain = k.strain;
+    }
+    for (size_t i = 0; status == HASEL_OK && i < s->sweep_count; ++i) {
+        *copy = *s;
+        status = hasel_sweep_apply(copy, s->sweep_parameter, s->sweep_values[i], err);
+        hasel_model m;
+        if (status == HASEL_OK) status = hasel_model_assemble(&m, copy, err);
+        const hasel_transient_options o = {copy->rtol, copy->atol, copy->max_step, copy->t_end, 2001};
+        if (status == HASEL_OK) status = hasel_transient_run(&m, &o, r, err);
+        if (status != HASEL_OK) {
+            hasel_error_prefix(err, "sweep value %g", s->sweep_values[i]);
+            break;
+        }
+        hasel_sweep_point *pt = &out->points[out->n++];
+        memset(pt, 0, sizeof *pt);
+        pt->value = s->sweep_values[i];
+        pt->load_force = copy->load_force;
+        pt->balance_error_rel = r->books.balance_error_rel;
+        pt->steps = r->stats.steps;
+        pt->wall_s = r->stats.wall_s;
+        record_point(copy, r, w, pt);
+        if (progress != NULL) progress(i + 1, s->sweep_count, user);
+    }
+    if (w != NULL) hasel_ringdown_free(w);
+    hasel_transient_free(r);
+    free(copy);
+    return status;
+}

@@ -1,0 +1,260 @@
+/* `haselsim run SCENE`: loads a scene and runs its analysis (curve, transient or sweep) into the
+ * output folder. Only what the scene's analysis needs runs: a curve never starts an integrator. */
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cjson/cJSON.h>
+
+#include "../analysis/curve.h"
+#include "../analysis/sweep.h"
+#include "../report/curve_report.h"
+#include "../report/outfile.h"
+#include "../report/run_report.h"
+#include "../report/sweep_report.h"
+#include "../scene/scene.h"
+#include "cli.h"
+
+static const char run_usage[] =
+    "usage: haselsim run SCENE [--out DIR] [--json] [--quiet]\n"
+    "\n"
+    "Runs the analysis a scene file asks for (docs/scenes.md) and writes its results into DIR\n"
+    "(default: the scene's [output] dir):\n"
+    "  curve      curve.csv, summary.json, curve.png\n"
+    "  transient  timeseries.csv, summary.json, waveforms.png, energy.png\n"
+    "  sweep      sweep.csv, summary.json, sweep.png (progress on a terminal)\n"
+    "\n"
+    "  --out DIR   output folder (created if missing)\n"
+    "  --json      print summary.json on stdout\n"
+    "  -q, --quiet no summary text and no progress bar\n"
+    "  -h, --help  this text\n"
+    "Exit status: 0 success, 1 the run failed, 2 bad input.\n";
+
+typedef struct {
+    const char *scene, *out;
+    int json, quiet;
+} run_args;
+
+static int parse(int argc, char **argv, run_args *a, int *done)
+{
+    static const struct option opts[] = {{"out", required_argument, NULL, 'o'}, {"json", no_argument, NULL, 'j'},
+                                         {"quiet", no_argument, NULL, 'q'},     {"help", no_argument, NULL, 'h'},
+                                         {NULL, 0, NULL, 0}};
+    *done = 0;
+    opterr = 0;
+    optind = 1;
+    int opt;
+    while ((opt = getopt_long(argc, argv, ":hq", opts, NULL)) != -1) {
+        switch (opt) {
+        case 'h': fputs(run_usage, stdout); *done = 1; return HASEL_EXIT_OK;
+        case 'o': a->out = optarg; break;
+        case 'j': a->json = 1; break;
+        case 'q': a->quiet = 1; break;
+        case ':': fprintf(stderr, "haselsim: run: option '%s' needs a value\n", argv[optind - 1]); return HASEL_EXIT_USAGE;
+        default: fprintf(stderr, "haselsim: run: unknown option '%s' (try 'haselsim run --help')\n", argv[optind - 1]);
+            return HASEL_EXIT_USAGE;
+        }
+    }
+    if (optind + 1 != argc) {
+        fprintf(stderr, "haselsim: run: expected exactly one scene file (try 'haselsim run --help')\n");
+        return HASEL_EXIT_USAGE;
+    }
+    a->scene = argv[optind];
+    return HASEL_EXIT_OK;
+}
+
+static const char *plot_ext(const hasel_scene *s) { return s->plots == HASEL_PLOTS_SVG ? "svg" : "png"; }
+
+static int join(char *out, size_t size, const char *dir, const char *name, const char *ext, hasel_error *err)
+{
+    int n = ext ? snprintf(out, size, "%s/%s.%s", dir, name, ext) : snprintf(out, size, "%s/%s", dir, name);
+    if (n < 0 || (size_t)n >= size) return hasel_error_set(err, HASEL_EINVAL, "output path in '%s' is too long", dir);
+    return HASEL_OK;
+}
+
+/* A CSV writer bound to what it writes; write_csv puts its output into dir/name atomically. */
+typedef struct {
+    int (*write)(FILE *fp, const void *a, const void *b, hasel_error *err);
+    const void *a, *b;
+} csv_job;
+
+static int write_csv(const char *dir, const char *name, const csv_job *job, hasel_error *err)
+{
+    char path[HASEL_PATH_MAX];
+    int s = join(path, sizeof path, dir, name, NULL, err);
+    hasel_outfile o;
+    if (s == HASEL_OK) s = hasel_outfile_open(&o, path, err);
+    if (s != HASEL_OK) return s;
+    s = job->write(o.fp, job->a, job->b, err);
+    if (s == HASEL_OK) return hasel_outfile_commit(&o, err);
+    hasel_outfile_abort(&o);
+    return s;
+}
+
+static int curve_csv(FILE *fp, const void *a, const void *b, hasel_error *err)
+{
+    (void)b;
+    return hasel_report_curve_csv(fp, a, err);
+}
+
+static int timeseries_csv(FILE *fp, const void *a, const void *b, hasel_error *err)
+{
+    (void)b;
+    return hasel_report_timeseries_csv(fp, a, err);
+}
+
+static int sweep_csv(FILE *fp, const void *a, const void *b, hasel_error *err)
+{
+    return hasel_report_sweep_csv(fp, a, b, err);
+}
+
+static int write_json(const char *dir, cJSON *root, int print, hasel_error *err)
+{
+    char path[HASEL_PATH_MAX];
+    int s = join(path, sizeof path, dir, "summary.json", NULL, err);
+    char *text = cJSON_Print(root);
+    if (text == NULL) return hasel_error_set(err, HASEL_ENOMEM, "cannot build summary.json");
+    if (s == HASEL_OK) s = hasel_outfile_write_text(path, text, err);
+    if (s == HASEL_OK && print) printf("%s\n", text);
+    free(text);
+    return s;
+}
+
+static int run_curve(const hasel_scene *sc, const char *dir, const run_args *a, hasel_error *err)
+{
+    hasel_fibre f = sc->design.fibre;
+    f.voltage = sc->voltage;
+    hasel_pouch p;
+    int s = hasel_pouch_init(&p, &f, err);
+    if (s != HASEL_OK) return s;
+    hasel_curve *c = hasel_curve_alloc(201);
+    if (c == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    hasel_curve_summary sum;
+    s = hasel_curve_compute(c, &sum, &p, sc->capacitance, sc->precision, err);
+    char path[HASEL_PATH_MAX];
+    if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE && (s = join(path, sizeof path, dir, "curve", plot_ext(sc), err)) == HASEL_OK)
+        s = hasel_report_curve_plot(c, &sum, path, err);
+    const csv_job job = {curve_csv, c, NULL};
+    if (s == HASEL_OK) s = write_csv(dir, "curve.csv", &job, err);
+    char *text = NULL;
+    if (s == HASEL_OK) s = hasel_report_curve_json(c, &sum, &p, &text, err);
+    if (s == HASEL_OK) {
+        cJSON *root = cJSON_Parse(text);
+        cJSON_AddStringToObject(root, "scene", sc->name);
+        s = write_json(dir, root, a->json, err);
+        cJSON_Delete(root);
+    }
+    if (s == HASEL_OK && !a->quiet && !a->json) hasel_report_curve_text(stdout, &sum, &p);
+    free(text);
+    hasel_curve_free(c);
+    return s;
+}
+
+static int run_transient(const hasel_scene *sc, const char *dir, const run_args *a, hasel_error *err)
+{
+    hasel_model m;
+    int s = hasel_model_assemble(&m, sc, err);
+    if (s != HASEL_OK) return s;
+    hasel_transient_result *r = hasel_transient_alloc();
+    if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    const hasel_transient_options o = {sc->rtol, sc->atol, sc->max_step, sc->t_end, 2001};
+    s = hasel_transient_run(&m, &o, r, err);
+    char path[HASEL_PATH_MAX];
+    if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE) {
+        if ((s = join(path, sizeof path, dir, "waveforms", plot_ext(sc), err)) == HASEL_OK)
+            s = hasel_report_run_plot(r, sc->name, path, err);
+        if (s == HASEL_OK && (s = join(path, sizeof path, dir, "energy", plot_ext(sc), err)) == HASEL_OK)
+            s = hasel_report_energy_plot(r, sc->name, path, err);
+    }
+    const csv_job job = {timeseries_csv, r, NULL};
+    if (s == HASEL_OK) s = write_csv(dir, "timeseries.csv", &job, err);
+    if (s == HASEL_OK) {
+        cJSON *root = cJSON_CreateObject();
+        hasel_report_run_json_fill(root, sc, &m, r);
+        s = write_json(dir, root, a->json, err);
+        cJSON_Delete(root);
+    }
+    if (s == HASEL_OK && !a->quiet && !a->json) hasel_report_run_text(stdout, sc, r);
+    hasel_transient_free(r);
+    return s;
+}
+
+static void progress_bar(size_t done, size_t total, void *user)
+{
+    (void)user;
+    const int width = 40, filled = (int)(width * done / (total ? total : 1));
+    fprintf(stderr, "\r  sweep [%.*s%*s] %zu/%zu", filled, "########################################", width - filled,
+            "", done, total);
+    if (done == total) fputc('\n', stderr);
+    fflush(stderr);
+}
+
+static int run_sweep(const hasel_scene *sc, const char *dir, const run_args *a, hasel_error *err)
+{
+    hasel_sweep_result *r = malloc(sizeof *r);
+    if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    const int show = !a->quiet && isatty(STDERR_FILENO);
+    int s = hasel_sweep_run(sc, r, show ? progress_bar : NULL, NULL, err);
+    char path[HASEL_PATH_MAX];
+    if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE && (s = join(path, sizeof path, dir, "sweep", plot_ext(sc), err)) == HASEL_OK) {
+        hasel_muscle mu = hasel_muscle_default();
+        s = hasel_report_sweep_plot(sc, r, &mu, path, err);
+    }
+    const csv_job job = {sweep_csv, sc, r};
+    if (s == HASEL_OK) s = write_csv(dir, "sweep.csv", &job, err);
+    if (s == HASEL_OK) {
+        cJSON *root = cJSON_CreateObject();
+        cJSON_AddStringToObject(root, "scene", sc->name);
+        cJSON_AddStringToObject(root, "analysis", "sweep");
+        hasel_report_sweep_json_fill(root, sc, r);
+        s = write_json(dir, root, a->json, err);
+        cJSON_Delete(root);
+    }
+    if (s == HASEL_OK && !a->quiet && !a->json) {
+        printf("scene %s: sweep of %zu values written to %s/sweep.csv\n", sc->name, r->n, dir);
+        for (size_t i = 0; i < r->n; ++i) {
+            const hasel_sweep_point *p = &r->points[i];
+            if (sc->sweep_record == HASEL_RECORD_RINGDOWN)
+                if (p->ring_ok)
+                    printf("  %10.4g: damping ratio %.4g, frequency %.4g Hz (FFT), %.4g Hz (peaks)\n", p->value,
+                           p->ring.damping_ratio, p->ring.frequency_fft, p->ring.frequency_peaks);
+                else
+                    printf("  %10.4g: no ring-down (the response does not oscillate during the hold)\n", p->value);
+            else if (sc->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY)
+                printf("  %10.4g: load %.4g N, velocity at %.3g %% strain %s%.4g m/s\n", p->value, p->load_force,
+                       100 * sc->reference_strain, p->reached ? "" : "(not reached) ", p->velocity);
+            else
+                printf("  %10.4g: load %.4g N, static strain %.3f %%\n", p->value, p->load_force, 100 * p->static_strain);
+        }
+    }
+    free(r);
+    return s;
+}
+
+int hasel_cli_run(int argc, char **argv)
+{
+    run_args a = {0};
+    int done = 0;
+    int rc = parse(argc, argv, &a, &done);
+    if (rc != HASEL_EXIT_OK || done) return rc;
+    hasel_scene *sc = malloc(sizeof *sc);
+    hasel_error err = {0};
+    if (sc == NULL) {
+        hasel_error_set(&err, HASEL_ENOMEM, "out of memory");
+        return hasel_cli_fail(&err);
+    }
+    int s = hasel_scene_load(a.scene, sc, &err);
+    const char *dir = a.out ? a.out : sc->output_dir;
+    if (s == HASEL_OK) s = hasel_outfile_mkdirs(dir, &err);
+    if (s == HASEL_OK) {
+        switch (sc->analysis) {
+        case HASEL_ANALYSIS_CURVE: s = run_curve(sc, dir, &a, &err); break;
+        case HASEL_ANALYSIS_TRANSIENT: s = run_transient(sc, dir, &a, &err); break;
+        default: s = run_sweep(sc, dir, &a, &err); break;
+        }
+    }
+    free(sc);
+    return s == HASEL_OK ? HASEL_EXIT_OK : hasel_cli_fail(&err);
+}

@@ -1,0 +1,132 @@
+/* Sweep CSV, JSON and figure (see sweep_report.h). The muscle curves are drawn on the fibre's own
+ * scales: strain s <-> L/L0 = 1 - s (shortening from rest length), force over its maximum, and
+ * velocity over the largest measured, Hill's over its unloaded velocity (docs/dynamics.md section 7). */
+#include "sweep_report.h"
+
+#include <math.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "plot.h"
+
+static const char *const parameter_names[] = {"load_force_N", "voltage_V", "mass_kg", "scale"};
+static const char *const record_names[] = {"static_strain", "shortening_velocity", "ringdown"};
+
+int hasel_report_sweep_csv(FILE *fp, const hasel_scene *s, const hasel_sweep_result *r, hasel_error *err)
+{
+    fprintf(fp, "%s,load_force_N,static_strain,shortening_velocity_m_s,reference_reached,damping_ratio,"
+                "frequency_fft_Hz,frequency_peaks_Hz,ringdown_ok,balance_error_rel,steps,wall_s\n",
+            parameter_names[s->sweep_parameter]);
+    for (size_t i = 0; i < r->n; ++i) {
+        const hasel_sweep_point *p = &r->points[i];
+        fprintf(fp, "%.10g,%.10g,%.10g,%.10g,%d,%.6g,%.6g,%.6g,%d,%.3g,%ld,%.4g\n", p->value, p->load_force,
+                p->static_strain + 0.0, p->velocity + 0.0, p->reached, p->ring_ok ? p->ring.damping_ratio : 0.0,
+                p->ring_ok ? p->ring.frequency_fft : 0.0, p->ring_ok ? p->ring.frequency_peaks : 0.0, p->ring_ok,
+                p->balance_error_rel, p->steps, p->wall_s);
+    }
+    if (ferror(fp)) return hasel_error_set(err, HASEL_EIO, "writing sweep.csv failed");
+    return HASEL_OK;
+}
+
+void hasel_report_sweep_json_fill(void *object, const hasel_scene *s, const hasel_sweep_result *r)
+{
+    cJSON *root = object;
+    cJSON *sw = cJSON_AddObjectToObject(root, "sweep");
+    cJSON_AddStringToObject(sw, "parameter", parameter_names[s->sweep_parameter]);
+    cJSON_AddStringToObject(sw, "record", record_names[s->sweep_record]);
+    cJSON_AddNumberToObject(sw, "points", (double)r->n);
+    cJSON_AddNumberToObject(sw, "blocked_force_N", r->blocked_force);
+    double worst = 0.0, wall = 0.0, zeta = 0.0, freq = 0.0;
+    size_t rings = 0;
+    for (size_t i = 0; i < r->n; ++i) {
+        worst = fmax(worst, r->points[i].balance_error_rel);
+        wall += r->points[i].wall_s;
+        if (r->points[i].ring_ok) {
+            zeta += r->points[i].ring.damping_ratio;
+            freq += r->points[i].ring.frequency_fft;
+            ++rings;
+        }
+    }
+    cJSON_AddNumberToObject(sw, "worst_balance_error_rel", worst);
+    cJSON_AddNumberToObject(sw, "wall_s", wall);
+    if (s->sweep_record == HASEL_RECORD_RINGDOWN) {
+        cJSON *rd = cJSON_AddObjectToObject(sw, "ringdown_mean");
+        if (rings > 0) {
+            cJSON_AddNumberToObject(rd, "damping_ratio", zeta / rings);
+            cJSON_AddNumberToObject(rd, "frequency_Hz", freq / rings);
+        } else {
+            cJSON_AddNullToObject(rd, "damping_ratio");
+            cJSON_AddNullToObject(rd, "frequency_Hz");
+        }
+        cJSON_AddNumberToObject(rd, "paper_damping_ratio", 0.07);
+        cJSON_AddNumberToObject(rd, "paper_frequency_Hz", 425.0);
+        cJSON_AddNumberToObject(rd, "runs_that_rang", (double)rings);
+    }
+}
+
+int hasel_report_sweep_plot(const hasel_scene *s, const hasel_sweep_result *r, const hasel_muscle *mu,
+                            const char *path, hasel_error *err)
+{
+    hasel_plot *pl = NULL;
+    int st = hasel_plot_open(&pl, path, err);
+    if (st != HASEL_OK) return st;
+    FILE *g = hasel_plot_stream(pl);
+    fprintf(g, "set grid\nset key top right\n");
+    if (s->sweep_record == HASEL_RECORD_RINGDOWN) {
+        fprintf(g, "$d << EOD\n");
+        for (size_t i = 0; i < r->n; ++i)
+            if (r->points[i].ring_ok)
+                fprintf(g, "%.9g %.9g %.9g\n", r->points[i].value, r->points[i].ring.damping_ratio,
+                        r->points[i].ring.frequency_fft);
+        fprintf(g, "EOD\nset title 'Ring-down after the activation ramp (%s)' noenhanced\n", s->name);
+        fprintf(g, "set xlabel '%s' noenhanced\nset ylabel 'damping ratio'\nset y2label 'damped frequency (Hz)'\n"
+                   "set ytics nomirror\nset y2tics\n",
+                parameter_names[s->sweep_parameter]);
+        fprintf(g, "plot $d u 1:2 w lp lw 2 pt 7 t 'damping ratio (log decrement)', "
+                   "$d u 1:3 axes x1y2 w lp lw 2 pt 5 t 'frequency (FFT)', "
+                   "0.07 w l dt 2 t 'paper: 0.07', 425 axes x1y2 w l dt 3 t 'paper: 425 Hz'\n");
+        return hasel_plot_close(pl, err);
+    }
+    const int fv = s->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY;
+    double fmax = 0.0, vmax = 0.0;
+    for (size_t i = 0; i < r->n; ++i) {
+        fmax = fmax > r->points[i].load_force ? fmax : r->points[i].load_force;
+        if (r->points[i].reached && r->points[i].velocity > vmax) vmax = r->points[i].velocity;
+    }
+    if (!(fmax > 0.0)) fmax = 1.0;
+    if (!(vmax > 0.0)) vmax = 1.0;
+    fprintf(g, "$d << EOD\n");
+    for (size_t i = 0; i < r->n; ++i) {
+        const hasel_sweep_point *p = &r->points[i];
+        if (fv && !p->reached) continue;
+        fprintf(g, "%.9g %.9g\n", fv ? p->velocity / vmax : 100 * p->static_strain, p->load_force / fmax);
+    }
+    fprintf(g, "EOD\n$m << EOD\n");
+    for (int i = 0; i <= 100; ++i) {
+        double F = 0.0;
+        if (fv) {
+            /* Hill's curve on its own unloaded velocity v_max = F_L b / a, like the fibre's. */
+            const double vmax_hill = mu->hill_b / mu->hill_a, v = vmax_hill * i / 100.0;
+            if (v <= 1.0 && hasel_muscle_force_velocity(mu, 1.0, v, &F, NULL) == HASEL_OK && F >= 0.0)
+                fprintf(g, "%.6g %.6g\n", v / vmax_hill, F);
+        } else {
+            double x = 0.8 + 0.2 * i / 100.0; /* L/L0 from 0.8 to 1 */
+            if (hasel_muscle_force_length(mu, x, &F, NULL) == HASEL_OK) fprintf(g, "%.6g %.6g\n", 100 * (1 - x), F / 0.84);
+        }
+    }
+    fprintf(g, "EOD\n");
+    if (fv) {
+        fprintf(g, "set title 'Force-velocity at %.3g %% strain (%s)' noenhanced\n", 100 * s->reference_strain, s->name);
+        fprintf(g, "set xlabel 'shortening velocity / largest (%.4g m/s)  [muscle: v / v_max]'\n"
+                   "set ylabel 'load / largest (%.4g N)  [muscle: F / F_L]'\n", vmax, fmax);
+        fprintf(g, "plot $d u 1:2 w lp lw 2 pt 7 t 'fibre', $m u 1:2 w l lw 2 dt 2 t 'Hill, %s (a = %.2g, b = %.2g)' noenhanced\n",
+                mu->name, mu->hill_a, mu->hill_b);
+    } else {
+        fprintf(g, "set title 'Force-length: static strain under isotonic loads (%s)' noenhanced\n", s->name);
+        fprintf(g, "set xlabel 'strain (%%)  [muscle: 100 (1 - L/L0)]'\nset ylabel 'load / largest (%.4g N)  [muscle: F / F(L0)]'\n", fmax);
+        fprintf(g, "plot $d u 1:2 w lp lw 2 pt 7 t 'fibre', $m u 1:2 w l lw 2 dt 2 t 'Ralston force-length, %s' noenhanced\n",
+                mu->name);
+    }
+    return hasel_plot_close(pl, err);
+}

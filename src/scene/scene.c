@@ -1,0 +1,398 @@
+/* Scene files (see scene.h and docs/scenes.md): one key table read by inifile, then the design with
+ * the scene's overrides, the defaults that depend on other keys, and the cross-key checks. */
+#include "scene.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SCENE_KEYS_MAX 64
+#define CAPACITANCE_NAMES_MAX 16
+#define T_END_MARGIN 40e-3 /* s: t_end defaults to ramp + hold + fall + this (the ring-down) */
+
+/* What the file is read into: the scene itself, and what needs work after reading (the design and
+ * material paths, the fibre overrides, the capacitance index, the linear sweep). */
+typedef struct scene_file {
+    hasel_scene s;
+    char design[HASEL_PATH_MAX], film[HASEL_PATH_MAX], liquid[HASEL_PATH_MAX];
+    double width, alpha0, thickness, voltage, pouch_length, electrode_length;
+    int capacitance;
+    double from, to;
+    int points;
+    hasel_ini_key keys[SCENE_KEYS_MAX];
+    unsigned char seen[SCENE_KEYS_MAX];
+    const char *capacitance_names[CAPACITANCE_NAMES_MAX + 1];
+} scene_file;
+
+static const char *const analysis_names[] = {"curve", "transient", "sweep", NULL};
+static const char *const drive_names[] = {"ideal", "netlist", NULL};
+static const char *const precision_names[] = {"double", "single", "approx", NULL};
+static const char *const parameter_names[] = {"load_force", "voltage", "mass", "scale", NULL};
+static const char *const record_names[] = {"static_strain", "shortening_velocity", "ringdown", NULL};
+static const char *const plots_names[] = {"none", "png", "svg", NULL};
+
+#define FIELD(sec, key, kind_, field) \
+    .section = sec, .name = key, .kind = kind_, .offset = offsetof(scene_file, field)
+#define NUM(sec, key, field, lo_, open, hi_, hopen) \
+    {FIELD(sec, key, HASEL_INI_NUMBER, field), .lo = lo_, .lo_open = open, .hi = hi_, .hi_open = hopen}
+#define NONNEG(sec, key, field) NUM(sec, key, field, 0.0, 0, HUGE_VAL, 0)
+#define POSITIVE(sec, key, field) NUM(sec, key, field, 0.0, 1, HUGE_VAL, 0)
+#define INT(sec, key, field, lo_, hi_) {FIELD(sec, key, HASEL_INI_INTEGER, field), .lo = lo_, .hi = hi_}
+#define CHOICE(sec, key, field, list) {FIELD(sec, key, HASEL_INI_CHOICE, field), .names = list}
+#define SWITCH(sec, key, field) {FIELD(sec, key, HASEL_INI_SWITCH, field)}
+#define TEXT(sec, key, kind_, field) {FIELD(sec, key, kind_, field), .size = sizeof(((scene_file *)0)->field)}
+
+/* Ranges of the design keys as in modelfile.c: the model's validity, checked again as a whole. */
+static const hasel_ini_key scene_keys[] = {
+    TEXT("scene", "name", HASEL_INI_STRING, s.name),
+    CHOICE("scene", "analysis", s.analysis, analysis_names),
+
+    TEXT("fibre", "design", HASEL_INI_PATH, design),
+    NUM("fibre", "width", width, 0.0, 1, 10.0, 0),
+    NUM("fibre", "alpha0", alpha0, 0.0, 1, HASEL_PI_2, 1),
+    NUM("fibre", "thickness", thickness, 0.0, 1, 1e-2, 0),
+    NUM("fibre", "voltage", voltage, 0.0, 0, 1e6, 0),
+    NUM("fibre", "pouch_length", pouch_length, 0.0, 1, 10.0, 0),
+    NUM("fibre", "electrode_length", electrode_length, 0.0, 1, 10.0, 0),
+    TEXT("fibre", "film", HASEL_INI_PATH, film),
+    TEXT("fibre", "liquid", HASEL_INI_PATH, liquid),
+    INT("fibre", "count", s.count, 1, 10000),
+    NONNEG("fibre", "stray_capacitance", s.stray_capacitance),
+
+    CHOICE("drive", "kind", s.drive_kind, drive_names),
+    NUM("drive", "voltage", s.voltage, 0.0, 0, 1e6, 0),
+    NONNEG("drive", "ramp", s.ramp),
+    NONNEG("drive", "hold", s.hold),
+    NONNEG("drive", "fall", s.fall),
+    NONNEG("drive", "series_resistance", s.series_resistance),
+    TEXT("drive", "netlist", HASEL_INI_PATH, s.netlist),
+
+    NONNEG("load", "force", s.load_force),
+    NONNEG("load", "mass", s.load_mass),
+    NONNEG("load", "damping", s.load_damping),
+    NONNEG("load", "stiffness", s.load_stiffness),
+
+    /* The seven effect switches first, in the order of enum hasel_effect_bit. */
+    CHOICE("effects", "capacitance", capacitance, NULL), /* names filled in from hasel_capacitance_types */
+    SWITCH("effects", "inertia", s.inertia),
+    SWITCH("effects", "viscous", s.viscous),
+    SWITCH("effects", "film_compliance", s.film_compliance),
+    SWITCH("effects", "rayleigh", s.rayleigh),
+    SWITCH("effects", "leakage", s.leakage),
+    SWITCH("effects", "breakdown", s.breakdown),
+    CHOICE("effects", "elliptic_precision", s.precision, precision_names),
+    NONNEG("effects", "rayleigh_mass", s.rayleigh_mass),
+    NONNEG("effects", "rayleigh_stiffness", s.rayleigh_stiffness),
+    POSITIVE("effects", "leakage_resistance", s.leakage_resistance),
+
+    CHOICE("sweep", "parameter", s.sweep_parameter, parameter_names),
+    {FIELD("sweep", "values", HASEL_INI_LIST, s.sweep_values), .size = sizeof(((hasel_scene *)0)->sweep_values),
+     .count_offset = offsetof(scene_file, s.sweep_count), .lo = 0.0, .hi = HUGE_VAL},
+    NONNEG("sweep", "from", from),
+    NONNEG("sweep", "to", to),
+    INT("sweep", "count", points, 2, HASEL_SWEEP_MAX),
+    CHOICE("sweep", "record", s.sweep_record, record_names),
+    NUM("sweep", "reference_strain", s.reference_strain, 0.0, 1, 1.0, 1),
+
+    NUM("solver", "rtol", s.rtol, 1e-14, 0, 1e-1, 0),
+    POSITIVE("solver", "atol", s.atol),
+    NONNEG("solver", "max_step", s.max_step),
+    POSITIVE("solver", "t_end", s.t_end),
+
+    TEXT("output", "dir", HASEL_INI_PATH, s.output_dir),
+    CHOICE("output", "plots", s.plots, plots_names),
+};
+#define NKEYS (sizeof scene_keys / sizeof scene_keys[0])
+_Static_assert(NKEYS <= SCENE_KEYS_MAX, "raise SCENE_KEYS_MAX");
+
+/* The effect switches in the order of their bits in effects_given. */
+static const char *const effect_keys[] = {"capacitance", "inertia", "viscous", "film_compliance",
+                                          "rayleigh", "leakage", "breakdown"};
+
+static int given(const scene_file *f, const char *section, const char *name)
+{
+    for (size_t i = 0; i < NKEYS; ++i)
+        if (strcmp(scene_keys[i].section, section) == 0 && strcmp(scene_keys[i].name, name) == 0) return f->seen[i];
+    return 0;
+}
+
+/* The built-in design: the paper's optimum with the materials of models/materials/bopp.ini and
+ * fr3.ini (test_scene checks that it equals models/designs/paper-optimum.ini). */
+static void default_design(hasel_design *d)
+{
+    memset(d, 0, sizeof *d);
+    snprintf(d->name, sizeof d->name, "paper optimum (Liu et al. 2023)");
+    d->fibre = hasel_fibre_default();
+    snprintf(d->film.name, sizeof d->film.name, "BOPP");
+    snprintf(d->film.role, sizeof d->film.role, "film");
+    d->film.relative_permittivity = 2.2;
+    d->film.youngs_modulus = 2.5e9;
+    d->film.poisson_ratio = 0.33;
+    d->film.density = 910.0;
+    d->film.tensile_strength = 150e6;
+    d->film.breakdown_field = 450e6;
+    snprintf(d->liquid.name, sizeof d->liquid.name, "FR3 natural ester oil");
+    snprintf(d->liquid.role, sizeof d->liquid.role, "liquid");
+    d->liquid.relative_permittivity = 3.2;
+    d->liquid.density = 960.0;
+    d->liquid.viscosity = 0.06;
+    d->liquid.breakdown_field = 28e6;
+    snprintf(d->outer.name, sizeof d->outer.name, "air");
+    snprintf(d->outer.role, sizeof d->outer.role, "outer");
+    d->outer.relative_permittivity = 1.0;
+}
+
+void hasel_scene_defaults(hasel_scene *s)
+{
+    memset(s, 0, sizeof *s);
+    snprintf(s->name, sizeof s->name, "default");
+    s->analysis = HASEL_ANALYSIS_TRANSIENT;
+    default_design(&s->design);
+    s->count = 1;
+    s->drive_kind = HASEL_DRIVE_IDEAL;
+    s->voltage = s->design.fibre.voltage;
+    s->ramp = 40e-3;
+    s->hold = 60e-3;
+    s->fall = 40e-3;
+    s->capacitance = &hasel_capacitance_elliptic;
+    s->precision = HASEL_PREC_DOUBLE;
+    s->inertia = 1; /* the transient needs them */
+    s->viscous = 1;
+    s->rayleigh_mass = 10.0;
+    s->rayleigh_stiffness = 1e-7;
+    s->leakage_resistance = 1e12;
+    s->sweep_parameter = HASEL_SWEEP_LOAD_FORCE;
+    s->sweep_record = HASEL_RECORD_STATIC_STRAIN;
+    s->reference_strain = 0.05;
+    s->rtol = 1e-6;
+    s->atol = 1e-9;
+    s->max_step = 0.0;
+    s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
+    snprintf(s->output_dir, sizeof s->output_dir, "out/%s", s->name);
+    s->plots = HASEL_PLOTS_PNG;
+}
+
+/* The file name without its folder and a trailing ".ini". */
+static int default_name(const char *path, char *out, size_t size, hasel_error *err)
+{
+    const char *base = strrchr(path, '/');
+    base = base != NULL ? base + 1 : path;
+    size_t n = strlen(base);
+    if (n > 4 && strcmp(base + n - 4, ".ini") == 0) n -= 4;
+    if (n == 0) return hasel_error_set(err, HASEL_EINVAL, "%s: no file name to name the scene by: give [scene] name", path);
+    if (n >= size)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: the file name is longer than %zu characters: give [scene] name",
+                               path, size - 1);
+    memcpy(out, base, n);
+    out[n] = '\0';
+    return HASEL_OK;
+}
+
+static int load_material(const char *scene_path, const char *path, const char *role, hasel_material *m,
+                         hasel_error *err)
+{
+    hasel_material tmp;
+    int s = hasel_material_load(path, &tmp, err);
+    if (s != HASEL_OK) {
+        hasel_error_prefix(err, "%s: [fibre] %s", scene_path, role);
+        return s;
+    }
+    if (strcmp(tmp.role, role) != 0)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [fibre] %s = '%s' has role '%s' where a %s is needed",
+                               scene_path, role, path, tmp.role, role);
+    *m = tmp;
+    return HASEL_OK;
+}
+
+/* [fibre]: the design file (or the built-in one), its materials replaced, its numbers overridden. */
+static int build_design(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_design *d = &f->s.design;
+    int s = HASEL_OK;
+    if (given(f, "fibre", "design")) {
+        s = hasel_design_load(f->design, d, err);
+        if (s != HASEL_OK) {
+            hasel_error_prefix(err, "%s: [fibre] design", path);
+            return s;
+        }
+    }
+    hasel_fibre *fb = &d->fibre;
+    if (given(f, "fibre", "film")) {
+        if ((s = load_material(path, f->film, "film", &d->film, err))) return s;
+        fb->eps_film = d->film.relative_permittivity;
+        fb->film_breakdown_field = d->film.breakdown_field;
+    }
+    if (given(f, "fibre", "liquid")) {
+        if ((s = load_material(path, f->liquid, "liquid", &d->liquid, err))) return s;
+        fb->eps_liquid = d->liquid.relative_permittivity;
+        fb->liquid_breakdown_field = d->liquid.breakdown_field;
+    }
+    if (given(f, "fibre", "width")) fb->width = f->width;
+    if (given(f, "fibre", "alpha0")) fb->alpha0 = f->alpha0;
+    if (given(f, "fibre", "thickness")) fb->thickness = f->thickness;
+    if (given(f, "fibre", "voltage")) fb->voltage = f->voltage;
+    if (given(f, "fibre", "pouch_length")) fb->pouch_length = f->pouch_length;
+    if (given(f, "fibre", "electrode_length")) fb->electrode_length = f->electrode_length;
+    s = hasel_fibre_check(fb, err);
+    if (s != HASEL_OK) hasel_error_prefix(err, "%s: [fibre]", path);
+    return s;
+}
+
+static int check_drive(const scene_file *f, const char *path, hasel_error *err)
+{
+    const hasel_scene *s = &f->s;
+    if (s->drive_kind == HASEL_DRIVE_IDEAL && given(f, "drive", "netlist"))
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] netlist is given but [drive] kind = ideal", path);
+    if (s->drive_kind == HASEL_DRIVE_NETLIST && !given(f, "drive", "netlist"))
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] kind = netlist needs [drive] netlist", path);
+    if (s->drive_kind == HASEL_DRIVE_NETLIST)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [drive] kind = netlist: drive kind 'netlist' needs the ngspice co-simulation, "
+                               "which this build does not have yet",
+                               path);
+    return HASEL_OK;
+}
+
+static int check_effects(const scene_file *f, const char *path, hasel_error *err)
+{
+    const hasel_scene *s = &f->s;
+    if (given(f, "effects", "leakage_resistance") && !s->leakage)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [effects] leakage_resistance is given but [effects] leakage is off",
+                               path);
+    static const char *const rayleigh_keys[] = {"rayleigh_mass", "rayleigh_stiffness"};
+    for (size_t i = 0; i < 2; ++i)
+        if (given(f, "effects", rayleigh_keys[i]) && !s->rayleigh)
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [effects] %s is given but [effects] rayleigh is off", path,
+                                   rayleigh_keys[i]);
+    if (s->analysis != HASEL_ANALYSIS_CURVE && !s->inertia && !s->viscous && !(s->load_damping > 0.0) && !s->rayleigh)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [scene] analysis = %s: transient needs inertia or a dissipative effect "
+                               "([effects] inertia, viscous or rayleigh on, or [load] damping > 0)",
+                               path, analysis_names[s->analysis]);
+    /* The fibre's own mass is liquid plus films (effects/inertia.c): zero only if neither has a density.
+     * A mass sweep replaces [load] mass by each of its values. */
+    double load_mass = s->load_mass;
+    if (s->analysis == HASEL_ANALYSIS_SWEEP && s->sweep_parameter == HASEL_SWEEP_MASS)
+        for (size_t k = 0; k < s->sweep_count; ++k) load_mass = k == 0 ? s->sweep_values[0] : fmin(load_mass, s->sweep_values[k]);
+    if (s->inertia && !(load_mass > 0.0) && !(s->design.film.density > 0.0) && !(s->design.liquid.density > 0.0))
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [effects] inertia is on but the moving mass is zero: [load] mass = 0 and "
+                               "neither the film '%s' nor the liquid '%s' has a density",
+                               path, s->design.film.name, s->design.liquid.name);
+    return HASEL_OK;
+}
+
+static int check_sweep(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    static const char *const keys[] = {"parameter", "values", "from", "to", "count", "record", "reference_strain"};
+    if (s->analysis != HASEL_ANALYSIS_SWEEP) {
+        for (size_t i = 0; i < sizeof keys / sizeof keys[0]; ++i)
+            if (given(f, "sweep", keys[i]))
+                return hasel_error_set(err, HASEL_EINVAL,
+                                       "%s: [sweep] %s is given but [scene] analysis = %s (a sweep needs analysis = sweep)",
+                                       path, keys[i], analysis_names[s->analysis]);
+        return HASEL_OK;
+    }
+    if (!given(f, "sweep", "parameter"))
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [scene] analysis = sweep needs [sweep] parameter", path);
+    static const char *const linear[] = {"from", "to", "count"};
+    int nlinear = 0;
+    for (size_t i = 0; i < 3; ++i) nlinear += given(f, "sweep", linear[i]);
+    if (given(f, "sweep", "values") && nlinear > 0) {
+        size_t i = 0;
+        while (!given(f, "sweep", linear[i])) ++i;
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [sweep] values and [sweep] %s are both given: give either values or from, to and count",
+                               path, linear[i]);
+    }
+    if (!given(f, "sweep", "values") && nlinear == 0)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [scene] analysis = sweep needs [sweep] values (or [sweep] from, to and count)", path);
+    if (nlinear > 0) {
+        for (size_t i = 0; i < 3; ++i)
+            if (!given(f, "sweep", linear[i]))
+                return hasel_error_set(err, HASEL_EINVAL,
+                                       "%s: [sweep] from, to and count go together: [sweep] %s is missing", path,
+                                       linear[i]);
+        /* value k = from + k (to - from) / (count - 1); the last is `to` exactly. */
+        size_t n = (size_t)f->points;
+        for (size_t k = 0; k + 1 < n; ++k) s->sweep_values[k] = f->from + (double)k * (f->to - f->from) / (double)(n - 1);
+        s->sweep_values[n - 1] = f->to;
+        s->sweep_count = n;
+    }
+    for (size_t k = 0; k < s->sweep_count; ++k) {
+        double x = s->sweep_values[k];
+        if (s->sweep_parameter == HASEL_SWEEP_SCALE && !(x > 0.0))
+            return hasel_error_set(err, HASEL_ERANGE, "%s: [sweep] value %zu = %g: parameter = scale needs values > 0",
+                                   path, k + 1, x);
+        if (s->sweep_parameter == HASEL_SWEEP_VOLTAGE && !(x <= 1e6))
+            return hasel_error_set(err, HASEL_ERANGE, "%s: [sweep] value %zu = %g: parameter = voltage needs values <= 1e+06",
+                                   path, k + 1, x);
+    }
+    if (given(f, "sweep", "reference_strain") && s->sweep_record != HASEL_RECORD_SHORTENING_VELOCITY)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [sweep] reference_strain is given but [sweep] record = %s (it is for shortening_velocity)",
+                               path, record_names[s->sweep_record]);
+    return HASEL_OK;
+}
+
+static int load(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    hasel_scene_defaults(s);
+    s->inertia = s->viscous = 0; /* an effect not named is off; see below for the transient's two */
+    int n = snprintf(s->path, sizeof s->path, "%s", path);
+    if (n < 0 || (size_t)n >= sizeof s->path) return hasel_error_set(err, HASEL_EINVAL, "scene path is too long");
+
+    memcpy(f->keys, scene_keys, sizeof scene_keys);
+    size_t ncap = 0;
+    for (const hasel_capacitance_type *const *t = hasel_capacitance_types; *t != NULL; ++t) {
+        if (ncap == CAPACITANCE_NAMES_MAX) return hasel_error_set(err, HASEL_EINTERNAL, "too many capacitance models");
+        if (*t == s->capacitance) f->capacitance = (int)ncap;
+        f->capacitance_names[ncap++] = (*t)->name;
+    }
+    f->capacitance_names[ncap] = NULL;
+    for (size_t i = 0; i < NKEYS; ++i)
+        if (strcmp(f->keys[i].section, "effects") == 0 && strcmp(f->keys[i].name, "capacitance") == 0)
+            f->keys[i].names = f->capacitance_names;
+
+    int st = hasel_ini_load(path, f->keys, NKEYS, f, f->seen, err);
+    if (st != HASEL_OK) return st;
+
+    if (!given(f, "scene", "name")) {
+        if ((st = default_name(path, s->name, sizeof s->name, err))) return st;
+    } else if (s->name[0] == '\0') {
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [scene] name is empty", path);
+    }
+    if ((st = build_design(f, path, err))) return st;
+    if (!given(f, "drive", "voltage")) s->voltage = s->design.fibre.voltage;
+    s->capacitance = hasel_capacitance_find(f->capacitance_names[f->capacitance]);
+    if (s->capacitance == NULL) return hasel_error_set(err, HASEL_EINTERNAL, "capacitance model lost");
+
+    s->effects_given = 0;
+    for (size_t i = 0; i < sizeof effect_keys / sizeof effect_keys[0]; ++i)
+        if (given(f, "effects", effect_keys[i])) s->effects_given |= 1u << i;
+    if (s->analysis != HASEL_ANALYSIS_CURVE && !(s->effects_given & (HASEL_EFFECT_INERTIA | HASEL_EFFECT_VISCOUS)))
+        s->inertia = s->viscous = 1;
+
+    if ((st = check_drive(f, path, err))) return st;
+    if ((st = check_sweep(f, path, err))) return st;
+    if ((st = check_effects(f, path, err))) return st;
+
+    if (!given(f, "solver", "t_end")) s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
+    if (!given(f, "output", "dir")) snprintf(s->output_dir, sizeof s->output_dir, "out/%s", s->name);
+    return HASEL_OK;
+}
+
+int hasel_scene_load(const char *path, hasel_scene *scene, hasel_error *err)
+{
+    scene_file *f = calloc(1, sizeof *f); /* four path buffers and the sweep: keep them off the stack */
+    if (f == NULL) return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", path);
+    int s = load(f, path, err);
+    if (s == HASEL_OK) *scene = f->s;
+    free(f);
+    return s;
+}

@@ -1,0 +1,108 @@
+/* A scene file says what to simulate (docs/scenes.md). hasel_scene_load reads it into plain data:
+ * the design (with the scene's overrides applied), the drive, the load, which effects are on, the
+ * sweep, the solver settings and the outputs. Every value is checked here, with file:line; cross-key
+ * consistency too. Nothing here simulates: the model is assembled from this by solve/. */
+#ifndef HASEL_SCENE_H
+#define HASEL_SCENE_H
+
+#include "../fibre/capacitance.h"
+#include "modelfile.h"
+
+#define HASEL_SWEEP_MAX 256
+
+enum hasel_analysis { HASEL_ANALYSIS_CURVE = 0, HASEL_ANALYSIS_TRANSIENT = 1, HASEL_ANALYSIS_SWEEP = 2 };
+enum hasel_drive_kind { HASEL_DRIVE_IDEAL = 0, HASEL_DRIVE_NETLIST = 1 };
+enum hasel_plots { HASEL_PLOTS_NONE = 0, HASEL_PLOTS_PNG = 1, HASEL_PLOTS_SVG = 2 };
+
+/* The bits of hasel_scene.effects_given: which [effects] switches the scene file wrote. */
+enum hasel_effect_bit {
+    HASEL_EFFECT_CAPACITANCE = 1u << 0,     /* capacitance */
+    HASEL_EFFECT_INERTIA = 1u << 1,         /* inertia */
+    HASEL_EFFECT_VISCOUS = 1u << 2,         /* viscous */
+    HASEL_EFFECT_FILM_COMPLIANCE = 1u << 3, /* film_compliance */
+    HASEL_EFFECT_RAYLEIGH = 1u << 4,        /* rayleigh */
+    HASEL_EFFECT_LEAKAGE = 1u << 5,         /* leakage */
+    HASEL_EFFECT_BREAKDOWN = 1u << 6        /* breakdown */
+};
+
+/* What a sweep varies. */
+enum hasel_sweep_parameter {
+    HASEL_SWEEP_LOAD_FORCE = 0, /* [load] force, N */
+    HASEL_SWEEP_VOLTAGE,        /* [drive] voltage, V */
+    HASEL_SWEEP_MASS,           /* [load] mass, kg */
+    HASEL_SWEEP_SCALE           /* all lengths of the design times the value (size sweep), 1 */
+};
+
+/* What a sweep records per value. */
+enum hasel_sweep_record {
+    HASEL_RECORD_STATIC_STRAIN = 0,   /* equilibrium strain at the end of the hold: force-length */
+    HASEL_RECORD_SHORTENING_VELOCITY, /* contraction velocity when the strain passes reference_strain */
+    HASEL_RECORD_RINGDOWN             /* damping ratio (log decrement) and damped frequency (FFT) */
+};
+
+typedef struct hasel_scene {
+    char path[HASEL_PATH_MAX]; /* the scene file as given */
+    char name[64];             /* [scene] name (default: the file name without .ini) */
+    int analysis;              /* enum hasel_analysis */
+
+    /* [fibre] */
+    hasel_design design;       /* design file (default: the built-in paper optimum) + overrides */
+    int count;                 /* identical fibres in parallel, >= 1 (default 1) */
+    double stray_capacitance;  /* F, in parallel with all fibres (default 0) */
+
+    /* [drive] */
+    int drive_kind;            /* enum hasel_drive_kind (default ideal) */
+    double voltage;            /* V, plateau (default: the design's voltage) */
+    double ramp;               /* s, 0 -> voltage, linear (default 40 ms, the paper's activation) */
+    double hold;               /* s, at voltage (default 60 ms) */
+    double fall;               /* s, voltage -> 0, linear (default 40 ms); 0 = a step down */
+    double series_resistance;  /* ohm, between source and fibres (default 0: ideal source) */
+    char netlist[HASEL_PATH_MAX]; /* kind = netlist: the driver netlist (resolved path) */
+
+    /* [load] (all default 0) */
+    double load_force;         /* N, constant, opposing contraction */
+    double load_mass;          /* kg, moving with the free end */
+    double load_damping;       /* N s/m, dashpot on the free end */
+    double load_stiffness;     /* N/m, spring from the rest position */
+
+    /* [effects]: an effect not named is off, except that a transient or a sweep naming neither
+     * inertia nor viscous gets both on (the analysis needs them) */
+    const hasel_capacitance_type *capacitance; /* capacitance = parallel-plate | elliptic (default elliptic) */
+    int precision;             /* elliptic_precision = double | single | approx */
+    int inertia;               /* on | off: load mass plus the fibre's own liquid and film */
+    int viscous;               /* on | off: lubrication flow of the liquid at the zipping front */
+    int film_compliance;       /* on | off: elastic films at the stops and under load */
+    int rayleigh;              /* on | off: the paper's Rayleigh membrane damping */
+    double rayleigh_mass;      /* 1/s (default 10, the paper's) */
+    double rayleigh_stiffness; /* s (default 1e-7, the paper's) */
+    int leakage;               /* on | off: film conduction, a resistance across each fibre */
+    double leakage_resistance; /* ohm per fibre (default 1e12) */
+    int breakdown;             /* on | off: monitor the breakdown margins over time */
+    unsigned effects_given;    /* enum hasel_effect_bit flags: the effects named in [effects] */
+
+    /* [sweep] (analysis = sweep) */
+    int sweep_parameter;       /* enum hasel_sweep_parameter */
+    double sweep_values[HASEL_SWEEP_MAX];
+    size_t sweep_count;
+    int sweep_record;          /* enum hasel_sweep_record */
+    double reference_strain;   /* for shortening_velocity (default 0.05) */
+
+    /* [solver] */
+    double rtol;               /* default 1e-6 */
+    double atol;               /* default 1e-9, scaled per state by solve/ */
+    double max_step;           /* s, 0 = no limit (default 0) */
+    double t_end;              /* s (default ramp + hold + fall + 40 ms) */
+
+    /* [output] */
+    char output_dir[HASEL_PATH_MAX]; /* default "out/<name>" relative to the working directory */
+    int plots;                 /* enum hasel_plots (default png) */
+} hasel_scene;
+
+/* Reads and checks a scene. On error, err names file:line (or the file and the keys in conflict). */
+int hasel_scene_load(const char *path, hasel_scene *scene, hasel_error *err);
+
+/* The defaults of every key, with the paper's optimum as the design; analysis = transient (so
+ * inertia and viscous are on), name "default", output_dir "out/default". */
+void hasel_scene_defaults(hasel_scene *scene);
+
+#endif

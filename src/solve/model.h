@@ -1,0 +1,41 @@
+/* The model a run integrates, assembled from a scene: the fibre, the drive, the load, and the list
+ * of the effects the scene turned on (effects/effect.h). Plain data, made once per run. */
+#ifndef HASEL_MODEL_H
+#define HASEL_MODEL_H
+
+#include "../effects/effect.h"
+#include "../fibre/capacitance.h"
+#include "drive.h"
+
+#define HASEL_MODEL_MAX_EFFECTS 8
+
+struct hasel_scene;
+
+typedef struct hasel_model {
+    hasel_pouch pouch;
+    const hasel_capacitance_type *capacitance;
+    int precision;
+    int count;                /* identical fibres in parallel */
+    double stray_capacitance; /* F */
+    hasel_drive drive;
+    double series_resistance; /* ohm; 0 = ideal source across the fibres */
+    double load_force;        /* N, constant, opposing contraction */
+    double load_stiffness;    /* N/m */
+    int inertial;             /* 1: second order (mass), 0: first order (dissipation balances force) */
+    double mass;              /* kg, total moving mass at rest when inertial (it varies with alpha) */
+    int elastic_films;        /* film_compliance: a spring of film_stiffness between pouch and load */
+    double film_stiffness;    /* N/m, all fibres */
+    int monitor_breakdown;
+    size_t neffects;
+    const hasel_effect_type *effect[HASEL_MODEL_MAX_EFFECTS];
+    hasel_effect_params params[HASEL_MODEL_MAX_EFFECTS];
+} hasel_model;
+
+/* Builds the model from the scene (whose design is already checked); refuses what cannot be integrated. */
+int hasel_model_assemble(hasel_model *m, const struct hasel_scene *s, hasel_error *err);
+
+/* Writes the names of what the run simulates ("elliptic capacitance", effects, contact law) into out,
+ * comma-separated. */
+void hasel_model_describe(const hasel_model *m, char *out, size_t size);
+
+#endif

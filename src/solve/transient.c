@@ -1,0 +1,518 @@
+/* CVODES integration of the fibre dynamics (see transient.h and docs/dynamics.md).
+ * States: alpha (or, in contact with an elastic stop, the film stretch d), the load velocity v when
+ * inertial, the charge q when a series resistance separates source and fibres. Quadratures: the
+ * source's energy (net and returned), the series resistance's loss and each effect's loss. The
+ * contact mode changes only at events, where the integrator is re-initialised. */
+#include "transient.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "../fibre/breakdown.h"
+#include "../fibre/force.h"
+
+#define MAX_EVENTS 100000 /* contact chatter beyond this is reported, not integrated for ever */
+
+/* Quadrature slots. */
+enum { Q_SUPPLY = 0, Q_RETURNED = 1, Q_SERIES = 2, Q_EFFECTS = 3 };
+
+typedef struct {
+    const hasel_model *m;
+    int mode;
+    int iy, iv, iq, n; /* indices of the load coordinate, its velocity and the charge in y (-1 if absent) */
+    size_t nq;         /* quadratures */
+    double force_hair; /* N: a force this small does not release a held stop */
+    double held_alpha; /* rad: where the event found the stop (within root tolerance of the nominal) */
+    int status;        /* first failure inside a callback */
+    hasel_error *err;
+} run_ctx;
+
+/* Everything the callbacks and the recorder need at one (t, y). */
+typedef struct {
+    double alpha, x, v, u, vs, dvs, vc, q, C, dC, force, f_cons, load_accel, current, alpha_rate, tension;
+    double damping, pouch_damping, conductance, mass, dmass, stiffness;
+    double loss_power[HASEL_MODEL_MAX_EFFECTS];
+    hasel_kinematics k;
+} eval_t;
+
+static int is_held(const run_ctx *c) { return c->mode != HASEL_MODE_FREE; }
+
+static double stop_alpha(const run_ctx *c) { return c->held_alpha; }
+
+static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
+{
+    const hasel_model *m = c->m;
+    const int held = is_held(c);
+    e->alpha = held ? stop_alpha(c) : y[0];
+    hasel_geometry_eval(&m->pouch, e->alpha, &e->k);
+    e->x = m->elastic_films ? y[c->iy] : e->k.contraction;
+    hasel_capacitance_value cv;
+    hasel_error local = {0};
+    int s = m->capacitance->eval(&m->pouch, e->alpha, m->precision, &cv, &local);
+    if (s != HASEL_OK) {
+        if (c->status == HASEL_OK) c->status = hasel_error_set(c->err, s, "%s", local.message);
+        return -1;
+    }
+    e->C = m->count * cv.capacitance + m->stray_capacitance;
+    e->dC = m->count * cv.dcapacitance;
+    hasel_drive_eval(&m->drive, t, &e->vs, &e->dvs);
+    e->q = (c->iq >= 0) ? y[c->iq] : e->C * e->vs;
+    e->vc = (c->iq >= 0) ? e->q / e->C : e->vs;
+    e->force = 0.5 * e->vc * e->vc * e->dC / e->k.dcontraction;
+    e->stiffness = m->load_stiffness + m->film_stiffness;
+
+    /* Effects: damping coefficients and conductances do not depend on the velocities. The mass is
+     * accumulated as the list goes (inertia comes first), so Rayleigh's a M sees all of it. */
+    hasel_effect_state es = {&m->pouch, m->count, &e->k, 0.0, e->vc, 0.0, e->stiffness};
+    hasel_effect_terms terms[HASEL_MODEL_MAX_EFFECTS];
+    e->damping = e->pouch_damping = e->conductance = e->mass = e->dmass = 0.0;
+    for (size_t i = 0; i < m->neffects; ++i) {
+        terms[i] = (hasel_effect_terms){0, 0, 0, 0, 0};
+        m->effect[i]->terms(&m->params[i], &es, &terms[i]);
+        e->mass += terms[i].mass;
+        e->dmass += terms[i].dmass;
+        es.mass = e->mass;
+        e->damping += terms[i].damping;
+        e->pouch_damping += terms[i].pouch_damping;
+        e->conductance += terms[i].conductance;
+    }
+    if (m->elastic_films) {
+        /* Pouch and load are separate, joined by the films: the pouch zips viscously against the
+         * film tension, the load moves under the tension and its own forces. */
+        e->tension = m->film_stiffness * (e->k.contraction - e->x);
+        e->f_cons = e->force - e->tension;
+        e->v = y[c->iv];
+        e->u = held ? 0.0 : e->f_cons / e->pouch_damping;
+        const double mass_rate = held ? 0.0 : e->dmass * e->u / e->k.dcontraction; /* dM/dt */
+        e->load_accel = (e->tension - m->load_force - m->load_stiffness * e->x - e->damping * e->v -
+                         0.5 * mass_rate * e->v) / e->mass;
+    } else {
+        e->tension = 0.0;
+        e->f_cons = e->force - m->load_force - m->load_stiffness * e->x;
+        const double c_all = e->damping + e->pouch_damping;
+        if (held) e->v = 0.0;
+        else if (m->inertial) e->v = y[c->iv];
+        else e->v = e->f_cons / c_all; /* assembly guarantees dissipation without inertia */
+        e->u = e->v;
+        /* Lagrange with M(alpha): M dv/dt = F - c v - 1/2 (dM/dt) v, so that d(1/2 M v^2)/dt = (F - c v) v. */
+        const double mass_rate = e->dmass * e->v / e->k.dcontraction;
+        e->load_accel = held ? 0.0 : (m->inertial ? (e->f_cons - c_all * e->v - 0.5 * mass_rate * e->v) / e->mass : 0.0);
+    }
+    e->alpha_rate = held ? 0.0 : e->u / e->k.dcontraction;
+    for (size_t i = 0; i < m->neffects; ++i)
+        e->loss_power[i] = terms[i].damping * e->v * e->v + terms[i].pouch_damping * e->u * e->u +
+                           terms[i].conductance * e->vc * e->vc;
+    if (c->iq >= 0) e->current = (e->vs - e->vc) / m->series_resistance;
+    else e->current = e->dC * e->alpha_rate * e->vs + e->C * e->dvs + e->conductance * e->vs;
+    if (isfinite(e->force) && isfinite(e->v) && isfinite(e->u) && isfinite(e->current) && isfinite(e->load_accel)) return 0;
+    if (c->status == HASEL_OK)
+        c->status = hasel_error_set(c->err, HASEL_ESOLVER,
+                                    "non-finite state at t = %.9g s (alpha %g rad, force %g N, velocity %g m/s, current %g A)",
+                                    t, e->alpha, e->force, e->v, e->current);
+    return 1; /* recoverable for CVODES: it retries with a smaller step */
+}
+
+static int rhs(double t, N_Vector yv, N_Vector ydotv, void *user)
+{
+    run_ctx *c = user;
+    const double *y = N_VGetArrayPointer(yv);
+    double *yd = N_VGetArrayPointer(ydotv);
+    eval_t e;
+    int s = evaluate(c, t, y, &e);
+    if (s != 0) return s;
+    yd[0] = e.alpha_rate;
+    if (c->iy >= 0) yd[c->iy] = e.v;
+    if (c->iv >= 0) yd[c->iv] = e.load_accel;
+    if (c->iq >= 0) yd[c->iq] = e.current - e.conductance * e.vc;
+    return 0;
+}
+
+static int quad_rhs(double t, N_Vector yv, N_Vector qdot, void *user)
+{
+    run_ctx *c = user;
+    eval_t e;
+    int s = evaluate(c, t, N_VGetArrayPointer(yv), &e);
+    if (s != 0) return s;
+    double *qd = N_VGetArrayPointer(qdot);
+    const double p = e.vs * e.current;
+    qd[Q_SUPPLY] = p;
+    qd[Q_RETURNED] = p < 0.0 ? -p : 0.0;
+    qd[Q_SERIES] = (c->iq >= 0) ? e.current * e.current * c->m->series_resistance : 0.0;
+    for (size_t i = 0; i < c->m->neffects; ++i) qd[Q_EFFECTS + i] = e.loss_power[i];
+    return 0;
+}
+
+static int roots(double t, N_Vector yv, double *g, void *user)
+{
+    run_ctx *c = user;
+    const double *y = N_VGetArrayPointer(yv);
+    if (c->mode == HASEL_MODE_FREE) {
+        g[0] = y[0] - c->m->pouch.fibre.alpha0;
+        g[1] = c->m->pouch.alpha_end - y[0];
+        return 0;
+    }
+    eval_t e;
+    int s = evaluate(c, t, y, &e);
+    if (s != 0) return s;
+    /* Held: release when the net force turns away from the stop by more than a hair. The shift
+     * keeps g strictly signed at the restart, where CVODES ignores a root at the initial time. */
+    g[0] = c->mode == HASEL_MODE_HELD_REST ? e.f_cons - c->force_hair : e.f_cons + c->force_hair;
+    g[1] = 1.0;
+    return 0;
+}
+
+static void error_handler(int code, const char *module, const char *function, char *msg, void *user)
+{
+    run_ctx *c = user;
+    if (code < 0) hasel_error_set(c->err, HASEL_ESOLVER, "%s %s: %s", module, function, msg);
+}
+
+static int push_sample(hasel_transient_result *r, const hasel_sample *s, hasel_error *err)
+{
+    if (r->n == r->capacity) {
+        size_t cap = r->capacity ? 2 * r->capacity : 1024;
+        hasel_sample *p = realloc(r->samples, cap * sizeof *p);
+        if (p == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for %zu samples", cap);
+        r->samples = p;
+        r->capacity = cap;
+    }
+    r->samples[r->n++] = *s;
+    return HASEL_OK;
+}
+
+hasel_transient_result *hasel_transient_alloc(void)
+{
+    return calloc(1, sizeof(hasel_transient_result));
+}
+
+void hasel_transient_free(hasel_transient_result *r)
+{
+    if (r == NULL) return;
+    free(r->samples);
+    free(r);
+}
+
+/* The integrator and what it owns, freed together. */
+typedef struct {
+    SUNContext ctx;
+    void *mem;
+    N_Vector y, q, atol;
+    SUNMatrix A;
+    SUNLinearSolver LS;
+} integrator;
+
+static void integrator_free(integrator *in)
+{
+    if (in->mem) CVodeFree(&in->mem);
+    if (in->LS) SUNLinSolFree(in->LS);
+    if (in->A) SUNMatDestroy(in->A);
+    if (in->y) N_VDestroy(in->y);
+    if (in->q) N_VDestroy(in->q);
+    if (in->atol) N_VDestroy(in->atol);
+    if (in->ctx) SUNContext_Free(&in->ctx);
+}
+
+static void accumulate_stats(integrator *in, hasel_solver_stats *st)
+{
+    long n = 0, f = 0, e = 0, cf = 0;
+    CVodeGetNumSteps(in->mem, &n);
+    CVodeGetNumRhsEvals(in->mem, &f);
+    CVodeGetNumErrTestFails(in->mem, &e);
+    CVodeGetNumNonlinSolvConvFails(in->mem, &cf);
+    st->steps += n;
+    st->rhs_evals += f;
+    st->rejected += e + cf;
+}
+
+static int record(run_ctx *c, double t, const double *y, const double *q, hasel_transient_result *r, double h0)
+{
+    eval_t e;
+    if (evaluate(c, t, y, &e) != 0) return c->status ? c->status : HASEL_ESOLVER;
+    hasel_sample s = {
+        .time = t,
+        .source_voltage = e.vs,
+        .voltage = e.vc,
+        .charge = e.q,
+        .current = e.current,
+        .alpha = e.alpha,
+        .strain = e.x / h0,
+        .contraction = e.x,
+        .velocity = e.v,
+        .force = e.force,
+        .capacitance = e.C,
+        .supply_energy = q[Q_SUPPLY],
+        .field_energy = 0.5 * e.C * e.vc * e.vc,
+        .kinetic_energy = 0.5 * e.mass * e.v * e.v,
+        .mode = c->mode,
+    };
+    const double vals[] = {s.voltage, s.charge, s.current, s.alpha, s.velocity, s.force, s.supply_energy};
+    for (size_t i = 0; i < sizeof vals / sizeof vals[0]; ++i)
+        if (!isfinite(vals[i]))
+            return hasel_error_set(c->err, HASEL_ESOLVER, "non-finite state at t = %.9g s", t);
+    if (s.strain > r->max_strain) r->max_strain = s.strain;
+    if (fabs(s.current) > r->peak_current) r->peak_current = fabs(s.current);
+    if (c->m->monitor_breakdown && e.vc > 0.0) {
+        hasel_breakdown b;
+        hasel_breakdown_eval(&c->m->pouch, fabs(e.vc), &b);
+        double lowest = 0.0;
+        if (b.film_margin > 0.0 && (r->min_film_margin == 0.0 || b.film_margin < r->min_film_margin)) {
+            r->min_film_margin = b.film_margin;
+            lowest = 1.0;
+        }
+        if (b.liquid_margin > 0.0 && (r->min_liquid_margin == 0.0 || b.liquid_margin < r->min_liquid_margin)) {
+            r->min_liquid_margin = b.liquid_margin;
+            lowest = 1.0;
+        }
+        if (lowest > 0.0) r->min_margin_time = t;
+    }
+    return push_sample(r, &s, c->err);
+}
+
+/* Sets up CVODES for the current mode at (t, y, q). */
+static int start_integrator(integrator *in, run_ctx *c, const hasel_transient_options *o, double t, int first)
+{
+    int flag;
+    if (first) {
+        flag = CVodeInit(in->mem, rhs, t, in->y);
+        if (flag == CV_SUCCESS) flag = CVodeSVtolerances(in->mem, o->rtol, in->atol);
+        if (flag == CV_SUCCESS) flag = CVodeSetUserData(in->mem, c);
+        if (flag == CV_SUCCESS) flag = CVodeSetErrHandlerFn(in->mem, error_handler, c);
+        if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(in->mem, in->LS, in->A);
+        if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(in->mem, 1000000);
+        if (flag == CV_SUCCESS && o->max_step > 0.0) flag = CVodeSetMaxStep(in->mem, o->max_step);
+        if (flag == CV_SUCCESS) flag = CVodeRootInit(in->mem, 2, roots);
+        if (flag == CV_SUCCESS) flag = CVodeSetNoInactiveRootWarn(in->mem);
+        if (flag == CV_SUCCESS) flag = CVodeQuadInit(in->mem, quad_rhs, in->q);
+        if (flag == CV_SUCCESS) flag = CVodeQuadSStolerances(in->mem, o->rtol, o->atol * 1e-3);
+        if (flag == CV_SUCCESS) flag = CVodeSetQuadErrCon(in->mem, SUNTRUE);
+    } else {
+        flag = CVodeReInit(in->mem, t, in->y);
+        if (flag == CV_SUCCESS) flag = CVodeQuadReInit(in->mem, in->q);
+    }
+    /* Stops are approached from inside, and a held state is released in one direction only. */
+    int dir[2] = {-1, -1};
+    if (c->mode == HASEL_MODE_HELD_REST) dir[0] = +1;
+    if (flag == CV_SUCCESS) flag = CVodeSetRootDirection(in->mem, dir);
+    if (flag != CV_SUCCESS) return hasel_error_set(c->err, HASEL_ESOLVER, "CVODES set-up failed (flag %d)", flag);
+    return HASEL_OK;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* A jump of the ideal source with no series resistance moves charge C dV at once: the supply gives
+ * V+ C dV and a vanishing resistance takes 1/2 C dV^2 (the limit of any small resistance). */
+static void source_jump(const hasel_model *m, double C, double v_before, double v_after, double *q)
+{
+    const double dv = v_after - v_before;
+    /* A kink evaluated an ulp apart is no jump. */
+    if (fabs(dv) <= 1e-9 * fabs(m->drive.voltage) || m->series_resistance > 0.0) return;
+    const double e = v_after * C * dv;
+    q[Q_SUPPLY] += e;
+    if (e < 0.0) q[Q_RETURNED] -= e;
+    q[Q_SERIES] += 0.5 * C * dv * dv;
+}
+
+/* Handles a root: the new mode and state. */
+static int handle_event(run_ctx *c, double t, double *y, double *contact_loss)
+{
+    const hasel_model *m = c->m;
+    if (c->mode != HASEL_MODE_FREE) {
+        y[0] = stop_alpha(c); /* released: free again from the stop */
+        c->mode = HASEL_MODE_FREE;
+        return HASEL_OK;
+    }
+    const int at_end = y[0] >= 0.5 * (m->pouch.fibre.alpha0 + m->pouch.alpha_end);
+    /* Hold where the root was found, not at the nominal stop: moving alpha by the root tolerance
+     * would change C at fixed charge and unbalance the books. */
+    c->held_alpha = y[0];
+    if (m->inertial && !m->elastic_films) {
+        /* Rigid films: the stop catches the moving mass, perfectly inelastically. */
+        eval_t hit;
+        if (evaluate(c, t, y, &hit) != 0) return c->status ? c->status : HASEL_ESOLVER;
+        *contact_loss += 0.5 * hit.mass * y[c->iv] * y[c->iv];
+        y[c->iv] = 0.0;
+    }
+    c->mode = at_end ? HASEL_MODE_HELD_END : HASEL_MODE_HELD_REST;
+    /* Held only if the net force keeps it there; else it leaves at once. */
+    eval_t h;
+    if (evaluate(c, t, y, &h) != 0) return c->status ? c->status : HASEL_ESOLVER;
+    if ((at_end && h.f_cons < -c->force_hair) || (!at_end && h.f_cons > c->force_hair)) c->mode = HASEL_MODE_FREE;
+    return HASEL_OK;
+}
+
+int hasel_transient_run(const hasel_model *m, const hasel_transient_options *o, hasel_transient_result *r,
+                        hasel_error *err)
+{
+    if (!(o->t_end > 0.0) || o->samples < 2 || !(o->rtol > 0.0) || !(o->atol > 0.0))
+        return hasel_error_set(err, HASEL_EINVAL, "transient options: need t_end > 0, samples >= 2, rtol, atol > 0");
+    const double t0_wall = now_s();
+    r->n = 0;
+    memset(&r->books, 0, sizeof r->books);
+    memset(&r->stats, 0, sizeof r->stats);
+    r->max_strain = -INFINITY;
+    r->final_strain = r->peak_current = r->min_film_margin = r->min_liquid_margin = r->min_margin_time = 0.0;
+
+    run_ctx c = {m, HASEL_MODE_FREE, -1, -1, -1, 1, Q_EFFECTS + m->neffects, 0.0, 0.0, HASEL_OK, err};
+    c.force_hair = 1e-12 * (1.0 + m->load_force + m->count * hasel_force_kellaris(&m->pouch, m->pouch.fibre.alpha0,
+                                                                                    m->drive.voltage));
+    if (m->elastic_films) c.iy = c.n++;
+    if (m->inertial) c.iv = c.n++;
+    if (m->series_resistance > 0.0) c.iq = c.n++;
+    const double h0 = m->pouch.length0;
+
+    integrator in = {0};
+    int status = HASEL_OK;
+    if (SUNContext_Create(NULL, &in.ctx) != 0) return hasel_error_set(err, HASEL_ENOMEM, "cannot create SUNContext");
+    in.y = N_VNew_Serial(c.n, in.ctx);
+    in.atol = N_VNew_Serial(c.n, in.ctx);
+    in.q = N_VNew_Serial((sunindextype)c.nq, in.ctx);
+    in.A = in.y ? SUNDenseMatrix(c.n, c.n, in.ctx) : NULL;
+    in.LS = in.A ? SUNLinSol_Dense(in.y, in.A, in.ctx) : NULL;
+    in.mem = CVodeCreate(CV_BDF, in.ctx);
+    if (!in.y || !in.atol || !in.q || !in.A || !in.LS || !in.mem) {
+        integrator_free(&in);
+        return hasel_error_set(err, HASEL_ENOMEM, "cannot allocate the integrator");
+    }
+    double *y = N_VGetArrayPointer(in.y), *q = N_VGetArrayPointer(in.q), *at = N_VGetArrayPointer(in.atol);
+    hasel_capacitance_value cend;
+    status = m->capacitance->eval(&m->pouch, m->pouch.alpha_end, m->precision, &cend, err);
+    if (status != HASEL_OK) { integrator_free(&in); return status; }
+    const double q_ref = (m->count * cend.capacitance + m->stray_capacitance) * (m->drive.voltage > 0 ? m->drive.voltage : 1.0);
+    hasel_kinematics kend;
+    hasel_geometry_eval(&m->pouch, m->pouch.alpha_end, &kend);
+    at[0] = o->atol;
+    if (c.iy >= 0) at[c.iy] = o->atol * kend.contraction; /* m, relative to the stroke */
+    if (c.iv >= 0) at[c.iv] = o->atol;
+    if (c.iq >= 0) at[c.iq] = o->atol * q_ref;
+    for (size_t i = 0; i < c.nq; ++i) q[i] = 0.0;
+
+    /* Initial state: at rest; on the rest stop unless the source's first value already pulls. */
+    y[0] = m->pouch.fibre.alpha0;
+    if (c.iv >= 0) y[c.iv] = 0.0;
+    double v_start, dv_start;
+    hasel_drive_eval(&m->drive, 0.0, &v_start, &dv_start);
+    hasel_capacitance_value c0;
+    status = m->capacitance->eval(&m->pouch, m->pouch.fibre.alpha0, m->precision, &c0, err);
+    const double C0 = m->count * c0.capacitance + m->stray_capacitance;
+    if (c.iq >= 0) y[c.iq] = 0.0;
+    else source_jump(m, C0, 0.0, v_start, q);
+    /* The films carry the load at rest: stretched to T = F (K / (K + k)) with y = -F / (K + k). */
+    if (c.iy >= 0) y[c.iy] = -m->load_force / (m->load_stiffness + m->film_stiffness);
+    c.mode = HASEL_MODE_HELD_REST;
+    c.held_alpha = m->pouch.fibre.alpha0;
+    eval_t e_init;
+    if (status == HASEL_OK && evaluate(&c, 0.0, y, &e_init) != 0) status = c.status ? c.status : HASEL_ESOLVER;
+    if (status == HASEL_OK && e_init.f_cons > c.force_hair) c.mode = HASEL_MODE_FREE;
+    /* Books start from the state before t = 0: no field (a first jump of the source is booked by
+     * source_jump), the load where it hangs. */
+    const double x_init = e_init.x;
+    const double stretch_init = e_init.k.contraction - e_init.x;
+    const double elastic_init = 0.5 * m->film_stiffness * stretch_init * stretch_init;
+
+    double bp[3];
+    int nbp = hasel_drive_breakpoints(&m->drive, bp), ibp = 0;
+    double contact_loss = 0.0, t = 0.0;
+    size_t k_out = 1;
+    if (status == HASEL_OK) status = start_integrator(&in, &c, o, 0.0, 1);
+    if (status == HASEL_OK) status = record(&c, 0.0, y, q, r, h0);
+
+    while (status == HASEL_OK && t < o->t_end) {
+        while (ibp < nbp && bp[ibp] <= t) ++ibp;
+        const double t_bp = (ibp < nbp && bp[ibp] < o->t_end) ? bp[ibp] : o->t_end;
+        const double t_grid = o->t_end * (double)k_out / (double)(o->samples - 1);
+        const double target = fmin(t_grid, t_bp);
+        CVodeSetStopTime(in.mem, t_bp);
+        double tret = t;
+        int flag = CVode(in.mem, target, in.y, &tret, CV_NORMAL);
+        if (flag < 0) {
+            status = c.status ? c.status
+                              : hasel_error_set(err, HASEL_ESOLVER, "CVODES failed at t = %.9g s (flag %d)", tret, flag);
+            break;
+        }
+        CVodeGetQuad(in.mem, &tret, in.q);
+        t = tret;
+        if (flag == CV_ROOT_RETURN) {
+            if (++r->stats.events > MAX_EVENTS) {
+                status = hasel_error_set(err, HASEL_ESOLVER, "more than %d contact events by t = %.9g s (chatter)",
+                                         MAX_EVENTS, t);
+                break;
+            }
+            status = handle_event(&c, t, y, &contact_loss);
+            if (status == HASEL_OK) status = record(&c, t, y, q, r, h0);
+            accumulate_stats(&in, &r->stats);
+            if (status == HASEL_OK) status = start_integrator(&in, &c, o, t, 0);
+            r->stats.restarts++;
+            continue;
+        }
+        if (t < target) continue; /* not there yet (cannot happen in CV_NORMAL, kept for safety) */
+        if (target == t_grid) ++k_out;
+        if (t_bp == o->t_end && t >= o->t_end) {
+            status = record(&c, t, y, q, r, h0);
+            break;
+        }
+        if (target == t_bp) {
+            /* A kink (or jump) of the drive: restart the integrator there rather than step across it. */
+            double vb, va, dummy;
+            hasel_drive_eval(&m->drive, t * (1 - 1e-14), &vb, &dummy);
+            hasel_drive_eval(&m->drive, t, &va, &dummy);
+            eval_t e;
+            if (evaluate(&c, t, y, &e) != 0) { status = c.status ? c.status : HASEL_ESOLVER; break; }
+            source_jump(m, e.C, vb, va, q);
+            accumulate_stats(&in, &r->stats);
+            status = start_integrator(&in, &c, o, t, 0);
+            r->stats.restarts++;
+            ++ibp;
+        }
+        if (status == HASEL_OK) status = record(&c, t, y, q, r, h0);
+    }
+    if (status == HASEL_OK) {
+        accumulate_stats(&in, &r->stats);
+        eval_t e;
+        if (evaluate(&c, t, y, &e) != 0) status = c.status ? c.status : HASEL_ESOLVER;
+        hasel_energy_books *b = &r->books;
+        b->supply = q[Q_SUPPLY];
+        b->returned = q[Q_RETURNED];
+        b->stored = 0.5 * e.C * e.vc * e.vc;
+        b->mechanical = m->load_force * (e.x - x_init) + 0.5 * m->load_stiffness * (e.x * e.x - x_init * x_init);
+        b->kinetic = 0.5 * e.mass * e.v * e.v;
+        const double stretch = e.k.contraction - e.x;
+        b->elastic = 0.5 * m->film_stiffness * stretch * stretch - elastic_init;
+        b->loss_name[b->nlosses] = "series_resistance";
+        b->loss[b->nlosses++] = q[Q_SERIES];
+        for (size_t i = 0; i < m->neffects; ++i) {
+            if (m->effect[i]->loss == NULL) continue;
+            b->loss_name[b->nlosses] = m->effect[i]->loss;
+            b->loss[b->nlosses++] = q[Q_EFFECTS + i];
+        }
+        b->loss_name[b->nlosses] = "contact";
+        b->loss[b->nlosses++] = contact_loss;
+        /* Relative to the energy that flowed: the net supply can be a small difference of large
+         * flows (charging, then discharge back into the source). */
+        double rest = b->stored + b->mechanical + b->kinetic + b->elastic, scale = fabs(b->supply) + b->returned;
+        const double parts[] = {b->stored, b->mechanical, b->kinetic, b->elastic};
+        for (size_t i = 0; i < 4; ++i) scale = fmax(scale, fabs(parts[i]));
+        for (size_t i = 0; i < b->nlosses; ++i) {
+            rest += b->loss[i];
+            scale = fmax(scale, fabs(b->loss[i]));
+        }
+        b->balance_error_rel = scale > 0.0 ? fabs(b->supply - rest) / scale : 0.0;
+        r->final_strain = e.x / h0;
+    }
+    integrator_free(&in);
+    r->stats.wall_s = now_s() - t0_wall;
+    return status;
+}

@@ -1,0 +1,81 @@
+/* Time integration of a model (solve/model.h) with SUNDIALS CVODES: BDF, dense Newton, the stops as
+ * events (rootfinding), the energy books as quadratures. One run = one activation cycle of the
+ * drive; the result holds the sampled time series, the books and the solver statistics. */
+#ifndef HASEL_TRANSIENT_H
+#define HASEL_TRANSIENT_H
+
+#include <stddef.h>
+
+#include "model.h"
+
+typedef struct hasel_transient_options {
+    double rtol;     /* relative tolerance */
+    double atol;     /* absolute tolerance, scaled per state (rad; m/s; C by C_end V) */
+    double max_step; /* s, 0 = none */
+    double t_end;    /* s */
+    size_t samples;  /* evenly spaced output samples over [0, t_end] (>= 2); events are added */
+} hasel_transient_options;
+
+/* One output row. All quantities SI; force is the fibres' total electrostatic force. */
+typedef struct hasel_sample {
+    double time;            /* s */
+    double source_voltage;  /* V */
+    double voltage;         /* V across the fibres */
+    double charge;          /* C on fibres and stray capacitance */
+    double current;         /* A from the source */
+    double alpha;           /* rad */
+    double strain;          /* 1, of the load coordinate (negative when the films stretch) */
+    double contraction;     /* m, of the load coordinate */
+    double velocity;        /* m/s */
+    double force;           /* N */
+    double capacitance;     /* F, all fibres + stray */
+    double supply_energy;   /* J, net, since t = 0 */
+    double field_energy;    /* J */
+    double kinetic_energy;  /* J */
+    int mode;               /* enum hasel_contact_mode */
+} hasel_sample;
+
+enum hasel_contact_mode {
+    HASEL_MODE_FREE = 0,
+    HASEL_MODE_HELD_REST = 1,    /* rigid stop at alpha0 */
+    HASEL_MODE_HELD_END = 2      /* rigid stop at alpha_end */
+};
+
+#define HASEL_BOOKS_MAX_LOSSES 8
+
+typedef struct hasel_energy_books {
+    double supply;          /* J, net energy from the source */
+    double returned;        /* J, energy the source took back (>= 0; part of supply's net) */
+    double stored;          /* J, change of field energy */
+    double mechanical;      /* J, work done on the load (constant force and spring) */
+    double kinetic;         /* J, change of kinetic energy */
+    double elastic;         /* J, change of the films' elastic energy (film_compliance) */
+    size_t nlosses;
+    const char *loss_name[HASEL_BOOKS_MAX_LOSSES];
+    double loss[HASEL_BOOKS_MAX_LOSSES]; /* J */
+    double balance_error_rel; /* |supply - everything else| / the largest term */
+} hasel_energy_books;
+
+typedef struct hasel_solver_stats {
+    long steps, rhs_evals, rejected, events, restarts;
+    double wall_s;
+} hasel_solver_stats;
+
+typedef struct hasel_transient_result {
+    size_t n, capacity;
+    hasel_sample *samples;
+    hasel_energy_books books;
+    hasel_solver_stats stats;
+    double max_strain, final_strain, peak_current; /* 1, 1, A (absolute value) */
+    double min_film_margin, min_liquid_margin;      /* over the run (0 = unknown) */
+    double min_margin_time;                          /* s, when the smaller margin was lowest */
+} hasel_transient_result;
+
+hasel_transient_result *hasel_transient_alloc(void);
+void hasel_transient_free(hasel_transient_result *r);
+
+/* Integrates m from rest at t = 0 to opt->t_end into r (reset first). */
+int hasel_transient_run(const hasel_model *m, const hasel_transient_options *opt, hasel_transient_result *r,
+                        hasel_error *err);
+
+#endif

@@ -1,0 +1,47 @@
+#!/bin/sh
+# Regenerates reference-states.csv: the FreeFEM capacitance of the ten
+# reference states (two geometries x five zipping angles).
+#   REFINE=4 sh tests/validation/make-reference.sh   (default REFINE=4, ~1 min/state)
+# alpha_end solves le(alpha) = Le by bisection on [alpha0, pi/2]; when le
+# stays below Le up to pi/2 (the 'optimum' geometry) alpha_end = pi/2.
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+REFINE=${REFINE:-4}
+out="$here/reference-states.csv"
+tmp="$out.tmp.$$"
+trap 'rm -f "$tmp"' EXIT
+
+states() {
+    awk 'function lp(a) { return a * sqrt(2 * A / (a - sin(a) * cos(a))) }
+    function geom(name, Lp_, Le_, t, a0, ef, el, eo,    lo, hi, m, i, k, f, ae) {
+        Lp = Lp_; Le = Le_
+        A = Lp * Lp * (a0 - sin(a0) * cos(a0)) / (2 * a0 * a0)
+        pi2 = atan2(1, 0)
+        if (Lp - lp(pi2) < Le) ae = pi2
+        else {
+            lo = a0; hi = pi2
+            for (i = 0; i < 200; i++) { m = 0.5 * (lo + hi); if (Lp - lp(m) < Le) lo = m; else hi = m }
+            ae = 0.5 * (lo + hi)
+        }
+        split("0 0.25 0.5 0.75 0.95", f, " ")
+        for (k = 1; k <= 5; k++)
+            printf "%s %s %s %s %s %.14f %s %s %s\n", name, Lp_, Le_, t, a0, a0 + f[k] * (ae - a0), ef, el, eo
+    }
+    BEGIN {
+        geom("optimum",    "0.02", "0.01", "20e-6", 0.40,   2.2, 3.2, 1.0)
+        geom("validation", "0.02", "0.01", "18e-6", 0.2415, 2.2, 3.2, 1.0)
+    }'
+}
+
+echo "geometry,Lp_m,Le_m,t_m,alpha0_rad,alpha_rad,epsf,epsl,epso,C_per_width_F_per_m" > "$tmp"
+states | while read -r g Lp Le t a0 a ef el eo; do
+    start=$(date +%s)
+    C=$(FreeFem++-nw -v 0 "$here/capacitance2d.edp" -Lp "$Lp" -Le "$Le" -t "$t" \
+        -alpha0 "$a0" -alpha "$a" -epsf "$ef" -epsl "$el" -epso "$eo" \
+        -refine "$REFINE" 2>/dev/null | tail -n 1 | awk '$1 == "C_per_width_F_per_m" { print $2 }')
+    [ -n "$C" ] || { echo "FreeFEM failed for $g alpha=$a" >&2; exit 1; }
+    echo "$g alpha=$a C=$C ($(($(date +%s) - start)) s)" >&2
+    echo "$g,$Lp,$Le,$t,$a0,$a,$ef,$el,$eo,$C" >> "$tmp"
+done
+mv "$tmp" "$out"
+trap - EXIT
