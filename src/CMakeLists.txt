@@ -1,5 +1,6 @@
 # libhaselsim (all physics, files and reports) and the thin haselsim CLI.
 set(HASEL_LIB_SOURCES
+  circuit/ngspice_bridge.c circuit/netlist.c
   status.c units.c
   fibre/fibre.c fibre/geometry.c fibre/capacitance.c fibre/force.c fibre/breakdown.c fibre/energy.c
   muscle/muscle.c muscle/frechet.c
@@ -20,6 +21,9 @@ target_compile_definitions(haselsim PUBLIC _POSIX_C_SOURCE=200809L)
 target_link_libraries(haselsim PUBLIC PkgConfig::GSL
   PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
   SUNDIALS::sunlinsoldense_shared PkgConfig::INIH PkgConfig::CJSON m hasel_warnings)
+
+# The ngspice bridge (src/circuit/) is the only user of libngspice.
+target_link_libraries(haselsim PRIVATE PkgConfig::NGSPICE)
 
 add_executable(haselsim_cli cli/main.c cli/curve.c cli/run.c)
 set_target_properties(haselsim_cli PROPERTIES OUTPUT_NAME haselsim RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -21,6 +21,9 @@ hasel_add_test(test_scene scene/test_scene.c)
 hasel_add_test(test_curve analysis/test_curve.c)
 hasel_add_test(test_ringdown analysis/test_ringdown.c)
 hasel_add_test(test_capacitance_fe validation/test_capacitance_fe.c)
+# All ngspice bridge tests in one program: ngspice's state is global to the process.
+hasel_add_test(test_ngspice_bridge circuit/test_ngspice_bridge.c)
+hasel_add_test(test_netlist circuit/test_netlist.c)
 hasel_add_test(test_transient solve/test_transient.c)
 
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:haselsim_cli>

@@ -79,6 +79,26 @@ static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hase
     const double R = r + s, dR = dr + ds;
     const double L = log1p(s / r), dL = dR / R - dr / r;
 
+    /* The liquid lens between two circular arcs meeting at the front and at the far end is exactly
+     * a wedge of opening 2 alpha under the Moebius map w = z / (c - z) (front -> 0, far end -> inf):
+     * a point at arc length x from the front maps to |w| = sin(phi/2) / sin(alpha - phi/2),
+     * phi = 2 alpha x / lp. The strip's radii in that wedge give the moduli (docs/model.md 3.2). */
+    const double lp = k.free_length, dlp = k.dfree;
+    double s2 = r + s, ds2 = dr + ds;
+    if (s2 > lp - r) { /* an electrode reaching the far end: stop it a gap short of it */
+        s2 = lp - r;
+        ds2 = dlp - dr;
+    }
+    double Lm = 0.0, dLm = 0.0;
+    for (int end = 0; end < 2; ++end) {
+        const double x = end ? s2 : r, dx = end ? ds2 : dr, sign = end ? 1.0 : -1.0;
+        const double phi = 2.0 * alpha * x / lp;
+        const double dphi = 2.0 * x / lp + 2.0 * alpha * dx / lp - 2.0 * alpha * x * dlp / (lp * lp);
+        const double u1 = 0.5 * phi, u2 = alpha - 0.5 * phi;
+        Lm += sign * (log(sin(u1)) - log(sin(u2)));
+        dLm += sign * (0.5 * dphi / tan(u1) - (1.0 - 0.5 * dphi) / tan(u2));
+    }
+
     /* Inner wedge (opening 2 alpha): films in series with the liquid along each field arc. */
     const double el = f->eps_liquid, ef = f->eps_film;
     const double b = 2.0 * alpha / el, db = 2.0 / el;
@@ -96,15 +116,15 @@ static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hase
     const double p_out = HASEL_PI / (2.0 * (HASEL_PI - alpha));
     const double dp_out = HASEL_PI / (2.0 * (HASEL_PI - alpha) * (HASEL_PI - alpha));
     double g_in, dg_in, g_out, dg_out;
-    int st = hasel_capacitance_wedge(p_in * L, precision, &g_in, &dg_in, err);
-    if (st == HASEL_OK) st = hasel_capacitance_wedge(p_out * L, precision, &g_out, &dg_out, err);
+    int st = hasel_capacitance_wedge(p_in * Lm, precision, &g_in, &dg_in, err);
+    if (st == HASEL_OK) st = hasel_capacitance_wedge(p_out * Lm, precision, &g_out, &dg_out, err);
     if (st != HASEL_OK) return st;
 
     const double scale = HASEL_EPS0 * f->width;
     out->inner = scale * eps_in * g_in;
     out->outer = scale * f->eps_outer * g_out;
-    dC += scale * (deps_in * g_in + eps_in * dg_in * (dp_in * L + p_in * dL));
-    dC += scale * f->eps_outer * dg_out * (dp_out * L + p_out * dL);
+    dC += scale * (deps_in * g_in + eps_in * dg_in * (dp_in * Lm + p_in * dLm));
+    dC += scale * f->eps_outer * dg_out * (dp_out * Lm + p_out * dLm);
     out->capacitance = out->zipped + out->inner + out->outer;
     out->dcapacitance = dC;
     return HASEL_OK;

@@ -2,6 +2,8 @@
 # Regenerates reference-states.csv: the FreeFEM capacitance of the ten
 # reference states (two geometries x five zipping angles).
 #   REFINE=4 sh tests/validation/make-reference.sh   (default REFINE=4, ~1 min/state)
+#   sh tests/validation/make-reference.sh --states   (only list the states:
+#       geometry Lp Le t alpha0 alpha epsf epsl epso, one per line)
 # alpha_end solves le(alpha) = Le by bisection on [alpha0, pi/2]; when le
 # stays below Le up to pi/2 (the 'optimum' geometry) alpha_end = pi/2.
 set -eu
@@ -9,7 +11,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 REFINE=${REFINE:-4}
 out="$here/reference-states.csv"
 tmp="$out.tmp.$$"
-trap 'rm -f "$tmp"' EXIT
+trap 'rm -f "$tmp" "$tmp.states"' EXIT
 
 states() {
     awk 'function lp(a) { return a * sqrt(2 * A / (a - sin(a) * cos(a))) }
@@ -33,15 +35,24 @@ states() {
     }'
 }
 
+if [ "${1:-}" = "--states" ]; then states; trap - EXIT; exit 0; fi
+
 echo "geometry,Lp_m,Le_m,t_m,alpha0_rad,alpha_rad,epsf,epsl,epso,C_per_width_F_per_m" > "$tmp"
-states | while read -r g Lp Le t a0 a ef el eo; do
+states > "$tmp.states"
+# read from a file, not a pipe, so that 'exit' below leaves this shell
+while read -r g Lp Le t a0 a ef el eo; do
     start=$(date +%s)
     C=$(FreeFem++-nw -v 0 "$here/capacitance2d.edp" -Lp "$Lp" -Le "$Le" -t "$t" \
         -alpha0 "$a0" -alpha "$a" -epsf "$ef" -epsl "$el" -epso "$eo" \
         -refine "$REFINE" 2>/dev/null | tail -n 1 | awk '$1 == "C_per_width_F_per_m" { print $2 }')
-    [ -n "$C" ] || { echo "FreeFEM failed for $g alpha=$a" >&2; exit 1; }
+    if [ -z "$C" ]; then
+        echo "FreeFEM failed for $g alpha=$a" >&2
+        rm -f "$tmp.states"
+        exit 1
+    fi
     echo "$g alpha=$a C=$C ($(($(date +%s) - start)) s)" >&2
     echo "$g,$Lp,$Le,$t,$a0,$a,$ef,$el,$eo,$C" >> "$tmp"
-done
+done < "$tmp.states"
+rm -f "$tmp.states"
 mv "$tmp" "$out"
 trap - EXIT

@@ -11,8 +11,8 @@
 
 #define REFERENCE HASEL_SOURCE_DIR "/tests/validation/reference-states.csv"
 
-/* Worst deviation seen over the 10 states (docs/model.md, table "elliptic vs FE"), plus margin. */
-#define ELLIPTIC_TOLERANCE 0.05
+/* Worst deviation over the 10 states is 0.39 % (docs/model.md section 3.3); tolerance 0.5 %. */
+#define ELLIPTIC_TOLERANCE 0.005
 
 static void test_elliptic_against_fe(void **state)
 {

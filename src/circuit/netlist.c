@@ -1,0 +1,474 @@
+/* Netlist front end (see netlist.h): a line scanner that knows just enough SPICE to find fibre
+ * instances, subcircuit nesting, .control blocks and include lines. It must not evaluate anything
+ * (no parameters, no expressions): ngspice does that, and reports its own errors. */
+#include "netlist.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <unistd.h>
+
+#define NETLIST_MAX_BYTES (16u << 20)
+
+const char *const hasel_netlist_fibre_subckt[] = {
+    "* haselsim: hasel_fibre with its capacitance from haselsim (replaces " HASEL_NETLIST_STANDIN ")",
+    ".subckt hasel_fibre p n c0=100p rleak=1t rdrift=1t cdrift=0",
+    "* C(t) in farads is the voltage of node c, set by the bridge's source callback for v.<instance>.vcap.",
+    "* No DC value on an external source: ngspice 39 segfaults with one. c0 is the stand-in's, unused here.",
+    "Vcap c 0 external",
+    "Cf p n Q='v(c)*v(p,n)'",
+    "Rleak p n {rleak}",
+    "Rdrift p d {rdrift}",
+    "Cdrift d n {cdrift}",
+    ".ends hasel_fibre",
+    NULL};
+
+static const char *const fibre_params[] = {"c0", "rleak", "rdrift", "cdrift", NULL};
+
+typedef struct builder {
+    hasel_netlist *nl;
+    size_t cap_lines, cap_fibres;
+    const char *name; /* for messages */
+    const char *dir;  /* absolute folder for relative includes */
+} builder;
+
+static char *dup_range(const char *s, size_t n)
+{
+    char *d = malloc(n + 1);
+    if (d == NULL) return NULL;
+    memcpy(d, s, n);
+    d[n] = '\0';
+    return d;
+}
+
+static void lower(char *s)
+{
+    for (; *s; ++s) *s = (char)tolower((unsigned char)*s);
+}
+
+static int push_line(builder *b, char *owned, unsigned file_line, hasel_error *err)
+{
+    hasel_netlist *nl = b->nl;
+    if (owned == NULL) return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+    if (nl->n_lines == b->cap_lines) {
+        size_t cap = b->cap_lines ? 2 * b->cap_lines : 64;
+        char **l = realloc(nl->lines, cap * sizeof *l);
+        if (l == NULL) {
+            free(owned);
+            return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+        }
+        nl->lines = l;
+        unsigned *f = realloc(nl->file_line, cap * sizeof *f);
+        if (f == NULL) {
+            free(owned);
+            return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+        }
+        nl->file_line = f;
+        b->cap_lines = cap;
+    }
+    nl->lines[nl->n_lines] = owned;
+    nl->file_line[nl->n_lines] = file_line;
+    nl->n_lines++;
+    return HASEL_OK;
+}
+
+static int push_subckt(builder *b, hasel_error *err)
+{
+    for (const char *const *l = hasel_netlist_fibre_subckt; *l != NULL; ++l) {
+        int st = push_line(b, strdup(*l), 0, err);
+        if (st != HASEL_OK) return st;
+    }
+    return HASEL_OK;
+}
+
+/* Splits a logical line into tokens, with "a = b", "a= b" and "a =b" merged into "a=b" and the
+ * inline comments ngspice knows (";", " $", "//") cut off. Returns the token count (< max). */
+static size_t tokenize(char *line, char **tok, size_t max)
+{
+    char *cut = strchr(line, ';');
+    if (cut) *cut = '\0';
+    cut = strstr(line, "//");
+    if (cut) *cut = '\0';
+    for (char *p = line; *p; ++p)
+        if (*p == '$' && (p == line || isspace((unsigned char)p[-1]))) {
+            *p = '\0';
+            break;
+        }
+    size_t n = 0;
+    char *save = NULL;
+    for (char *p = strtok_r(line, " \t,", &save); p != NULL && n < max; p = strtok_r(NULL, " \t,", &save))
+        tok[n++] = p;
+    /* Merge "a" "=" "b" into "a=b": a later token is moved down to follow the previous one's
+     * text (tokens lie in order in the buffer, so nothing not yet read is overwritten). */
+    size_t m = 0;
+    for (size_t i = 0; i < n; ++i) {
+        if (m > 0 && (tok[i][0] == '=' || tok[m - 1][strlen(tok[m - 1]) - 1] == '=')) {
+            size_t a = strlen(tok[m - 1]);
+            memmove(tok[m - 1] + a, tok[i], strlen(tok[i]) + 1);
+            continue;
+        }
+        tok[m++] = tok[i];
+    }
+    return m;
+}
+
+static int is_fibre_param(const char *name, size_t len)
+{
+    for (const char *const *p = fibre_params; *p != NULL; ++p)
+        if (strlen(*p) == len && strncasecmp(*p, name, len) == 0) return 1;
+    return 0;
+}
+
+static int add_fibre(builder *b, char *logical, unsigned line, const char *subckt, hasel_error *err)
+{
+    char *tok[256];
+    size_t n = tokenize(logical, tok, 256);
+    if (n == 0) return HASEL_OK;
+    /* Instance parameters trail the subcircuit name; "params:" may precede them. */
+    size_t last = n;
+    while (last > 1 && (strchr(tok[last - 1], '=') != NULL || strcasecmp(tok[last - 1], "params:") == 0)) --last;
+    if (last < 2 || strcasecmp(tok[last - 1], "hasel_fibre") != 0) return HASEL_OK; /* not a fibre */
+    const char *inst = tok[0];
+    if (subckt != NULL)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s:%u: fibre %s is inside .subckt %s: place hasel_fibre instances at top level", b->name,
+                               line, inst, subckt);
+    size_t nodes = last - 2;
+    if (nodes != 2)
+        return hasel_error_set(err, HASEL_EPARSE, "%s:%u: %s: hasel_fibre takes two nodes (node+ node-), found %zu",
+                               b->name, line, inst, nodes);
+    char params[512] = "";
+    size_t plen = 0;
+    for (size_t i = last; i < n; ++i) {
+        if (strcasecmp(tok[i], "params:") == 0) continue;
+        const char *eq = strchr(tok[i], '=');
+        if (eq == NULL || eq == tok[i] || eq[1] == '\0')
+            return hasel_error_set(err, HASEL_EPARSE, "%s:%u: %s: malformed parameter '%s'", b->name, line, inst, tok[i]);
+        if (!is_fibre_param(tok[i], (size_t)(eq - tok[i])))
+            return hasel_error_set(err, HASEL_EPARSE,
+                                   "%s:%u: %s: unknown hasel_fibre parameter '%.*s' (known: c0 rleak rdrift cdrift)",
+                                   b->name, line, inst, (int)(eq - tok[i]), tok[i]);
+        int w = snprintf(params + plen, sizeof params - plen, "%s%s", plen ? " " : "", tok[i]);
+        if (w < 0 || (size_t)w >= sizeof params - plen)
+            return hasel_error_set(err, HASEL_EPARSE, "%s:%u: %s: parameters too long", b->name, line, inst);
+        plen += (size_t)w;
+    }
+    hasel_netlist *nl = b->nl;
+    for (size_t i = 0; i < nl->n_fibres; ++i)
+        if (strcasecmp(nl->fibres[i].instance, inst) == 0)
+            return hasel_error_set(err, HASEL_EINVAL, "%s:%u: fibre %s is already placed on line %u", b->name, line, inst,
+                                   nl->fibres[i].line);
+    if (nl->n_fibres == b->cap_fibres) {
+        size_t cap = b->cap_fibres ? 2 * b->cap_fibres : 8;
+        hasel_netlist_fibre *f = realloc(nl->fibres, cap * sizeof *f);
+        if (f == NULL) return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+        nl->fibres = f;
+        b->cap_fibres = cap;
+    }
+    hasel_netlist_fibre *f = &nl->fibres[nl->n_fibres];
+    memset(f, 0, sizeof *f);
+    f->line = line;
+    f->instance = strdup(inst);
+    f->node_p = strdup(tok[1]);
+    f->node_n = strdup(tok[2]);
+    f->params = strdup(params);
+    size_t sl = strlen(inst) + 8;
+    f->source = malloc(sl);
+    nl->n_fibres++; /* counted now so that free releases whatever was allocated */
+    if (!f->instance || !f->node_p || !f->node_n || !f->params || !f->source)
+        return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+    snprintf(f->source, sl, "v.%s.vcap", inst);
+    lower(f->source);
+    lower(f->node_p);
+    lower(f->node_n);
+    return HASEL_OK;
+}
+
+/* An include line: drops the stand-in (inserting haselsim's subcircuit once), makes a relative
+ * path absolute, leaves a ".lib section" header alone. */
+static int include_line(builder *b, const char *directive, const char *rest, const char *raw, unsigned line,
+                        hasel_error *err)
+{
+    while (isspace((unsigned char)*rest)) ++rest;
+    const char *p = rest, *path;
+    size_t plen;
+    char quote = 0;
+    if (*p == '"' || *p == '\'') {
+        quote = *p++;
+        path = p;
+        const char *end = strchr(p, quote);
+        if (end == NULL) return hasel_error_set(err, HASEL_EPARSE, "%s:%u: unterminated quote in %s", b->name, line, directive);
+        plen = (size_t)(end - path);
+        p = end + 1;
+    } else {
+        path = p;
+        while (*p && !isspace((unsigned char)*p)) ++p;
+        plen = (size_t)(p - path);
+    }
+    const char *tail = p;
+    while (isspace((unsigned char)*tail)) ++tail;
+    int is_lib = strcasecmp(directive, ".lib") == 0;
+    if (plen == 0) return hasel_error_set(err, HASEL_EPARSE, "%s:%u: %s without a file name", b->name, line, directive);
+    if (is_lib && *tail == '\0' && !quote) return push_line(b, strdup(raw), line, err); /* section header */
+    const char *base = path;
+    for (size_t i = 0; i < plen; ++i)
+        if (path[i] == '/') base = path + i + 1;
+    size_t blen = plen - (size_t)(base - path);
+    if (blen == strlen(HASEL_NETLIST_STANDIN) && strncmp(base, HASEL_NETLIST_STANDIN, blen) == 0) {
+        int first = !b->nl->standin_included;
+        b->nl->standin_included = 1;
+        return first ? push_subckt(b, err) : HASEL_OK;
+    }
+    if (path[0] == '/') return push_line(b, strdup(raw), line, err);
+    size_t need = strlen(directive) + strlen(b->dir) + plen + strlen(tail) + 8;
+    char *text = malloc(need);
+    if (text == NULL) return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+    snprintf(text, need, "%s \"%s/%.*s\"%s%s", directive, b->dir, (int)plen, path, *tail ? " " : "", tail);
+    return push_line(b, text, line, err);
+}
+
+static int prepare(builder *b, const char *text, hasel_error *err)
+{
+    hasel_netlist *nl = b->nl;
+    const char *p = text;
+    unsigned lineno = 0;
+    int depth = 0, in_control = 0, ended = 0;
+    char subckt_name[128] = "";
+    if (*p == '\0') return hasel_error_set(err, HASEL_EPARSE, "%s: empty netlist", b->name);
+    while (*p != '\0' && !ended) {
+        /* One logical line: a physical line plus its '+' continuations. */
+        const char *start = p;
+        const char *eol = strchr(p, '\n');
+        size_t len = eol ? (size_t)(eol - p) : strlen(p);
+        unsigned first_line = ++lineno;
+        p = eol ? eol + 1 : p + len;
+        size_t rlen = len;
+        while (rlen > 0 && start[rlen - 1] == '\r') --rlen;
+        if (first_line == 1) { /* the title line, whatever it holds */
+            int st = push_line(b, dup_range(start, rlen), first_line, err);
+            if (st != HASEL_OK) return st;
+            continue;
+        }
+        char *logical = dup_range(start, rlen);
+        if (logical == NULL) return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+        /* raw physical lines of this logical line, kept as written */
+        char *raws[64];
+        unsigned raw_lines[64];
+        size_t n_raw = 0;
+        raws[n_raw] = dup_range(start, rlen);
+        raw_lines[n_raw++] = first_line;
+        while (*p != '\0') {
+            const char *q = p;
+            while (*q == ' ' || *q == '\t') ++q;
+            if (*q != '+') break;
+            const char *e2 = strchr(p, '\n');
+            size_t l2 = e2 ? (size_t)(e2 - p) : strlen(p);
+            size_t r2 = l2;
+            while (r2 > 0 && p[r2 - 1] == '\r') --r2;
+            ++lineno;
+            if (n_raw < 64) {
+                raws[n_raw] = dup_range(p, r2);
+                raw_lines[n_raw++] = lineno;
+            }
+            size_t cl = strlen(logical);
+            size_t add = r2 - (size_t)(q + 1 - p);
+            char *grown = realloc(logical, cl + add + 2);
+            if (grown == NULL) {
+                free(logical);
+                for (size_t i = 0; i < n_raw; ++i) free(raws[i]);
+                return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+            }
+            logical = grown;
+            logical[cl] = ' ';
+            memcpy(logical + cl + 1, q + 1, add);
+            logical[cl + 1 + add] = '\0';
+            p = e2 ? e2 + 1 : p + l2;
+        }
+        int st = HASEL_OK, keep_raw = 1;
+        for (size_t i = 0; i < n_raw; ++i)
+            if (raws[i] == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+        const char *l = logical;
+        while (isspace((unsigned char)*l)) ++l;
+        char word[32] = "";
+        if (st == HASEL_OK && *l == '.') {
+            size_t w = 0;
+            while (l[w] && !isspace((unsigned char)l[w]) && w < sizeof word - 1) {
+                word[w] = (char)tolower((unsigned char)l[w]);
+                ++w;
+            }
+            word[w] = '\0';
+            const char *rest = l + w;
+            if (in_control) {
+                if (strcmp(word, ".endc") == 0) in_control = 0;
+            } else if (strcmp(word, ".control") == 0) {
+                in_control = 1;
+                nl->has_control = 1;
+            } else if (strcmp(word, ".subckt") == 0) {
+                char name[128] = "";
+                if (sscanf(rest, "%127s", name) == 1 && strcasecmp(name, "hasel_fibre") == 0)
+                    st = hasel_error_set(err, HASEL_EINVAL,
+                                         "%s:%u: the netlist defines hasel_fibre itself: include %s instead, so that "
+                                         "haselsim can replace it",
+                                         b->name, first_line, HASEL_NETLIST_STANDIN);
+                if (depth++ == 0) snprintf(subckt_name, sizeof subckt_name, "%s", name);
+            } else if (strcmp(word, ".ends") == 0) {
+                if (depth > 0 && --depth == 0) subckt_name[0] = '\0';
+            } else if (strcmp(word, ".include") == 0 || strcmp(word, ".inc") == 0 || strcmp(word, ".lib") == 0) {
+                keep_raw = 0;
+                st = include_line(b, word, rest, logical, first_line, err);
+            } else if (strcmp(word, ".end") == 0 && depth == 0) {
+                keep_raw = 0;
+                ended = 1;
+            }
+        } else if (st == HASEL_OK && !in_control && (*l == 'x' || *l == 'X')) {
+            char *scratch = strdup(l);
+            if (scratch == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+            else st = add_fibre(b, scratch, first_line, depth > 0 ? subckt_name : NULL, err);
+            free(scratch);
+        }
+        for (size_t i = 0; i < n_raw; ++i) {
+            if (st == HASEL_OK && keep_raw) {
+                st = push_line(b, raws[i], raw_lines[i], err);
+            } else {
+                free(raws[i]);
+            }
+        }
+        free(logical);
+        if (st != HASEL_OK) return st;
+    }
+    if (in_control) return hasel_error_set(err, HASEL_EPARSE, "%s: .control block without .endc", b->name);
+    if (depth > 0) return hasel_error_set(err, HASEL_EPARSE, "%s: .subckt %s without .ends", b->name, subckt_name);
+    if (nl->n_fibres == 0)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: no fibre: place at least one `X<name> <node+> <node-> hasel_fibre` at top level",
+                               b->name);
+    int st = HASEL_OK;
+    if (!nl->standin_included) st = push_subckt(b, err);
+    if (st == HASEL_OK) st = push_line(b, strdup(".end"), 0, err);
+    return st;
+}
+
+/* dir made absolute against the current directory (the bridge runs ngspice elsewhere). */
+static char *absolute_dir(const char *dir)
+{
+    if (dir != NULL && dir[0] == '/') return strdup(dir);
+    char cwd[PATH_MAX];
+    if (getcwd(cwd, sizeof cwd) == NULL) return NULL;
+    if (dir == NULL || strcmp(dir, ".") == 0) return strdup(cwd);
+    size_t n = strlen(cwd) + strlen(dir) + 2;
+    char *abs = malloc(n);
+    if (abs != NULL) snprintf(abs, n, "%s/%s", cwd, dir);
+    return abs;
+}
+
+int hasel_netlist_parse(const char *text, const char *name, const char *dir, hasel_netlist **out, hasel_error *err)
+{
+    if (out == NULL || text == NULL) return hasel_error_set(err, HASEL_EINVAL, "netlist: NULL argument");
+    *out = NULL;
+    if (name == NULL) name = "netlist";
+    char *absdir = absolute_dir(dir);
+    if (absdir == NULL)
+        return hasel_error_set(err, HASEL_EIO, "%s: cannot resolve the folder %s: %s", name, dir ? dir : ".",
+                               strerror(errno));
+    hasel_netlist *nl = calloc(1, sizeof *nl);
+    if (nl == NULL) {
+        free(absdir);
+        return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", name);
+    }
+    nl->path = strdup(name);
+    builder b = {nl, 0, 0, name, absdir};
+    int st = nl->path ? prepare(&b, text, err) : hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", name);
+    free(absdir);
+    if (st != HASEL_OK) {
+        hasel_netlist_free(nl);
+        return st;
+    }
+    *out = nl;
+    return HASEL_OK;
+}
+
+int hasel_netlist_read(const char *path, hasel_netlist **out, hasel_error *err)
+{
+    if (out == NULL || path == NULL) return hasel_error_set(err, HASEL_EINVAL, "netlist: NULL argument");
+    *out = NULL;
+    FILE *f = fopen(path, "rb");
+    if (f == NULL)
+        return hasel_error_set(err, errno == ENOENT ? HASEL_ENOENT : HASEL_EIO, "%s: cannot open: %s", path,
+                               strerror(errno));
+    size_t cap = 8192, len = 0;
+    char *text = malloc(cap);
+    int st = text ? HASEL_OK : hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", path);
+    while (st == HASEL_OK) {
+        if (len + 1 >= cap) {
+            if (cap >= NETLIST_MAX_BYTES) {
+                st = hasel_error_set(err, HASEL_EINVAL, "%s: larger than %u bytes", path, NETLIST_MAX_BYTES);
+                break;
+            }
+            char *grown = realloc(text, 2 * cap);
+            if (grown == NULL) {
+                st = hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", path);
+                break;
+            }
+            text = grown;
+            cap *= 2;
+        }
+        size_t got = fread(text + len, 1, cap - 1 - len, f);
+        len += got;
+        if (got == 0) {
+            if (ferror(f)) st = hasel_error_set(err, HASEL_EIO, "%s: read error", path);
+            break;
+        }
+    }
+    fclose(f);
+    if (st == HASEL_OK && memchr(text, '\0', len) != NULL)
+        st = hasel_error_set(err, HASEL_EPARSE, "%s: not a text file (NUL byte)", path);
+    if (st != HASEL_OK) {
+        free(text);
+        return st;
+    }
+    text[len] = '\0';
+    /* Relative includes resolve against the netlist's folder, as ngspice itself does. */
+    char *dir = strdup(path);
+    if (dir == NULL) {
+        free(text);
+        return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", path);
+    }
+    char *slash = strrchr(dir, '/');
+    if (slash == NULL) strcpy(dir, ".");
+    else if (slash == dir) dir[1] = '\0';
+    else *slash = '\0';
+    st = hasel_netlist_parse(text, path, dir, out, err);
+    free(dir);
+    free(text);
+    return st;
+}
+
+void hasel_netlist_free(hasel_netlist *nl)
+{
+    if (nl == NULL) return;
+    for (size_t i = 0; i < nl->n_lines; ++i) free(nl->lines[i]);
+    free(nl->lines);
+    free(nl->file_line);
+    for (size_t i = 0; i < nl->n_fibres; ++i) {
+        free(nl->fibres[i].instance);
+        free(nl->fibres[i].source);
+        free(nl->fibres[i].node_p);
+        free(nl->fibres[i].node_n);
+        free(nl->fibres[i].params);
+    }
+    free(nl->fibres);
+    free(nl->path);
+    free(nl);
+}
+
+long hasel_netlist_fibre_index(const hasel_netlist *nl, const char *source)
+{
+    if (nl == NULL || source == NULL) return -1;
+    for (size_t i = 0; i < nl->n_fibres; ++i)
+        if (strcasecmp(nl->fibres[i].source, source) == 0) return (long)i;
+    return -1;
+}

@@ -1,0 +1,60 @@
+/* A SPICE netlist prepared for haselsim: read the file, find the fibres it places by the
+ * documented convention (docs/netlists.md), replace the stand-in fibre subcircuit by haselsim's
+ * own (capacitance from an `external` source), make include paths absolute. Text only: nothing
+ * here talks to ngspice (ngspice_bridge.h does) and nothing of the netlist is executed.
+ *
+ * Convention: each fibre is a top-level instance `X<name> <node+> <node-> hasel_fibre [params]`;
+ * the netlist pulls the stand-in definition in with `.include hasel_fibre_standin.lib` (a fixed
+ * 100 pF, so that the netlist also runs alone in ngspice). Instance parameters, the same in the
+ * stand-in and in haselsim's subcircuit: c0 (stand-in capacitance, F; ignored by haselsim),
+ * rleak (leakage, ohm), rdrift and cdrift (the series RC drift branch, ohm and F; cdrift = 0, the
+ * default, turns it off). */
+#ifndef HASEL_NETLIST_H
+#define HASEL_NETLIST_H
+
+#include <stddef.h>
+
+#include "../status.h"
+
+/* The file name of the stand-in library a netlist includes. */
+#define HASEL_NETLIST_STANDIN "hasel_fibre_standin.lib"
+
+typedef struct hasel_netlist_fibre {
+    char *instance; /* as written, e.g. "Xf1" */
+    char *source;   /* the external source ngspice asks the bridge for: "v.xf1.vcap" */
+    char *node_p;   /* lower case, as ngspice names them */
+    char *node_n;
+    char *params;   /* instance parameters as written, normalised to "name=value ..." ("" if none) */
+    unsigned line;  /* 1-based line of the instance in the file */
+} hasel_netlist_fibre;
+
+typedef struct hasel_netlist {
+    char *path;                 /* as given (used in messages) */
+    char **lines;               /* the prepared netlist: title first, ".end" last; pass to hasel_spice_load */
+    size_t n_lines;
+    unsigned *file_line;        /* file line of each prepared line; 0 for lines haselsim inserted */
+    hasel_netlist_fibre *fibres;
+    size_t n_fibres;
+    int standin_included;       /* the netlist included the stand-in (and it was replaced) */
+    int has_control;            /* a .control block is present: ngspice would execute it on loading */
+} hasel_netlist;
+
+/* haselsim's hasel_fibre subcircuit, NULL-terminated lines (what replaces the stand-in). */
+extern const char *const hasel_netlist_fibre_subckt[];
+
+/* Reads and prepares a netlist file. Errors: HASEL_ENOENT / HASEL_EIO (file), HASEL_EPARSE
+ * ("file:line: ..." for malformed fibre instances or include lines), HASEL_EINVAL for a netlist
+ * with no fibre, a fibre inside a .subckt, a duplicate instance or its own hasel_fibre definition. */
+int hasel_netlist_read(const char *path, hasel_netlist **out, hasel_error *err);
+
+/* The same from text in memory; name is used in messages, dir resolves relative include paths
+ * (NULL: the current directory). */
+int hasel_netlist_parse(const char *text, const char *name, const char *dir, hasel_netlist **out, hasel_error *err);
+
+void hasel_netlist_free(hasel_netlist *nl);
+
+/* Index of the fibre whose external source ngspice calls `source` (as passed to the bridge's
+ * source callback), or -1 if it is not a fibre's. */
+long hasel_netlist_fibre_index(const hasel_netlist *nl, const char *source);
+
+#endif

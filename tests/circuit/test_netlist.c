@@ -1,0 +1,165 @@
+/* Netlist front end: fibre instances found and checked with file:line, the stand-in include
+ * replaced by haselsim's hasel_fibre, relative includes made absolute, the shipped netlists read.
+ * Text only: no ngspice here (tests/circuit/test_ngspice_bridge.c runs the netlists). */
+#include "testutil.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "circuit/netlist.h"
+
+#ifndef HASEL_SOURCE_DIR
+#define HASEL_SOURCE_DIR "."
+#endif
+
+static hasel_netlist *parse_ok(const char *text)
+{
+    hasel_netlist *nl = NULL;
+    hasel_error err = {0};
+    int st = hasel_netlist_parse(text, "t.cir", "/some/dir", &nl, &err);
+    if (st != HASEL_OK) print_error("%s\n", err.message);
+    assert_int_equal(st, HASEL_OK);
+    return nl;
+}
+
+static void parse_fails(const char *text, int status, const char *message)
+{
+    hasel_netlist *nl = NULL;
+    hasel_error err = {0};
+    assert_int_equal(hasel_netlist_parse(text, "t.cir", "/some/dir", &nl, &err), status);
+    assert_null(nl);
+    if (strstr(err.message, message) == NULL) {
+        print_error("message '%s' lacks '%s'\n", err.message, message);
+        fail();
+    }
+}
+
+static size_t count_lines(const hasel_netlist *nl, const char *text)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < nl->n_lines; ++i)
+        if (strcmp(nl->lines[i], text) == 0) n++;
+    return n;
+}
+
+static void test_fibres_and_replacement(void **state)
+{
+    (void)state;
+    hasel_netlist *nl = parse_ok("* title line\n"
+                                 ".include hasel_fibre_standin.lib\n"
+                                 ".include models/diodes.lib\n"
+                                 ".lib \"/abs/lib file.lib\" tt\n"
+                                 "V1 bus 0 PWL(0 0 40m 8k)\r\n"
+                                 "* a comment with X9 a b hasel_fibre in it\n"
+                                 "Xf1 bus 0 hasel_fibre\n"
+                                 "XF2 bus\n"
+                                 "+ 0 HASEL_FIBRE rleak = 2t ; leakier\n"
+                                 "Xch3 ch3 0 hasel_fibre params: cdrift=20p rdrift=10g\n"
+                                 "Xother a b mysub\n"
+                                 ".tran 10u 100m\n"
+                                 ".end\n"
+                                 "anything after .end is ignored\n");
+    assert_int_equal(nl->n_fibres, 3);
+    assert_string_equal(nl->fibres[0].instance, "Xf1");
+    assert_string_equal(nl->fibres[0].source, "v.xf1.vcap");
+    assert_string_equal(nl->fibres[0].node_p, "bus");
+    assert_string_equal(nl->fibres[0].node_n, "0");
+    assert_string_equal(nl->fibres[0].params, "");
+    assert_int_equal(nl->fibres[0].line, 7);
+    assert_string_equal(nl->fibres[1].source, "v.xf2.vcap");
+    assert_string_equal(nl->fibres[1].params, "rleak=2t");
+    assert_int_equal(nl->fibres[1].line, 8);
+    assert_string_equal(nl->fibres[2].node_p, "ch3");
+    assert_string_equal(nl->fibres[2].params, "cdrift=20p rdrift=10g");
+    assert_true(nl->standin_included);
+    assert_false(nl->has_control);
+    assert_int_equal(hasel_netlist_fibre_index(nl, "v.xf2.vcap"), 1);
+    assert_int_equal(hasel_netlist_fibre_index(nl, "v.xother.vcap"), -1);
+    /* The stand-in include is gone, haselsim's subcircuit is in its place, exactly once. */
+    assert_int_equal(count_lines(nl, ".include hasel_fibre_standin.lib"), 0);
+    assert_int_equal(count_lines(nl, "Vcap c 0 external"), 1);
+    assert_int_equal(count_lines(nl, hasel_netlist_fibre_subckt[1]), 1);
+    assert_string_equal(nl->lines[0], "* title line");
+    assert_string_equal(nl->lines[nl->n_lines - 1], ".end");
+    /* Relative includes now point into the netlist's folder; absolute ones are untouched. */
+    assert_int_equal(count_lines(nl, ".include \"/some/dir/models/diodes.lib\""), 1);
+    assert_int_equal(count_lines(nl, ".lib \"/abs/lib file.lib\" tt"), 1);
+    /* Lines kept as written (CR stripped), continuations included; file lines recorded. */
+    assert_int_equal(count_lines(nl, "V1 bus 0 PWL(0 0 40m 8k)"), 1);
+    assert_int_equal(count_lines(nl, "+ 0 HASEL_FIBRE rleak = 2t ; leakier"), 1);
+    assert_int_equal(count_lines(nl, "anything after .end is ignored"), 0);
+    for (size_t i = 0; i < nl->n_lines; ++i)
+        if (strcmp(nl->lines[i], "Xch3 ch3 0 hasel_fibre params: cdrift=20p rdrift=10g") == 0)
+            assert_int_equal(nl->file_line[i], 10);
+    hasel_netlist_free(nl);
+}
+
+static void test_no_include_and_control(void **state)
+{
+    (void)state;
+    /* Without the stand-in include haselsim's subcircuit goes just before .end. */
+    hasel_netlist *nl = parse_ok("title\nX1 p 0 hasel_fibre\nV1 p 0 1\n.control\nX2 a b hasel_fibre\n.endc\n");
+    assert_int_equal(nl->n_fibres, 1); /* lines inside .control are commands, not instances */
+    assert_true(nl->has_control);
+    assert_false(nl->standin_included);
+    assert_string_equal(nl->lines[nl->n_lines - 2], ".ends hasel_fibre");
+    assert_string_equal(nl->lines[nl->n_lines - 1], ".end");
+    assert_int_equal(nl->file_line[nl->n_lines - 1], 0);
+    hasel_netlist_free(nl);
+}
+
+static void test_refusals(void **state)
+{
+    (void)state;
+    parse_fails("title\nV1 p 0 1\nR1 p 0 1k\n.end\n", HASEL_EINVAL, "t.cir: no fibre");
+    parse_fails("title\n.subckt bank a b\nX1 a b hasel_fibre\n.ends\nXb p 0 bank\n", HASEL_EINVAL,
+                "t.cir:3: fibre X1 is inside .subckt bank");
+    parse_fails("title\nX1 p q 0 hasel_fibre\n", HASEL_EPARSE, "t.cir:2: X1: hasel_fibre takes two nodes");
+    parse_fails("title\nX1 p 0 hasel_fibre cap=1p\n", HASEL_EPARSE, "t.cir:2: X1: unknown hasel_fibre parameter 'cap'");
+    parse_fails("title\nX1 p 0 hasel_fibre\nx1 q 0 hasel_fibre\n", HASEL_EINVAL,
+                "t.cir:3: fibre x1 is already placed on line 2");
+    parse_fails("title\n.subckt hasel_fibre p n\nC1 p n 1n\n.ends\nX1 p 0 hasel_fibre\n", HASEL_EINVAL,
+                "t.cir:2: the netlist defines hasel_fibre itself");
+    parse_fails("title\n.include\nX1 p 0 hasel_fibre\n", HASEL_EPARSE, "t.cir:2: .include without a file name");
+    parse_fails("", HASEL_EPARSE, "empty netlist");
+    hasel_netlist *nl = NULL;
+    hasel_error err = {0};
+    assert_int_equal(hasel_netlist_read("/nonexistent/x.cir", &nl, &err), HASEL_ENOENT);
+    assert_non_null(strstr(err.message, "/nonexistent/x.cir"));
+}
+
+static void test_shipped_netlists(void **state)
+{
+    (void)state;
+    const char *files[] = {"ideal-ramp.cir", "hv-dcdc-optocoupler.cir", "polarity-reversal.cir", "switching-boost.cir"};
+    const char *node_p[] = {"fp", "fp", "fa", "fp"};
+    const char *node_n[] = {"0", "0", "fb", "0"};
+    for (size_t i = 0; i < 4; ++i) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/netlists/%s", HASEL_SOURCE_DIR, files[i]);
+        hasel_netlist *nl = NULL;
+        hasel_error err = {0};
+        int st = hasel_netlist_read(path, &nl, &err);
+        if (st != HASEL_OK) print_error("%s\n", err.message);
+        assert_int_equal(st, HASEL_OK);
+        assert_int_equal(nl->n_fibres, 1);
+        assert_string_equal(nl->fibres[0].source, "v.x1.vcap");
+        assert_string_equal(nl->fibres[0].node_p, node_p[i]);
+        assert_string_equal(nl->fibres[0].node_n, node_n[i]);
+        assert_true(nl->standin_included);
+        assert_false(nl->has_control);
+        assert_string_equal(nl->lines[nl->n_lines - 1], ".end");
+        hasel_netlist_free(nl);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_fibres_and_replacement),
+        cmocka_unit_test(test_no_include_and_control),
+        cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_shipped_netlists),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
