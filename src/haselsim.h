@@ -24,5 +24,7 @@
 #include "report/outfile.h"
 #include "report/plot.h"
 #include "report/curve_report.h"
+#include "circuit/ngspice_bridge.h"
+#include "circuit/netlist.h"
 
 #endif

@@ -23,6 +23,8 @@ hasel_add_test(test_ringdown analysis/test_ringdown.c)
 hasel_add_test(test_capacitance_fe validation/test_capacitance_fe.c)
 # All ngspice bridge tests in one program: ngspice's state is global to the process.
 hasel_add_test(test_ngspice_bridge circuit/test_ngspice_bridge.c)
+set_tests_properties(test_ngspice_bridge PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 hasel_add_test(test_netlist circuit/test_netlist.c)
 hasel_add_test(test_transient solve/test_transient.c)
 
