@@ -48,4 +48,7 @@ add_executable(bench_effects bench/bench_effects.c)
 target_include_directories(bench_effects PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(bench_effects PRIVATE haselsim m hasel_warnings)
 
-add_test(NAME install_and_link COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check-install.sh ${PROJECT_BINARY_DIR})
+# Packaging, not memory: a consumer program built without sanitizers cannot load an ASan library.
+if(NOT HASEL_SANITIZE)
+  add_test(NAME install_and_link COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check-install.sh ${PROJECT_BINARY_DIR})
+endif()

@@ -76,6 +76,12 @@ static int push_line(builder *b, char *owned, unsigned file_line, hasel_error *e
     return HASEL_OK;
 }
 
+/* Takes back the lines pushed since mark. */
+static void pop_to(builder *b, size_t mark)
+{
+    while (b->nl->n_lines > mark) free(b->nl->lines[--b->nl->n_lines]);
+}
+
 static int push_subckt(builder *b, hasel_error *err)
 {
     for (const char *const *l = hasel_netlist_fibre_subckt; *l != NULL; ++l) {
@@ -255,13 +261,10 @@ static int prepare(builder *b, const char *text, hasel_error *err)
         }
         char *logical = dup_range(start, rlen);
         if (logical == NULL) return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
-        /* raw physical lines of this logical line, kept as written */
-        char *raws[64];
-        unsigned raw_lines[64];
-        size_t n_raw = 0;
-        raws[n_raw] = dup_range(start, rlen);
-        raw_lines[n_raw++] = first_line;
-        while (*p != '\0') {
+        /* The physical lines go out as written; an include or .end line is taken back below. */
+        size_t mark = nl->n_lines;
+        int st = push_line(b, dup_range(start, rlen), first_line, err);
+        while (st == HASEL_OK && *p != '\0') {
             const char *q = p;
             while (*q == ' ' || *q == '\t') ++q;
             if (*q != '+') break;
@@ -270,17 +273,14 @@ static int prepare(builder *b, const char *text, hasel_error *err)
             size_t r2 = l2;
             while (r2 > 0 && p[r2 - 1] == '\r') --r2;
             ++lineno;
-            if (n_raw < 64) {
-                raws[n_raw] = dup_range(p, r2);
-                raw_lines[n_raw++] = lineno;
-            }
+            st = push_line(b, dup_range(p, r2), lineno, err);
+            if (st != HASEL_OK) break;
             size_t cl = strlen(logical);
             size_t add = r2 - (size_t)(q + 1 - p);
             char *grown = realloc(logical, cl + add + 2);
             if (grown == NULL) {
-                free(logical);
-                for (size_t i = 0; i < n_raw; ++i) free(raws[i]);
-                return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+                st = hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+                break;
             }
             logical = grown;
             logical[cl] = ' ';
@@ -288,9 +288,6 @@ static int prepare(builder *b, const char *text, hasel_error *err)
             logical[cl + 1 + add] = '\0';
             p = e2 ? e2 + 1 : p + l2;
         }
-        int st = HASEL_OK, keep_raw = 1;
-        for (size_t i = 0; i < n_raw; ++i)
-            if (raws[i] == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
         const char *l = logical;
         while (isspace((unsigned char)*l)) ++l;
         char word[32] = "";
@@ -318,10 +315,10 @@ static int prepare(builder *b, const char *text, hasel_error *err)
             } else if (strcmp(word, ".ends") == 0) {
                 if (depth > 0 && --depth == 0) subckt_name[0] = '\0';
             } else if (strcmp(word, ".include") == 0 || strcmp(word, ".inc") == 0 || strcmp(word, ".lib") == 0) {
-                keep_raw = 0;
+                pop_to(b, mark);
                 st = include_line(b, word, rest, logical, first_line, err);
             } else if (strcmp(word, ".end") == 0 && depth == 0) {
-                keep_raw = 0;
+                pop_to(b, mark); /* put back once, at the very end */
                 ended = 1;
             }
         } else if (st == HASEL_OK && !in_control && (*l == 'x' || *l == 'X')) {
@@ -329,13 +326,6 @@ static int prepare(builder *b, const char *text, hasel_error *err)
             if (scratch == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
             else st = add_fibre(b, scratch, first_line, depth > 0 ? subckt_name : NULL, err);
             free(scratch);
-        }
-        for (size_t i = 0; i < n_raw; ++i) {
-            if (st == HASEL_OK && keep_raw) {
-                st = push_line(b, raws[i], raw_lines[i], err);
-            } else {
-                free(raws[i]);
-            }
         }
         free(logical);
         if (st != HASEL_OK) return st;

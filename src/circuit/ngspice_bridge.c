@@ -824,8 +824,8 @@ int hasel_spice_is_dead(void)
 
 void hasel_spice_free(hasel_spice *s)
 {
-    if (s == NULL) return;
-    if (g_live == s && !g_dead && !s->in_run) {
+    if (s == NULL || s->in_run) return; /* never from inside a run: ngspice still uses the handle */
+    if (g_live == s && !g_dead) {
         guard g;
         if (enter(s, &g, NULL) == HASEL_OK) {
             cleanup_ngspice(s);

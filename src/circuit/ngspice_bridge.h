@@ -117,7 +117,8 @@ void hasel_spice_get_stats(const hasel_spice *s, hasel_spice_stats *stats);
 /* 1 once ngspice has called ControlledExit in this process (nothing works after it), else 0. */
 int hasel_spice_is_dead(void);
 
-/* Resets ngspice (when alive), removes the private folder, frees the handle. NULL is a no-op. */
+/* Resets ngspice (when alive), removes the private folder, frees the handle. NULL is a no-op;
+ * so is a call from inside a run's callback (the run still uses the handle). */
 void hasel_spice_free(hasel_spice *s);
 
 #endif

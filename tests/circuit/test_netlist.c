@@ -108,6 +108,23 @@ static void test_no_include_and_control(void **state)
     hasel_netlist_free(nl);
 }
 
+static void test_long_continuation(void **state)
+{
+    (void)state;
+    /* A 200-point PWL over 201 physical lines: every line kept, in order. */
+    char text[16384];
+    size_t len = (size_t)snprintf(text, sizeof text, "title\nV1 p 0 PWL(0 0\n");
+    for (int i = 1; i <= 200; ++i) len += (size_t)snprintf(text + len, sizeof text - len, "+ %dm %d\n", i, i);
+    len += (size_t)snprintf(text + len, sizeof text - len, "+ )\nX1 p 0 hasel_fibre\n.tran 1m 200m\n.end\n");
+    hasel_netlist *nl = parse_ok(text);
+    assert_int_equal(nl->n_fibres, 1);
+    assert_int_equal(nl->fibres[0].line, 204);
+    assert_string_equal(nl->lines[2], "+ 1m 1");
+    assert_string_equal(nl->lines[201], "+ 200m 200");
+    assert_int_equal(nl->file_line[201], 202);
+    hasel_netlist_free(nl);
+}
+
 static void test_refusals(void **state)
 {
     (void)state;
@@ -158,6 +175,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fibres_and_replacement),
         cmocka_unit_test(test_no_include_and_control),
+        cmocka_unit_test(test_long_continuation),
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_shipped_netlists),
     };
