@@ -394,9 +394,19 @@ int hasel_transient_run(const hasel_model *m, const hasel_transient_options *o, 
     const double q_ref = (m->count * cend.capacitance + m->stray_capacitance) * (m->drive.voltage > 0 ? m->drive.voltage : 1.0);
     hasel_kinematics kend;
     hasel_geometry_eval(&m->pouch, m->pouch.alpha_end, &kend);
-    at[0] = o->atol;
-    if (c.iy >= 0) at[c.iy] = o->atol * kend.contraction; /* m, relative to the stroke */
-    if (c.iv >= 0) at[c.iv] = o->atol;
+    /* With elastic films the tension K (x(alpha) - y) is a small difference of two states times a
+     * stiff spring: a state error d becomes a force error K d, whose work enters the books. The
+     * mechanical states are then held to the film stretch's scale (the stretch at the blocked
+     * force, F / K) instead of the stroke's. */
+    double film_scale = 1.0;
+    if (c.iy >= 0) {
+        const double stretch = hasel_force_kellaris(&m->pouch, m->pouch.fibre.alpha0, m->drive.voltage) *
+                               m->count / m->film_stiffness;
+        film_scale = fmin(1.0, stretch / kend.contraction);
+        at[c.iy] = o->atol * kend.contraction * film_scale;
+    }
+    at[0] = o->atol * film_scale;
+    if (c.iv >= 0) at[c.iv] = o->atol * film_scale;
     if (c.iq >= 0) at[c.iq] = o->atol * q_ref;
     for (size_t i = 0; i < c.nq; ++i) q[i] = 0.0;
 

@@ -250,11 +250,10 @@ static void check_balance(const balance_case *bc)
 static void test_energy_balance(void **state)
 {
     (void)state;
-    /* rtol 1e-8 everywhere (balance ~ 40 rtol, docs/dynamics.md section 5) except with elastic films:
-     * there the load rings on the films (k_f = 4e5 N/m) with no load-side damping while the pouch is
-     * held at a stop, and chatters at the stops (22 events). At the default atol 1e-9 the balance is
-     * then 2.5e-6 at rtol 1e-8 (7.7e-7 with atol 1e-12: it is the integration error of the ring,
-     * falling with the tolerances); rtol 1e-10 brings it to 7e-8. */
+    /* rtol 1e-8 everywhere, the issue's figure: balance below 1e-6 with an ideal source. With elastic
+     * films the load rings on the films (k_f = 4e5 N/m) and chatters at the stops (22 events); the
+     * integrator holds the mechanical states to the film stretch's scale there (transient.c), which
+     * brings that case from 2.5e-6 to 1.1e-7 at rtol 1e-8. */
     static const balance_case cases[] = {
         /* label                    in vi ra le fc bd  damping  R      rtol */
         {"inertia alone", 1, 0, 0, 0, 0, 0, 0.0, 0.0, 1e-8},
@@ -263,11 +262,11 @@ static void test_energy_balance(void **state)
         {"+rayleigh", 1, 1, 1, 0, 0, 0, 0.0, 0.0, 1e-8},
         {"+leakage (1 Gohm)", 1, 1, 0, 1, 0, 0, 0.0, 0.0, 1e-8},
         {"+load damping (1 N s/m)", 1, 1, 0, 0, 0, 0, 1.0, 0.0, 1e-8},
-        {"+film_compliance", 1, 1, 0, 0, 1, 0, 0.0, 0.0, 1e-10},
+        {"+film_compliance", 1, 1, 0, 0, 1, 0, 0.0, 0.0, 1e-8},
         {"+breakdown", 1, 1, 0, 0, 0, 1, 0.0, 0.0, 1e-8},
-        {"all effects", 1, 1, 1, 1, 1, 1, 1.0, 0.0, 1e-10},
+        {"all effects", 1, 1, 1, 1, 1, 1, 1.0, 0.0, 1e-8},
         {"inertia+viscous, R 1 Mohm", 1, 1, 0, 0, 0, 0, 0.0, 1e6, 1e-8},
-        {"all effects, R 1 Mohm", 1, 1, 1, 1, 1, 1, 1.0, 1e6, 1e-10},
+        {"all effects, R 1 Mohm", 1, 1, 1, 1, 1, 1, 1.0, 1e6, 1e-8},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) check_balance(&cases[i]);
 }
