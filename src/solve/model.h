@@ -11,6 +11,9 @@
 
 struct hasel_scene;
 
+/* An external voltage across the fibres (a co-simulation's circuit): v(t) and dv/dt, V and V/s. */
+typedef void (*hasel_voltage_input)(void *user, double t, double *v, double *dvdt);
+
 typedef struct hasel_model {
     hasel_pouch pouch;
     const hasel_capacitance_type *capacitance;
@@ -18,6 +21,8 @@ typedef struct hasel_model {
     int count;                /* identical fibres in parallel */
     double stray_capacitance; /* F */
     hasel_drive drive;
+    hasel_voltage_input input; /* NULL: the ideal drive; else the voltage comes from here */
+    void *input_user;
     double series_resistance; /* ohm; 0 = ideal source across the fibres */
     double load_force;        /* N, constant, opposing contraction */
     double load_stiffness;    /* N/m */

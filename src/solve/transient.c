@@ -48,6 +48,13 @@ static int is_held(const run_ctx *c) { return c->mode != HASEL_MODE_FREE; }
 
 static double stop_alpha(const run_ctx *c) { return c->held_alpha; }
 
+/* The voltage the fibres see: an external input (the circuit, in a co-simulation) or the ideal drive. */
+static void drive_eval(const hasel_model *m, double t, double *v, double *dvdt)
+{
+    if (m->input != NULL) m->input(m->input_user, t, v, dvdt);
+    else hasel_drive_eval(&m->drive, t, v, dvdt);
+}
+
 static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
 {
     const hasel_model *m = c->m;
@@ -64,7 +71,7 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
     }
     e->C = m->count * cv.capacitance + m->stray_capacitance;
     e->dC = m->count * cv.dcapacitance;
-    hasel_drive_eval(&m->drive, t, &e->vs, &e->dvs);
+    drive_eval(m, t, &e->vs, &e->dvs);
     e->q = (c->iq >= 0) ? y[c->iq] : e->C * e->vs;
     e->vc = (c->iq >= 0) ? e->q / e->C : e->vs;
     e->force = 0.5 * e->vc * e->vc * e->dC / e->k.dcontraction;
@@ -354,43 +361,76 @@ static int handle_event(run_ctx *c, double t, double *y, double *contact_loss)
     return HASEL_OK;
 }
 
-int hasel_transient_run(const hasel_model *m, const hasel_transient_options *o, hasel_transient_result *r,
-                        hasel_error *err)
+struct hasel_transient_stepper {
+    const hasel_model *m;
+    hasel_transient_options o;
+    hasel_transient_result *r;
+    run_ctx c;
+    integrator in;
+    hasel_error *err;
+    double t, h0, x_init, elastic_init, contact_loss, t0_wall;
+    double bp[3];
+    int nbp, ibp;
+};
+
+void hasel_transient_stepper_free(hasel_transient_stepper *st)
 {
+    if (st == NULL) return;
+    integrator_free(&st->in);
+    free(st);
+}
+
+int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o, hasel_transient_result *r,
+                          hasel_transient_stepper **out, hasel_error *err)
+{
+    *out = NULL;
     if (!(o->t_end > 0.0) || o->samples < 2 || !(o->rtol > 0.0) || !(o->atol > 0.0))
         return hasel_error_set(err, HASEL_EINVAL, "transient options: need t_end > 0, samples >= 2, rtol, atol > 0");
-    const double t0_wall = now_s();
+    hasel_transient_stepper *st = calloc(1, sizeof *st);
+    if (st == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the integrator");
+    st->t0_wall = now_s();
+    st->m = m;
+    st->o = *o;
+    st->r = r;
+    st->err = err;
     r->n = 0;
     memset(&r->books, 0, sizeof r->books);
     memset(&r->stats, 0, sizeof r->stats);
     r->max_strain = -INFINITY;
     r->final_strain = r->peak_current = r->min_film_margin = r->min_liquid_margin = r->min_margin_time = 0.0;
 
-    run_ctx c = {m, HASEL_MODE_FREE, -1, -1, -1, 1, Q_EFFECTS + m->neffects, 0.0, 0.0, HASEL_OK, err};
-    c.force_hair = 1e-12 * (1.0 + m->load_force + m->count * hasel_force_kellaris(&m->pouch, m->pouch.fibre.alpha0,
-                                                                                    m->drive.voltage));
-    if (m->elastic_films) c.iy = c.n++;
-    if (m->inertial) c.iv = c.n++;
-    if (m->series_resistance > 0.0) c.iq = c.n++;
-    const double h0 = m->pouch.length0;
+    run_ctx *c = &st->c;
+    *c = (run_ctx){m, HASEL_MODE_FREE, -1, -1, -1, 1, Q_EFFECTS + m->neffects, 0.0, 0.0, HASEL_OK, err};
+    c->force_hair = 1e-12 * (1.0 + m->load_force + m->count * hasel_force_kellaris(&m->pouch, m->pouch.fibre.alpha0,
+                                                                                      m->drive.voltage));
+    if (m->elastic_films) c->iy = c->n++;
+    if (m->inertial) c->iv = c->n++;
+    if (m->series_resistance > 0.0) c->iq = c->n++;
+    st->h0 = m->pouch.length0;
 
-    integrator in = {0};
+    integrator *in = &st->in;
     int status = HASEL_OK;
-    if (SUNContext_Create(NULL, &in.ctx) != 0) return hasel_error_set(err, HASEL_ENOMEM, "cannot create SUNContext");
-    in.y = N_VNew_Serial(c.n, in.ctx);
-    in.atol = N_VNew_Serial(c.n, in.ctx);
-    in.q = N_VNew_Serial((sunindextype)c.nq, in.ctx);
-    in.A = in.y ? SUNDenseMatrix(c.n, c.n, in.ctx) : NULL;
-    in.LS = in.A ? SUNLinSol_Dense(in.y, in.A, in.ctx) : NULL;
-    in.mem = CVodeCreate(CV_BDF, in.ctx);
-    if (!in.y || !in.atol || !in.q || !in.A || !in.LS || !in.mem) {
-        integrator_free(&in);
+    if (SUNContext_Create(NULL, &in->ctx) != 0) {
+        free(st);
+        return hasel_error_set(err, HASEL_ENOMEM, "cannot create SUNContext");
+    }
+    in->y = N_VNew_Serial(c->n, in->ctx);
+    in->atol = N_VNew_Serial(c->n, in->ctx);
+    in->q = N_VNew_Serial((sunindextype)c->nq, in->ctx);
+    in->A = in->y ? SUNDenseMatrix(c->n, c->n, in->ctx) : NULL;
+    in->LS = in->A ? SUNLinSol_Dense(in->y, in->A, in->ctx) : NULL;
+    in->mem = CVodeCreate(CV_BDF, in->ctx);
+    if (!in->y || !in->atol || !in->q || !in->A || !in->LS || !in->mem) {
+        hasel_transient_stepper_free(st);
         return hasel_error_set(err, HASEL_ENOMEM, "cannot allocate the integrator");
     }
-    double *y = N_VGetArrayPointer(in.y), *q = N_VGetArrayPointer(in.q), *at = N_VGetArrayPointer(in.atol);
+    double *y = N_VGetArrayPointer(in->y), *q = N_VGetArrayPointer(in->q), *at = N_VGetArrayPointer(in->atol);
     hasel_capacitance_value cend;
     status = m->capacitance->eval(&m->pouch, m->pouch.alpha_end, m->precision, &cend, err);
-    if (status != HASEL_OK) { integrator_free(&in); return status; }
+    if (status != HASEL_OK) {
+        hasel_transient_stepper_free(st);
+        return status;
+    }
     const double q_ref = (m->count * cend.capacitance + m->stray_capacitance) * (m->drive.voltage > 0 ? m->drive.voltage : 1.0);
     hasel_kinematics kend;
     hasel_geometry_eval(&m->pouch, m->pouch.alpha_end, &kend);
@@ -399,108 +439,142 @@ int hasel_transient_run(const hasel_model *m, const hasel_transient_options *o, 
      * mechanical states are then held to the film stretch's scale (the stretch at the blocked
      * force, F / K) instead of the stroke's. */
     double film_scale = 1.0;
-    if (c.iy >= 0) {
+    if (c->iy >= 0) {
         const double stretch = hasel_force_kellaris(&m->pouch, m->pouch.fibre.alpha0, m->drive.voltage) *
                                m->count / m->film_stiffness;
         film_scale = fmin(1.0, stretch / kend.contraction);
-        at[c.iy] = o->atol * kend.contraction * film_scale;
+        at[c->iy] = o->atol * kend.contraction * film_scale;
     }
     at[0] = o->atol * film_scale;
-    if (c.iv >= 0) at[c.iv] = o->atol * film_scale;
-    if (c.iq >= 0) at[c.iq] = o->atol * q_ref;
-    for (size_t i = 0; i < c.nq; ++i) q[i] = 0.0;
+    if (c->iv >= 0) at[c->iv] = o->atol * film_scale;
+    if (c->iq >= 0) at[c->iq] = o->atol * q_ref;
+    for (size_t i = 0; i < c->nq; ++i) q[i] = 0.0;
 
     /* Initial state: at rest; on the rest stop unless the source's first value already pulls. */
     y[0] = m->pouch.fibre.alpha0;
-    if (c.iv >= 0) y[c.iv] = 0.0;
+    if (c->iv >= 0) y[c->iv] = 0.0;
     double v_start, dv_start;
-    hasel_drive_eval(&m->drive, 0.0, &v_start, &dv_start);
+    drive_eval(m, 0.0, &v_start, &dv_start);
     hasel_capacitance_value c0;
     status = m->capacitance->eval(&m->pouch, m->pouch.fibre.alpha0, m->precision, &c0, err);
     const double C0 = m->count * c0.capacitance + m->stray_capacitance;
-    if (c.iq >= 0) y[c.iq] = 0.0;
+    if (c->iq >= 0) y[c->iq] = 0.0;
     else source_jump(m, C0, 0.0, v_start, q);
     /* The films carry the load at rest: stretched to T = F (K / (K + k)) with y = -F / (K + k). */
-    if (c.iy >= 0) y[c.iy] = -m->load_force / (m->load_stiffness + m->film_stiffness);
-    c.mode = HASEL_MODE_HELD_REST;
-    c.held_alpha = m->pouch.fibre.alpha0;
+    if (c->iy >= 0) y[c->iy] = -m->load_force / (m->load_stiffness + m->film_stiffness);
+    c->mode = HASEL_MODE_HELD_REST;
+    c->held_alpha = m->pouch.fibre.alpha0;
     eval_t e_init;
-    if (status == HASEL_OK && evaluate(&c, 0.0, y, &e_init) != 0) status = c.status ? c.status : HASEL_ESOLVER;
-    if (status == HASEL_OK && e_init.f_cons > c.force_hair) c.mode = HASEL_MODE_FREE;
+    if (status == HASEL_OK && evaluate(c, 0.0, y, &e_init) != 0) status = c->status ? c->status : HASEL_ESOLVER;
+    if (status == HASEL_OK && e_init.f_cons > c->force_hair) c->mode = HASEL_MODE_FREE;
     /* Books start from the state before t = 0: no field (a first jump of the source is booked by
      * source_jump), the load where it hangs. */
-    const double x_init = e_init.x;
-    const double stretch_init = e_init.k.contraction - e_init.x;
-    const double elastic_init = 0.5 * m->film_stiffness * stretch_init * stretch_init;
+    if (status == HASEL_OK) {
+        st->x_init = e_init.x;
+        const double stretch_init = e_init.k.contraction - e_init.x;
+        st->elastic_init = 0.5 * m->film_stiffness * stretch_init * stretch_init;
+    }
+    st->nbp = m->input != NULL ? 0 : hasel_drive_breakpoints(&m->drive, st->bp);
+    if (status == HASEL_OK) status = start_integrator(in, c, o, 0.0, 1);
+    if (status == HASEL_OK) status = record(c, 0.0, y, q, r, st->h0);
+    if (status != HASEL_OK) {
+        hasel_transient_stepper_free(st);
+        return status;
+    }
+    *out = st;
+    return HASEL_OK;
+}
 
-    double bp[3];
-    int nbp = hasel_drive_breakpoints(&m->drive, bp), ibp = 0;
-    double contact_loss = 0.0, t = 0.0;
-    size_t k_out = 1;
-    if (status == HASEL_OK) status = start_integrator(&in, &c, o, 0.0, 1);
-    if (status == HASEL_OK) status = record(&c, 0.0, y, q, r, h0);
-
-    while (status == HASEL_OK && t < o->t_end) {
-        while (ibp < nbp && bp[ibp] <= t) ++ibp;
-        const double t_bp = (ibp < nbp && bp[ibp] < o->t_end) ? bp[ibp] : o->t_end;
-        const double t_grid = o->t_end * (double)k_out / (double)(o->samples - 1);
-        const double target = fmin(t_grid, t_bp);
-        CVodeSetStopTime(in.mem, t_bp);
-        double tret = t;
-        int flag = CVode(in.mem, target, in.y, &tret, CV_NORMAL);
-        if (flag < 0) {
-            status = c.status ? c.status
-                              : hasel_error_set(err, HASEL_ESOLVER, "CVODES failed at t = %.9g s (flag %d)", tret, flag);
-            break;
-        }
-        CVodeGetQuad(in.mem, &tret, in.q);
-        t = tret;
+int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int record_end)
+{
+    const hasel_model *m = st->m;
+    run_ctx *c = &st->c;
+    integrator *in = &st->in;
+    hasel_transient_result *r = st->r;
+    hasel_error *err = st->err;
+    double *y = N_VGetArrayPointer(in->y), *q = N_VGetArrayPointer(in->q);
+    int status = HASEL_OK;
+    if (!(t_target >= st->t) || !(t_target <= st->o.t_end * (1 + 1e-12)))
+        return hasel_error_set(err, HASEL_EINVAL, "transient: cannot advance from t = %.9g s to %.9g s", st->t, t_target);
+    while (status == HASEL_OK && st->t < t_target) {
+        while (st->ibp < st->nbp && st->bp[st->ibp] <= st->t) ++st->ibp;
+        const double t_next_bp = st->ibp < st->nbp && st->bp[st->ibp] < st->o.t_end ? st->bp[st->ibp] : st->o.t_end;
+        const double t_bp = fmin(t_next_bp, t_target);
+        /* The integrator may step past t_target and interpolate back (cheap), but never past a
+         * drive breakpoint, nor past t_target when the input is external: beyond it the
+         * circuit's voltage is not known yet. */
+        CVodeSetStopTime(in->mem, m->input != NULL ? t_target : t_next_bp);
+        double tret = st->t;
+        int flag = CVode(in->mem, t_bp, in->y, &tret, CV_NORMAL);
+        if (flag < 0)
+            return c->status ? c->status
+                             : hasel_error_set(err, HASEL_ESOLVER, "CVODES failed at t = %.9g s (flag %d)", tret, flag);
+        CVodeGetQuad(in->mem, &tret, in->q);
+        st->t = tret;
         if (flag == CV_ROOT_RETURN) {
-            if (++r->stats.events > MAX_EVENTS) {
-                status = hasel_error_set(err, HASEL_ESOLVER, "more than %d contact events by t = %.9g s (chatter)",
-                                         MAX_EVENTS, t);
-                break;
-            }
-            status = handle_event(&c, t, y, &contact_loss);
-            if (status == HASEL_OK) status = record(&c, t, y, q, r, h0);
-            accumulate_stats(&in, &r->stats);
-            if (status == HASEL_OK) status = start_integrator(&in, &c, o, t, 0);
+            if (++r->stats.events > MAX_EVENTS)
+                return hasel_error_set(err, HASEL_ESOLVER, "more than %d contact events by t = %.9g s (chatter)",
+                                       MAX_EVENTS, st->t);
+            status = handle_event(c, st->t, y, &st->contact_loss);
+            if (status == HASEL_OK) status = record(c, st->t, y, q, r, st->h0);
+            accumulate_stats(in, &r->stats);
+            if (status == HASEL_OK) status = start_integrator(in, c, &st->o, st->t, 0);
             r->stats.restarts++;
             continue;
         }
-        if (t < target) continue; /* not there yet (cannot happen in CV_NORMAL, kept for safety) */
-        if (target == t_grid) ++k_out;
-        if (t_bp == o->t_end && t >= o->t_end) {
-            status = record(&c, t, y, q, r, h0);
-            break;
-        }
-        if (target == t_bp) {
+        if (st->t < t_bp) continue; /* not there yet (cannot happen in CV_NORMAL; kept for safety) */
+        if (t_next_bp <= t_target && st->t >= t_next_bp && t_next_bp < st->o.t_end) {
             /* A kink (or jump) of the drive: restart the integrator there rather than step across it. */
             double vb, va, dummy;
-            hasel_drive_eval(&m->drive, t * (1 - 1e-14), &vb, &dummy);
-            hasel_drive_eval(&m->drive, t, &va, &dummy);
+            drive_eval(m, st->t * (1 - 1e-14), &vb, &dummy);
+            drive_eval(m, st->t, &va, &dummy);
             eval_t e;
-            if (evaluate(&c, t, y, &e) != 0) { status = c.status ? c.status : HASEL_ESOLVER; break; }
+            if (evaluate(c, st->t, y, &e) != 0) return c->status ? c->status : HASEL_ESOLVER;
             source_jump(m, e.C, vb, va, q);
-            accumulate_stats(&in, &r->stats);
-            status = start_integrator(&in, &c, o, t, 0);
+            accumulate_stats(in, &r->stats);
+            status = start_integrator(in, c, &st->o, st->t, 0);
             r->stats.restarts++;
-            ++ibp;
+            ++st->ibp;
+            if (status == HASEL_OK && !(record_end && st->t >= t_target)) status = record(c, st->t, y, q, r, st->h0);
         }
-        if (status == HASEL_OK) status = record(&c, t, y, q, r, h0);
     }
+    if (status == HASEL_OK && record_end) status = record(c, st->t, y, q, r, st->h0);
+    return status;
+}
+
+int hasel_transient_state(const hasel_transient_stepper *st, double *alpha, double *alpha_rate)
+{
+    eval_t e;
+    run_ctx c = st->c; /* evaluate may record a failure: on a copy, this is a query */
+    if (evaluate(&c, st->t, N_VGetArrayPointer(st->in.y), &e) != 0) return c.status ? c.status : HASEL_ESOLVER;
+    *alpha = e.alpha;
+    *alpha_rate = e.alpha_rate;
+    return HASEL_OK;
+}
+
+double hasel_transient_time(const hasel_transient_stepper *st) { return st->t; }
+
+int hasel_transient_end(hasel_transient_stepper *st)
+{
+    const hasel_model *m = st->m;
+    run_ctx *c = &st->c;
+    hasel_transient_result *r = st->r;
+    double *y = N_VGetArrayPointer(st->in.y), *q = N_VGetArrayPointer(st->in.q);
+    accumulate_stats(&st->in, &r->stats);
+    eval_t e;
+    int status = HASEL_OK;
+    if (evaluate(c, st->t, y, &e) != 0) status = c->status ? c->status : HASEL_ESOLVER;
     if (status == HASEL_OK) {
-        accumulate_stats(&in, &r->stats);
-        eval_t e;
-        if (evaluate(&c, t, y, &e) != 0) status = c.status ? c.status : HASEL_ESOLVER;
         hasel_energy_books *b = &r->books;
         b->supply = q[Q_SUPPLY];
         b->returned = q[Q_RETURNED];
         b->stored = 0.5 * e.C * e.vc * e.vc;
-        b->mechanical = m->load_force * (e.x - x_init) + 0.5 * m->load_stiffness * (e.x * e.x - x_init * x_init);
+        b->mechanical = m->load_force * (e.x - st->x_init) +
+                        0.5 * m->load_stiffness * (e.x * e.x - st->x_init * st->x_init);
         b->kinetic = 0.5 * e.mass * e.v * e.v;
         const double stretch = e.k.contraction - e.x;
-        b->elastic = 0.5 * m->film_stiffness * stretch * stretch - elastic_init;
+        b->elastic = 0.5 * m->film_stiffness * stretch * stretch - st->elastic_init;
+        b->nlosses = 0;
         b->loss_name[b->nlosses] = "series_resistance";
         b->loss[b->nlosses++] = q[Q_SERIES];
         for (size_t i = 0; i < m->neffects; ++i) {
@@ -509,7 +583,7 @@ int hasel_transient_run(const hasel_model *m, const hasel_transient_options *o, 
             b->loss[b->nlosses++] = q[Q_EFFECTS + i];
         }
         b->loss_name[b->nlosses] = "contact";
-        b->loss[b->nlosses++] = contact_loss;
+        b->loss[b->nlosses++] = st->contact_loss;
         /* Relative to the energy that flowed: the net supply can be a small difference of large
          * flows (charging, then discharge back into the source). */
         double rest = b->stored + b->mechanical + b->kinetic + b->elastic, scale = fabs(b->supply) + b->returned;
@@ -520,9 +594,22 @@ int hasel_transient_run(const hasel_model *m, const hasel_transient_options *o, 
             scale = fmax(scale, fabs(b->loss[i]));
         }
         b->balance_error_rel = scale > 0.0 ? fabs(b->supply - rest) / scale : 0.0;
-        r->final_strain = e.x / h0;
+        r->final_strain = e.x / st->h0;
     }
-    integrator_free(&in);
-    r->stats.wall_s = now_s() - t0_wall;
+    r->stats.wall_s = now_s() - st->t0_wall;
+    return status;
+}
+
+int hasel_transient_run(const hasel_model *m, const hasel_transient_options *o, hasel_transient_result *r,
+                        hasel_error *err)
+{
+    hasel_transient_stepper *st = NULL;
+    int status = hasel_transient_begin(m, o, r, &st, err);
+    for (size_t k = 1; status == HASEL_OK && k < o->samples; ++k) {
+        const double t = (k + 1 == o->samples) ? o->t_end : o->t_end * (double)k / (double)(o->samples - 1);
+        status = hasel_transient_advance(st, t, 1);
+    }
+    if (status == HASEL_OK) status = hasel_transient_end(st);
+    hasel_transient_stepper_free(st);
     return status;
 }

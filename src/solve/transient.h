@@ -74,7 +74,22 @@ typedef struct hasel_transient_result {
 hasel_transient_result *hasel_transient_alloc(void);
 void hasel_transient_free(hasel_transient_result *r);
 
-/* Integrates m from rest at t = 0 to opt->t_end into r (reset first). */
+/* Step by step (a co-simulation advances the mechanics to each accepted circuit point):
+ * begin sets up from rest at t = 0 and records the first sample; advance integrates to t_target
+ * (never past it: an external input is only known up to there), recording events, drive
+ * breakpoints and, if record_end, t_target itself; end closes the books and the statistics. */
+typedef struct hasel_transient_stepper hasel_transient_stepper;
+int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *opt, hasel_transient_result *r,
+                          hasel_transient_stepper **st, hasel_error *err);
+int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int record_end);
+int hasel_transient_end(hasel_transient_stepper *st);
+/* alpha and d alpha/dt of the committed state (a query: it changes nothing). */
+int hasel_transient_state(const hasel_transient_stepper *st, double *alpha, double *alpha_rate);
+double hasel_transient_time(const hasel_transient_stepper *st);
+void hasel_transient_stepper_free(hasel_transient_stepper *st);
+
+/* Integrates m from rest at t = 0 to opt->t_end into r (reset first): begin, advance over
+ * opt->samples evenly spaced times, end. */
 int hasel_transient_run(const hasel_model *m, const hasel_transient_options *opt, hasel_transient_result *r,
                         hasel_error *err);
 
