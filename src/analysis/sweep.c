@@ -91,10 +91,16 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
     hasel_pouch p;
     if (status == HASEL_OK) status = hasel_pouch_init(&p, &s->design.fibre, err);
     if (status == HASEL_OK) {
-        out->blocked_force = s->count * hasel_force_kellaris(&p, p.fibre.alpha0, s->voltage);
+        double F = 0.0;
+        status = hasel_force_energy(&p, s->capacitance, s->precision, p.fibre.alpha0, s->voltage, &F, NULL, err);
+        out->blocked_force = s->count * F;
         hasel_kinematics k;
         hasel_geometry_eval(&p, p.alpha_end, &k);
         out->max_strain = k.strain;
+        if (status == HASEL_OK && s->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY && s->reference_strain >= k.strain)
+            status = hasel_error_set(err, HASEL_ERANGE,
+                                     "%s: [sweep] reference_strain = %g is not below the design's maximum strain %g",
+                                     s->path, s->reference_strain, k.strain);
     }
     for (size_t i = 0; status == HASEL_OK && i < s->sweep_count; ++i) {
         *copy = *s;

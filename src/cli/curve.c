@@ -159,12 +159,19 @@ static int build_pouch(const curve_args *a, hasel_pouch *p, hasel_error *err)
         if (s != HASEL_OK) return s;
         f = d.fibre;
     }
-    static const char *const names[] = {"--width", "--alpha0", "--thickness", "--voltage", "--pouch-length",
-                                        "--electrode-length", "--film-permittivity", "--liquid-permittivity"};
+    /* The same ranges as the design and scene keys (scene/modelfile.c): the model's validity. */
+    static const struct { const char *name; double lo; int lo_open; double hi; } range[] = {
+        {"--width", 0.0, 1, 10.0},           {"--alpha0", 0.0, 1, 1.5707963267948966},
+        {"--thickness", 1e-7, 0, 1e-2},       {"--voltage", 0.0, 0, 1e6},
+        {"--pouch-length", 0.0, 1, 10.0},    {"--electrode-length", 0.0, 1, 10.0},
+        {"--film-permittivity", 1.0, 0, 1e4}, {"--liquid-permittivity", 1.0, 0, 1e4},
+    };
     for (int o = OPT_WIDTH; o <= OPT_EPSL; ++o) {
         const char *text = a->ov.text[o - OPT_WIDTH];
         if (text == NULL) continue;
-        int s = hasel_units_parse(text, names[o - OPT_WIDTH], override_field(&f, o), err);
+        const int i = o - OPT_WIDTH;
+        int s = hasel_units_parse_range(text, range[i].name, range[i].lo, range[i].lo_open, range[i].hi,
+                                        override_field(&f, o), err);
         if (s != HASEL_OK) return s;
     }
     return hasel_pouch_init(p, &f, err);

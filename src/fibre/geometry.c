@@ -169,5 +169,17 @@ int hasel_pouch_init(hasel_pouch *p, const hasel_fibre *f, hasel_error *err)
     } else if (fabs(k.zipped_length - Le) <= 64 * DBL_EPSILON * f->pouch_length) {
         p->stop = HASEL_STOP_ELECTRODE | HASEL_STOP_CIRCLE;
     }
+    /* The thin-film model needs the films' gap scale t / sin(alpha) (where the gap between the
+     * electrodes is the two films) well inside the free film, at rest and at the stop. */
+    hasel_kinematics kend;
+    hasel_geometry_eval(p, p->alpha_end, &kend);
+    const double gap0 = f->thickness / sin(f->alpha0), gap1 = f->thickness / sin(p->alpha_end);
+    if (!(gap0 < 0.25 * f->pouch_length) || !(gap1 < 0.25 * kend.free_length))
+        return hasel_error_set(err, HASEL_ERANGE,
+                               "alpha0 = %g rad with thickness = %g m: the films open too slowly (gap scale t/sin(alpha) "
+                               "= %g m against a free film of %g m); the thin-film model needs a larger alpha0 or "
+                               "thinner films",
+                               f->alpha0, f->thickness, gap0 > gap1 ? gap0 : gap1,
+                               gap0 > gap1 ? f->pouch_length : kend.free_length);
     return HASEL_OK;
 }

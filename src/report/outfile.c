@@ -20,6 +20,8 @@ int hasel_outfile_open(hasel_outfile *o, const char *path, hasel_error *err)
     if (n < 0 || m < 0 || (size_t)m >= sizeof o->tmp)
         return hasel_error_set(err, HASEL_EINVAL, "output path '%s' is too long", path);
     int fd = mkstemp(o->tmp);
+    /* mkstemp makes the file private (0600); a result file is as readable as a plot. */
+    if (fd >= 0) fchmod(fd, 0644);
     if (fd < 0) {
         o->tmp[0] = '\0';
         return hasel_error_set(err, HASEL_EIO, "%s: cannot create: %s", path, strerror(errno));
@@ -81,7 +83,7 @@ int hasel_outfile_mkdirs(const char *dir, hasel_error *err)
     }
     struct stat st;
     if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
-        return hasel_error_set(err, HASEL_EIO, "output path '%s' is not a folder", dir);
+        return hasel_error_set(err, HASEL_EINVAL, "output path '%s' is not a folder", dir);
     return HASEL_OK;
 }
 

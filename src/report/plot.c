@@ -58,7 +58,9 @@ int hasel_plot_open(hasel_plot **out, const char *path, hasel_error *err)
     }
     close(fd);
     char cmd[128];
-    snprintf(cmd, sizeof cmd, "gnuplot 2>'%s'", pl->log); /* pl->log is ours: no user text in the shell */
+    /* pl->log is ours: no user text in the shell. stdout to /dev/null: if `set output` fails,
+     * gnuplot would write the figure's bytes to our standard output. */
+    snprintf(cmd, sizeof cmd, "gnuplot >/dev/null 2>'%s'", pl->log);
     pl->pipe = popen(cmd, "w");
     if (pl->pipe == NULL) {
         unlink(pl->log);
@@ -80,11 +82,14 @@ int hasel_plot_close(hasel_plot *pl, hasel_error *err)
     int rc = pclose(pl->pipe);
     int status = HASEL_OK;
     if (rc == -1 || !WIFEXITED(rc) || WEXITSTATUS(rc) != 0) {
-        char line[256] = "";
+        /* gnuplot echoes the failing command ("gnuplot> ...") and a caret line before its reason:
+         * keep the last line that is neither. */
+        char line[256] = "", buf[256];
         FILE *log = fopen(pl->log, "r");
         if (log != NULL) {
-            while (fgets(line, sizeof line, log) != NULL)
-                if (strspn(line, " \t\r\n^") != strlen(line)) break; /* first line with text */
+            while (fgets(buf, sizeof buf, log) != NULL)
+                if (strncmp(buf, "gnuplot>", 8) != 0 && strspn(buf, " \t\r\n^") != strlen(buf))
+                    memcpy(line, buf, sizeof line);
             fclose(log);
         }
         line[strcspn(line, "\r\n")] = '\0';

@@ -15,7 +15,7 @@ static const char *const record_names[] = {"static_strain", "shortening_velocity
 
 int hasel_report_sweep_csv(FILE *fp, const hasel_scene *s, const hasel_sweep_result *r, hasel_error *err)
 {
-    fprintf(fp, "%s,load_force_N,static_strain,shortening_velocity_m_s,reference_reached,damping_ratio,"
+    fprintf(fp, "sweep_%s,load_force_N,static_strain,shortening_velocity_m_s,reference_reached,damping_ratio,"
                 "frequency_fft_Hz,frequency_peaks_Hz,ringdown_ok,balance_error_rel,steps,wall_s\n",
             parameter_names[s->sweep_parameter]);
     for (size_t i = 0; i < r->n; ++i) {

@@ -46,7 +46,7 @@ static const hasel_ini_key design_keys[] = {
     NUM("design", "pouch_length", design_file, d.fibre.pouch_length, 0.0, 1, 10.0, 1),
     NUM("design", "electrode_length", design_file, d.fibre.electrode_length, 0.0, 1, 10.0, 1),
     NUM("design", "width", design_file, d.fibre.width, 0.0, 1, 10.0, 1),
-    NUM("design", "thickness", design_file, d.fibre.thickness, 0.0, 1, 1e-2, 1),
+    NUM("design", "thickness", design_file, d.fibre.thickness, 1e-7, 0, 1e-2, 1),
     NUM("design", "alpha0", design_file, d.fibre.alpha0, 0.0, 1, 1.5707963267948966, 1),
     NUM("design", "voltage", design_file, d.fibre.voltage, 0.0, 0, 1e6, 1),
     {"design", "film", HASEL_INI_PATH, offsetof(design_file, film), HASEL_PATH_MAX, 0, 0, 0, 1, NULL, 0, 0},

@@ -52,7 +52,7 @@ static const hasel_ini_key scene_keys[] = {
     TEXT("fibre", "design", HASEL_INI_PATH, design),
     NUM("fibre", "width", width, 0.0, 1, 10.0, 0),
     NUM("fibre", "alpha0", alpha0, 0.0, 1, HASEL_PI_2, 1),
-    NUM("fibre", "thickness", thickness, 0.0, 1, 1e-2, 0),
+    NUM("fibre", "thickness", thickness, 1e-7, 0, 1e-2, 0),
     NUM("fibre", "voltage", voltage, 0.0, 0, 1e6, 0),
     NUM("fibre", "pouch_length", pouch_length, 0.0, 1, 10.0, 0),
     NUM("fibre", "electrode_length", electrode_length, 0.0, 1, 10.0, 0),

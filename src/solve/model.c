@@ -59,11 +59,42 @@ int hasel_model_assemble(hasel_model *m, const hasel_scene *s, hasel_error *err)
     }
     if (!m->inertial && !s->viscous && !(s->load_damping > 0.0) && !s->rayleigh)
         return hasel_error_set(err, HASEL_EINVAL, "%s: transient needs inertia or a dissipative effect", s->path);
-    if (!m->inertial && s->rayleigh && !s->viscous && !(s->load_damping > 0.0) && !(s->load_stiffness > 0.0) &&
-        !m->elastic_films)
+    /* Without inertia the balance is first order, v = F / c: c must be positive. Without mass,
+     * Rayleigh's a M + b K is only b K. */
+    const int rayleigh_acts = s->rayleigh && s->rayleigh_stiffness > 0.0 && s->load_stiffness > 0.0;
+    if (!m->inertial && !s->viscous && !(s->load_damping > 0.0) && !rayleigh_acts)
         return hasel_error_set(err, HASEL_EINVAL,
-                               "%s: without inertia, rayleigh damping (a M + b K) has neither mass nor stiffness to act on",
-                               s->path);
+                               "%s: without inertia the damping must be positive: rayleigh b K is %g s x %g N/m and "
+                               "there is no viscous effect or load damping",
+                               s->path, s->rayleigh ? s->rayleigh_stiffness : 0.0, s->load_stiffness);
+    if (m->elastic_films && s->design.film.tensile_strength > 0.0) {
+        /* Linear elastic films: beyond their tensile strength the model (and the fibre) has failed. */
+        const double f_max = s->count * s->design.film.tensile_strength * 2.0 * s->design.fibre.thickness *
+                             s->design.fibre.width;
+        if (s->load_force > f_max)
+            return hasel_error_set(err, HASEL_ERANGE,
+                                   "%s: [load] force = %g N exceeds what the films can carry (%g N at the film's "
+                                   "tensile strength %g Pa)",
+                                   s->path, s->load_force, f_max, s->design.film.tensile_strength);
+    }
+    if (m->series_resistance > 0.0) {
+        /* The charge state's time constant RC far below the drive's makes (V_s - q/C)/R a
+         * cancellation whose relative error is rtol t_drive / RC: refuse it rather than return books
+         * that do not close (measured: 1e-6 at rtol 1e-8 needs RC above about 5e-5 t_drive). */
+        hasel_capacitance_value ce;
+        int st2 = m->capacitance->eval(&m->pouch, m->pouch.alpha_end, m->precision, &ce, err);
+        if (st2 != HASEL_OK) return st2;
+        const double tau = m->series_resistance * (m->count * ce.capacitance + m->stray_capacitance);
+        double t_drive = s->t_end;
+        if (s->ramp > 0.0 && s->ramp < t_drive) t_drive = s->ramp;
+        if (s->fall > 0.0 && s->fall < t_drive) t_drive = s->fall;
+        if (tau < 5e-5 * t_drive)
+            return hasel_error_set(err, HASEL_ERANGE,
+                                   "%s: [drive] series_resistance = %g ohm gives RC = %.3g s, below 5e-5 of the drive's "
+                                   "time scale (%.3g s): give 0 for an ideal source, or at least %.3g ohm",
+                                   s->path, m->series_resistance, tau, t_drive,
+                                   5e-5 * t_drive / (m->count * ce.capacitance + m->stray_capacitance));
+    }
     if (!(m->pouch.fibre.voltage >= 0.0)) return hasel_error_set(err, HASEL_ERANGE, "%s: negative voltage", s->path);
     if (m->capacitance == &hasel_capacitance_parallel_plate && m->series_resistance > 0.0 &&
         !(m->stray_capacitance > 0.0))

@@ -32,9 +32,16 @@ typedef struct {
     size_t nq;         /* quadratures */
     double force_hair; /* N: a force this small does not release a held stop */
     double held_alpha; /* rad: where the event found the stop (within root tolerance of the nominal) */
-    int status;        /* first failure inside a callback */
+    hasel_error model_failure; /* the last failure of an evaluation (CVODES may recover from it) */
+    hasel_error cvode_failure; /* CVODES's own message when it gives up */
     hasel_error *err;
 } run_ctx;
+
+/* A failed evaluation outside CVODES (setup, events, records) is final: report it. */
+static int evaluation_failed(run_ctx *c)
+{
+    return hasel_error_set(c->err, HASEL_ESOLVER, "%s", c->model_failure.message);
+}
 
 /* Everything the callbacks and the recorder need at one (t, y). */
 typedef struct {
@@ -66,8 +73,10 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
     hasel_error local = {0};
     int s = m->capacitance->eval(&m->pouch, e->alpha, m->precision, &cv, &local);
     if (s != HASEL_OK) {
-        if (c->status == HASEL_OK) c->status = hasel_error_set(c->err, s, "%s", local.message);
-        return -1;
+        /* Recoverable for CVODES: a trial step may leave the model's range; a smaller one may not. */
+        hasel_error_clear(&c->model_failure);
+        hasel_error_set(&c->model_failure, s, "at t = %.9g s, alpha = %.9g rad: %s", t, e->alpha, local.message);
+        return 1;
     }
     e->C = m->count * cv.capacitance + m->stray_capacitance;
     e->dC = m->count * cv.dcapacitance;
@@ -121,8 +130,8 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
     if (c->iq >= 0) e->current = (e->vs - e->vc) / m->series_resistance;
     else e->current = e->dC * e->alpha_rate * e->vs + e->C * e->dvs + e->conductance * e->vs;
     if (isfinite(e->force) && isfinite(e->v) && isfinite(e->u) && isfinite(e->current) && isfinite(e->load_accel)) return 0;
-    if (c->status == HASEL_OK)
-        c->status = hasel_error_set(c->err, HASEL_ESOLVER,
+    hasel_error_clear(&c->model_failure);
+    hasel_error_set(&c->model_failure, HASEL_ESOLVER,
                                     "non-finite state at t = %.9g s (alpha %g rad, force %g N, velocity %g m/s, current %g A)",
                                     t, e->alpha, e->force, e->v, e->current);
     return 1; /* recoverable for CVODES: it retries with a smaller step */
@@ -180,7 +189,10 @@ static int roots(double t, N_Vector yv, double *g, void *user)
 static void error_handler(int code, const char *module, const char *function, char *msg, void *user)
 {
     run_ctx *c = user;
-    if (code < 0) hasel_error_set(c->err, HASEL_ESOLVER, "%s %s: %s", module, function, msg);
+    if (code < 0) {
+        hasel_error_clear(&c->cvode_failure);
+        hasel_error_set(&c->cvode_failure, HASEL_ESOLVER, "%s %s: %s", module, function, msg);
+    }
 }
 
 static int push_sample(hasel_transient_result *r, const hasel_sample *s, hasel_error *err)
@@ -243,7 +255,7 @@ static void accumulate_stats(integrator *in, hasel_solver_stats *st)
 static int record(run_ctx *c, double t, const double *y, const double *q, hasel_transient_result *r, double h0)
 {
     eval_t e;
-    if (evaluate(c, t, y, &e) != 0) return c->status ? c->status : HASEL_ESOLVER;
+    if (evaluate(c, t, y, &e) != 0) return evaluation_failed(c);
     hasel_sample s = {
         .time = t,
         .source_voltage = e.vs,
@@ -261,7 +273,9 @@ static int record(run_ctx *c, double t, const double *y, const double *q, hasel_
         .kinetic_energy = 0.5 * e.mass * e.v * e.v,
         .mode = c->mode,
     };
-    const double vals[] = {s.voltage, s.charge, s.current, s.alpha, s.velocity, s.force, s.supply_energy};
+    const double vals[] = {s.voltage,  s.charge,      s.current,       s.alpha,          s.velocity,
+                           s.force,    s.strain,      s.contraction,   s.supply_energy,  s.field_energy,
+                           s.kinetic_energy};
     for (size_t i = 0; i < sizeof vals / sizeof vals[0]; ++i)
         if (!isfinite(vals[i]))
             return hasel_error_set(c->err, HASEL_ESOLVER, "non-finite state at t = %.9g s", t);
@@ -349,14 +363,14 @@ static int handle_event(run_ctx *c, double t, double *y, double *contact_loss)
     if (m->inertial && !m->elastic_films) {
         /* Rigid films: the stop catches the moving mass, perfectly inelastically. */
         eval_t hit;
-        if (evaluate(c, t, y, &hit) != 0) return c->status ? c->status : HASEL_ESOLVER;
+        if (evaluate(c, t, y, &hit) != 0) return evaluation_failed(c);
         *contact_loss += 0.5 * hit.mass * y[c->iv] * y[c->iv];
         y[c->iv] = 0.0;
     }
     c->mode = at_end ? HASEL_MODE_HELD_END : HASEL_MODE_HELD_REST;
     /* Held only if the net force keeps it there; else it leaves at once. */
     eval_t h;
-    if (evaluate(c, t, y, &h) != 0) return c->status ? c->status : HASEL_ESOLVER;
+    if (evaluate(c, t, y, &h) != 0) return evaluation_failed(c);
     if ((at_end && h.f_cons < -c->force_hair) || (!at_end && h.f_cons > c->force_hair)) c->mode = HASEL_MODE_FREE;
     return HASEL_OK;
 }
@@ -400,7 +414,7 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     r->final_strain = r->peak_current = r->min_film_margin = r->min_liquid_margin = r->min_margin_time = 0.0;
 
     run_ctx *c = &st->c;
-    *c = (run_ctx){m, HASEL_MODE_FREE, -1, -1, -1, 1, Q_EFFECTS + m->neffects, 0.0, 0.0, HASEL_OK, err};
+    *c = (run_ctx){m, HASEL_MODE_FREE, -1, -1, -1, 1, Q_EFFECTS + m->neffects, 0.0, 0.0, {0}, {0}, err};
     c->force_hair = 1e-12 * (1.0 + m->load_force + m->count * hasel_force_kellaris(&m->pouch, m->pouch.fibre.alpha0,
                                                                                       m->drive.voltage));
     if (m->elastic_films) c->iy = c->n++;
@@ -465,7 +479,7 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     c->mode = HASEL_MODE_HELD_REST;
     c->held_alpha = m->pouch.fibre.alpha0;
     eval_t e_init;
-    if (status == HASEL_OK && evaluate(c, 0.0, y, &e_init) != 0) status = c->status ? c->status : HASEL_ESOLVER;
+    if (status == HASEL_OK && evaluate(c, 0.0, y, &e_init) != 0) status = evaluation_failed(c);
     if (status == HASEL_OK && e_init.f_cons > c->force_hair) c->mode = HASEL_MODE_FREE;
     /* Books start from the state before t = 0: no field (a first jump of the source is booked by
      * source_jump), the load where it hangs. */
@@ -507,8 +521,10 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
         double tret = st->t;
         int flag = CVode(in->mem, t_bp, in->y, &tret, CV_NORMAL);
         if (flag < 0)
-            return c->status ? c->status
-                             : hasel_error_set(err, HASEL_ESOLVER, "CVODES failed at t = %.9g s (flag %d)", tret, flag);
+            return hasel_error_set(err, HASEL_ESOLVER, "the integrator failed at t = %.9g s: %s%s%s", tret,
+                                   c->cvode_failure.message[0] ? c->cvode_failure.message : "CVODES error",
+                                   c->model_failure.message[0] ? "; last model failure " : "",
+                                   c->model_failure.message);
         CVodeGetQuad(in->mem, &tret, in->q);
         st->t = tret;
         if (flag == CV_ROOT_RETURN) {
@@ -529,7 +545,7 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
             drive_eval(m, st->t * (1 - 1e-14), &vb, &dummy);
             drive_eval(m, st->t, &va, &dummy);
             eval_t e;
-            if (evaluate(c, st->t, y, &e) != 0) return c->status ? c->status : HASEL_ESOLVER;
+            if (evaluate(c, st->t, y, &e) != 0) return evaluation_failed(c);
             source_jump(m, e.C, vb, va, q);
             accumulate_stats(in, &r->stats);
             status = start_integrator(in, c, &st->o, st->t, 0);
@@ -546,7 +562,7 @@ int hasel_transient_state(const hasel_transient_stepper *st, double *alpha, doub
 {
     eval_t e;
     run_ctx c = st->c; /* evaluate may record a failure: on a copy, this is a query */
-    if (evaluate(&c, st->t, N_VGetArrayPointer(st->in.y), &e) != 0) return c.status ? c.status : HASEL_ESOLVER;
+    if (evaluate(&c, st->t, N_VGetArrayPointer(st->in.y), &e) != 0) return HASEL_ESOLVER;
     *alpha = e.alpha;
     *alpha_rate = e.alpha_rate;
     return HASEL_OK;
@@ -563,7 +579,7 @@ int hasel_transient_end(hasel_transient_stepper *st)
     accumulate_stats(&st->in, &r->stats);
     eval_t e;
     int status = HASEL_OK;
-    if (evaluate(c, st->t, y, &e) != 0) status = c->status ? c->status : HASEL_ESOLVER;
+    if (evaluate(c, st->t, y, &e) != 0) status = evaluation_failed(c);
     if (status == HASEL_OK) {
         hasel_energy_books *b = &r->books;
         b->supply = q[Q_SUPPLY];
@@ -595,6 +611,12 @@ int hasel_transient_end(hasel_transient_stepper *st)
         }
         b->balance_error_rel = scale > 0.0 ? fabs(b->supply - rest) / scale : 0.0;
         r->final_strain = e.x / st->h0;
+        double all = b->supply + b->returned + rest + b->balance_error_rel + r->final_strain + r->max_strain;
+        if (!isfinite(all))
+            status = hasel_error_set(st->err, HASEL_ESOLVER,
+                                     "the energy books are not finite (supply %g J, load %g J, films %g J): the "
+                                     "inputs are beyond what the model can represent",
+                                     b->supply, b->mechanical, b->elastic);
     }
     r->stats.wall_s = now_s() - st->t0_wall;
     return status;

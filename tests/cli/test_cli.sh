@@ -32,10 +32,15 @@ expect() {
 expect 2 "unknown option '--frobnicate'" -- curve --frobnicate
 expect 2 "unknown command 'curvy'" -- curvy
 expect 2 "thickness = 'abc': not a number" -- curve --thickness abc
-expect 2 "thickness = -2e-05 m: must be a finite number > 0" -- curve --thickness -20u
-expect 2 "thickness = 0 m: must be" -- curve --thickness 0
-expect 2 "alpha0 = 1.6 rad: must lie in \(0, pi/2\)" -- curve --alpha0 1.6
-expect 2 "alpha0 = 0 rad: must lie in" -- curve --alpha0 0
+expect 2 "thickness = '-20u': must be >= 1e-07 and <= 0.01" -- curve --thickness -20u
+expect 2 "thickness = '0': must be >= 1e-07" -- curve --thickness 0
+expect 2 "alpha0 = '1.6': must be > 0 and <= 1.5708" -- curve --alpha0 1.6
+expect 2 "alpha0 = '0': must be > 0" -- curve --alpha0 0
+expect 2 "alpha0 = 1.5708 rad: must lie in \(0, pi/2\)" -- curve --alpha0 1.5707963267948966
+expect 2 "alpha0 = 0.001 rad with thickness = 2e-05 m: the films open too slowly" -- curve --alpha0 1m
+expect 2 "voltage = '1e300': must be >= 0 and <= 1e\+06" -- curve --voltage 1e300
+expect 1 "gnuplot failed for .*: .*No such file or directory" -- curve --plot /nonexistent/x.png --output never2.csv
+[ ! -e never2.csv ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a result file after a failed plot"; }
 expect 2 "electrode_length = 0.03 m: must not exceed pouch_length" -- curve --electrode-length 30m
 expect 2 "voltage = 'nan': not a" -- curve --voltage nan
 expect 2 "width = 'inf': not a" -- curve --width inf
