@@ -7,7 +7,7 @@ set(HASEL_LIB_SOURCES
   scene/inifile.c scene/modelfile.c scene/scene.c
   effects/inertia.c effects/viscous.c effects/rayleigh.c effects/leakage.c effects/load_damper.c
   effects/compliance.c
-  solve/drive.c solve/model.c solve/transient.c
+  solve/drive.c solve/model.c solve/transient.c solve/cosim.c
   analysis/curve.c analysis/sweep.c analysis/ringdown.c
   report/outfile.c report/plot.c report/curve_report.c report/run_report.c report/sweep_report.c)
 

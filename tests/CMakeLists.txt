@@ -27,6 +27,9 @@ set_tests_properties(test_ngspice_bridge PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 hasel_add_test(test_netlist circuit/test_netlist.c)
 hasel_add_test(test_transient solve/test_transient.c)
+hasel_add_test(test_cosim solve/test_cosim.c)
+set_tests_properties(test_cosim PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:haselsim_cli>
   ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

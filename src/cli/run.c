@@ -15,6 +15,7 @@
 #include "../report/run_report.h"
 #include "../report/sweep_report.h"
 #include "../scene/scene.h"
+#include "../solve/cosim.h"
 #include "cli.h"
 
 static const char run_usage[] =
@@ -181,6 +182,73 @@ static int run_transient(const hasel_scene *sc, const char *dir, const run_args 
     return s;
 }
 
+/* A netlist drive: the circuit in ngspice, each fibre's mechanics in lock-step (solve/cosim.c). */
+static int run_cosim(const hasel_scene *sc, const char *dir, const run_args *a, hasel_error *err)
+{
+    hasel_model m;
+    int s = hasel_model_assemble(&m, sc, err);
+    if (s != HASEL_OK) return s;
+    hasel_cosim_result *r = hasel_cosim_alloc();
+    if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    const hasel_cosim_options o = {{sc->rtol, sc->atol, 0.0, sc->t_end, 2}, sc->coupling_tol, sc->max_step};
+    s = hasel_cosim_run(&m, sc->netlist, &o, r, err);
+    char path[HASEL_PATH_MAX];
+    if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE && r->nfibres > 0) {
+        char title[128];
+        snprintf(title, sizeof title, "%s, fibre %s (netlist drive)", sc->name, r->fibre_name[0]);
+        if ((s = join(path, sizeof path, dir, "waveforms", plot_ext(sc), err)) == HASEL_OK)
+            s = hasel_report_run_plot(r->fibre[0], title, path, err);
+    }
+    for (size_t i = 0; s == HASEL_OK && i < r->nfibres; ++i) {
+        char name[64];
+        snprintf(name, sizeof name, "fibre-%s.csv", r->fibre_name[i]);
+        const csv_job job = {timeseries_csv, r->fibre[i], NULL};
+        s = write_csv(dir, name, &job, err);
+    }
+    if (s == HASEL_OK) {
+        cJSON *root = cJSON_CreateObject();
+        cJSON_AddStringToObject(root, "scene", sc->name);
+        cJSON_AddStringToObject(root, "analysis", "transient");
+        cJSON_AddStringToObject(root, "drive", "netlist");
+        cJSON_AddStringToObject(root, "netlist", sc->netlist);
+        cJSON *cir = cJSON_AddObjectToObject(root, "circuit");
+        cJSON_AddNumberToObject(cir, "supply_J", r->supply);
+        cJSON_AddNumberToObject(cir, "into_fibres_J", r->into_fibres);
+        cJSON_AddNumberToObject(cir, "driver_J", r->driver);
+        cJSON_AddNumberToObject(cir, "peak_source_current_A", r->peak_source_current);
+        cJSON_AddNumberToObject(cir, "accepted_points", (double)r->npoints);
+        cJSON_AddNumberToObject(cir, "rejected_points", (double)r->rejected);
+        cJSON_AddNumberToObject(cir, "source_calls", (double)r->source_calls);
+        cJSON_AddNumberToObject(cir, "coupling_error_rad", r->coupling_error);
+        cJSON_AddNumberToObject(cir, "coupling_tol_rad", sc->coupling_tol);
+        cJSON_AddNumberToObject(cir, "wall_s", r->wall_s);
+        cJSON *fa = cJSON_AddArrayToObject(root, "fibres");
+        for (size_t i = 0; i < r->nfibres; ++i) {
+            cJSON *fo = cJSON_CreateObject();
+            hasel_report_run_json_fill(fo, sc, &m, r->fibre[i]);
+            cJSON_DeleteItemFromObject(fo, "scene");
+            cJSON_AddStringToObject(fo, "instance", r->fibre_name[i]);
+            cJSON_AddItemToArray(fa, fo);
+        }
+        s = write_json(dir, root, a->json, err);
+        cJSON_Delete(root);
+    }
+    if (s == HASEL_OK && !a->quiet && !a->json) {
+        printf("scene %s: netlist %s, %zu fibre(s), %zu accepted circuit points\n", sc->name, sc->netlist, r->nfibres,
+               r->npoints);
+        printf("circuit (mJ): supply %.5g, into the fibres %.5g, driver (losses and stores) %.5g; peak source current "
+               "%.4g uA\n",
+               1e3 * r->supply, 1e3 * r->into_fibres, 1e3 * r->driver, 1e6 * r->peak_source_current);
+        for (size_t i = 0; i < r->nfibres; ++i)
+            printf("fibre %s: max strain %.3f %%, final %.3f %%, fibre books balance %.2e\n", r->fibre_name[i],
+                   100 * r->fibre[i]->max_strain, 100 * r->fibre[i]->final_strain, r->fibre[i]->books.balance_error_rel);
+        printf("coupling: largest predicted-angle error %.3g rad (tolerance %.3g rad per step), %.3f s\n",
+               r->coupling_error, sc->coupling_tol, r->wall_s);
+    }
+    hasel_cosim_free(r);
+    return s;
+}
+
 static void progress_bar(size_t done, size_t total, void *user)
 {
     (void)user;
@@ -251,7 +319,9 @@ int hasel_cli_run(int argc, char **argv)
     if (s == HASEL_OK) {
         switch (sc->analysis) {
         case HASEL_ANALYSIS_CURVE: s = run_curve(sc, dir, &a, &err); break;
-        case HASEL_ANALYSIS_TRANSIENT: s = run_transient(sc, dir, &a, &err); break;
+        case HASEL_ANALYSIS_TRANSIENT:
+            s = sc->drive_kind == HASEL_DRIVE_NETLIST ? run_cosim(sc, dir, &a, &err) : run_transient(sc, dir, &a, &err);
+            break;
         default: s = run_sweep(sc, dir, &a, &err); break;
         }
     }

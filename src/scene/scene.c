@@ -99,6 +99,7 @@ static const hasel_ini_key scene_keys[] = {
     NUM("solver", "rtol", s.rtol, 1e-14, 0, 1e-1, 0),
     POSITIVE("solver", "atol", s.atol),
     NONNEG("solver", "max_step", s.max_step),
+    NUM("solver", "coupling_tol", s.coupling_tol, 0.0, 1, 0.1, 0),
     POSITIVE("solver", "t_end", s.t_end),
 
     TEXT("output", "dir", HASEL_INI_PATH, s.output_dir),
@@ -169,6 +170,7 @@ void hasel_scene_defaults(hasel_scene *s)
     s->rtol = 1e-6;
     s->atol = 1e-9;
     s->max_step = 0.0;
+    s->coupling_tol = 1e-3;
     s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
     snprintf(s->output_dir, sizeof s->output_dir, "out/%s", s->name);
     s->plots = HASEL_PLOTS_PNG;
@@ -247,10 +249,13 @@ static int check_drive(const scene_file *f, const char *path, hasel_error *err)
         return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] netlist is given but [drive] kind = ideal", path);
     if (s->drive_kind == HASEL_DRIVE_NETLIST && !given(f, "drive", "netlist"))
         return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] kind = netlist needs [drive] netlist", path);
-    if (s->drive_kind == HASEL_DRIVE_NETLIST)
+    if (s->drive_kind == HASEL_DRIVE_NETLIST && s->analysis == HASEL_ANALYSIS_SWEEP)
         return hasel_error_set(err, HASEL_EINVAL,
-                               "%s: [drive] kind = netlist: drive kind 'netlist' needs the ngspice co-simulation, "
-                               "which this build does not have yet",
+                               "%s: [drive] kind = netlist runs as analysis = transient (sweeps over a netlist: not yet)",
+                               path);
+    if (s->drive_kind == HASEL_DRIVE_NETLIST && s->series_resistance > 0.0)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [drive] series_resistance is for kind = ideal; with a netlist put it in the circuit",
                                path);
     return HASEL_OK;
 }

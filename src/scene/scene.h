@@ -91,6 +91,7 @@ typedef struct hasel_scene {
     double rtol;               /* default 1e-6 */
     double atol;               /* default 1e-9, scaled per state by solve/ */
     double max_step;           /* s, 0 = no limit (default 0) */
+    double coupling_tol;       /* rad, netlist drives: largest predicted change of alpha per circuit step (1e-3) */
     double t_end;              /* s (default ramp + hold + fall + 40 ms) */
 
     /* [output] */

@@ -88,7 +88,7 @@ expect 2 "bad-scene.ini:4: \[load\] mass = 'heavy': not a number" -- run bad-sce
 printf '[scene]\nanalysis = transient\n[effects]\ninertia = off\nviscous = off\n' >still.ini
 expect 2 "transient needs inertia or a dissipative effect" -- run still.ini
 printf '[scene]\nanalysis = transient\n[drive]\nkind = netlist\nnetlist = x.cir\n' >netlist.ini
-expect 2 "netlist" -- run netlist.ini
+expect 2 "x.cir: cannot open" -- run netlist.ini
 printf '[scene]\nname = qs\nanalysis = curve\n[fibre]\ndesign = %s/models/designs/paper-optimum.ini\n[output]\nplots = none\n' "$src" >qs.ini
 expect 0 "" -- run qs.ini --out qs-out --quiet
 [ -s qs-out/curve.csv ] && [ -s qs-out/summary.json ] && [ ! -e qs-out/timeseries.csv ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: curve scene outputs"; }

@@ -557,8 +557,11 @@ static void test_consistency_errors(void **state)
     expect_error("[drive]\nkind = ideal\nnetlist = driver.cir\n", HASEL_EINVAL, "[drive] netlist", "[drive] kind = ideal",
                  NULL);
     expect_error("[drive]\nkind = netlist\n", HASEL_EINVAL, "[drive] kind = netlist needs [drive] netlist", NULL);
-    expect_error("[drive]\nkind = netlist\nnetlist = driver.cir\n", HASEL_EINVAL, "[drive] kind = netlist",
-                 "drive kind 'netlist' needs the ngspice co-simulation, which this build does not have yet", NULL);
+    expect_error("[scene]\nanalysis = sweep\n[drive]\nkind = netlist\nnetlist = driver.cir\n[sweep]\nparameter = "
+                 "load_force\nvalues = 0, 1\n",
+                 HASEL_EINVAL, "[drive] kind = netlist runs as analysis = transient", NULL);
+    expect_error("[drive]\nkind = netlist\nnetlist = driver.cir\nseries_resistance = 1k\n", HASEL_EINVAL,
+                 "series_resistance is for kind = ideal", NULL);
     /* [sweep] */
     expect_error("[scene]\nanalysis = sweep\n", HASEL_EINVAL, "[scene] analysis = sweep needs [sweep] parameter", NULL);
     expect_error("[scene]\nanalysis = sweep\n[sweep]\nparameter = mass\n", HASEL_EINVAL,
