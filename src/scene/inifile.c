@@ -21,7 +21,7 @@ typedef struct {
     const hasel_ini_key *keys;
     size_t nkeys;
     unsigned char *target;
-    unsigned char *seen;
+    unsigned *seen; /* line of each key, 0 if absent */
     hasel_error *err;
     FILE *fp;
     int lineno;    /* lines read so far */
@@ -174,7 +174,7 @@ static int handler(void *user, const char *section, const char *name, const char
             hasel_error_set(c->err, HASEL_EPARSE, "[%s] %s is given twice", section, name);
             return 0;
         }
-        c->seen[i] = 1;
+        c->seen[i] = c->lineno > 0 ? (unsigned)c->lineno : 1u;
         void *field = c->target + k->offset;
         int s = HASEL_OK;
         switch (k->kind) {
@@ -226,15 +226,16 @@ static char *reader(char *str, int num, void *stream)
     return str;
 }
 
-int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, void *target, unsigned char *seen,
+int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, void *target, unsigned *seen,
                    hasel_error *err)
 {
-    unsigned char local_seen[64];
+    unsigned local_seen[64];
     if (seen == NULL) {
-        if (nkeys > sizeof local_seen) return hasel_error_set(err, HASEL_EINTERNAL, "key table too large");
+        if (nkeys > sizeof local_seen / sizeof local_seen[0])
+            return hasel_error_set(err, HASEL_EINTERNAL, "key table too large");
         seen = local_seen;
     }
-    memset(seen, 0, nkeys);
+    memset(seen, 0, nkeys * sizeof *seen);
     ini_context c = {path, {0}, keys, nkeys, target, seen, err, NULL, 0, 0, 0, 0};
     hasel_ini_dirname(path, c.dir, sizeof c.dir);
 

@@ -38,10 +38,11 @@ typedef struct hasel_ini_key {
     int hi_open;              /* numbers, integers, list items: 1 for x < hi, 0 for x <= hi */
 } hasel_ini_key;
 
-/* Reads path into target. seen (nkeys flags, may be NULL) tells which keys were present; a required
- * key that is missing is an error naming the file and the key. A line longer than libinih's buffer
- * (199 characters by default) is an error, not cut in two. */
-int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, void *target, unsigned char *seen,
+/* Reads path into target. seen (nkeys entries, may be NULL) gets the line of each key present (0 if
+ * absent), for messages about keys in conflict; a required key that is missing is an error naming
+ * the file and the key. A line longer than libinih's buffer (199 characters by default) is an
+ * error, not cut in two. */
+int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, void *target, unsigned *seen,
                    hasel_error *err);
 
 /* dir of path (without the trailing slash) into out; "." when path has no folder. */

@@ -72,7 +72,7 @@ int hasel_design_load(const char *path, hasel_design *d, hasel_error *err)
 {
     design_file *f = calloc(1, sizeof *f); /* three path buffers: keep them off the stack */
     if (f == NULL) return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", path);
-    unsigned char seen[sizeof design_keys / sizeof design_keys[0]];
+    unsigned seen[sizeof design_keys / sizeof design_keys[0]];
     int s = hasel_ini_load(path, design_keys, sizeof design_keys / sizeof design_keys[0], f, seen, err);
     if (s == HASEL_OK) s = load_role(path, f->film, "film", &f->d.film, err);
     if (s == HASEL_OK) s = load_role(path, f->liquid, "liquid", &f->d.liquid, err);

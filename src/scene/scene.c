@@ -22,7 +22,7 @@ typedef struct scene_file {
     double from, to;
     int points;
     hasel_ini_key keys[SCENE_KEYS_MAX];
-    unsigned char seen[SCENE_KEYS_MAX];
+    unsigned seen[SCENE_KEYS_MAX]; /* line of each key given, 0 if absent */
     const char *capacitance_names[CAPACITANCE_NAMES_MAX + 1];
 } scene_file;
 
@@ -112,11 +112,26 @@ _Static_assert(NKEYS <= SCENE_KEYS_MAX, "raise SCENE_KEYS_MAX");
 static const char *const effect_keys[] = {"capacitance", "inertia", "viscous", "film_compliance",
                                           "rayleigh", "leakage", "breakdown"};
 
-static int given(const scene_file *f, const char *section, const char *name)
+/* The line of a key in the file, 0 if it was not given. */
+static unsigned given(const scene_file *f, const char *section, const char *name)
 {
     for (size_t i = 0; i < NKEYS; ++i)
         if (strcmp(scene_keys[i].section, section) == 0 && strcmp(scene_keys[i].name, name) == 0) return f->seen[i];
     return 0;
+}
+
+/* "path:line" of the key at fault (of the first of the keys given, in order), or "path". */
+typedef struct { char text[HASEL_PATH_MAX + 16]; } where_t;
+
+static where_t at(const scene_file *f, const char *path, const char *section, const char *name, const char *section2,
+                  const char *name2)
+{
+    where_t w;
+    unsigned line = given(f, section, name);
+    if (line == 0 && section2 != NULL) line = given(f, section2, name2);
+    if (line > 0) snprintf(w.text, sizeof w.text, "%s:%u", path, line);
+    else snprintf(w.text, sizeof w.text, "%s", path);
+    return w;
 }
 
 /* The built-in design: the paper's optimum with the materials of models/materials/bopp.ini and
@@ -246,17 +261,19 @@ static int check_drive(const scene_file *f, const char *path, hasel_error *err)
 {
     const hasel_scene *s = &f->s;
     if (s->drive_kind == HASEL_DRIVE_IDEAL && given(f, "drive", "netlist"))
-        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] netlist is given but [drive] kind = ideal", path);
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] netlist is given but [drive] kind = ideal",
+                               at(f, path, "drive", "netlist", NULL, NULL).text);
     if (s->drive_kind == HASEL_DRIVE_NETLIST && !given(f, "drive", "netlist"))
-        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] kind = netlist needs [drive] netlist", path);
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] kind = netlist needs [drive] netlist",
+                               at(f, path, "drive", "kind", NULL, NULL).text);
     if (s->drive_kind == HASEL_DRIVE_NETLIST && s->analysis == HASEL_ANALYSIS_SWEEP)
         return hasel_error_set(err, HASEL_EINVAL,
                                "%s: [drive] kind = netlist runs as analysis = transient (sweeps over a netlist: not yet)",
-                               path);
+                               at(f, path, "drive", "kind", NULL, NULL).text);
     if (s->drive_kind == HASEL_DRIVE_NETLIST && s->series_resistance > 0.0)
         return hasel_error_set(err, HASEL_EINVAL,
                                "%s: [drive] series_resistance is for kind = ideal; with a netlist put it in the circuit",
-                               path);
+                               at(f, path, "drive", "series_resistance", NULL, NULL).text);
     return HASEL_OK;
 }
 
@@ -265,17 +282,17 @@ static int check_effects(const scene_file *f, const char *path, hasel_error *err
     const hasel_scene *s = &f->s;
     if (given(f, "effects", "leakage_resistance") && !s->leakage)
         return hasel_error_set(err, HASEL_EINVAL, "%s: [effects] leakage_resistance is given but [effects] leakage is off",
-                               path);
+                               at(f, path, "effects", "leakage_resistance", NULL, NULL).text);
     static const char *const rayleigh_keys[] = {"rayleigh_mass", "rayleigh_stiffness"};
     for (size_t i = 0; i < 2; ++i)
         if (given(f, "effects", rayleigh_keys[i]) && !s->rayleigh)
-            return hasel_error_set(err, HASEL_EINVAL, "%s: [effects] %s is given but [effects] rayleigh is off", path,
-                                   rayleigh_keys[i]);
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [effects] %s is given but [effects] rayleigh is off",
+                                   at(f, path, "effects", rayleigh_keys[i], NULL, NULL).text, rayleigh_keys[i]);
     if (s->analysis != HASEL_ANALYSIS_CURVE && !s->inertia && !s->viscous && !(s->load_damping > 0.0) && !s->rayleigh)
         return hasel_error_set(err, HASEL_EINVAL,
                                "%s: [scene] analysis = %s: transient needs inertia or a dissipative effect "
                                "([effects] inertia, viscous or rayleigh on, or [load] damping > 0)",
-                               path, analysis_names[s->analysis]);
+                               at(f, path, "effects", "inertia", "scene", "analysis").text, analysis_names[s->analysis]);
     /* The fibre's own mass is liquid plus films (effects/inertia.c): zero only if neither has a density.
      * A mass sweep replaces [load] mass by each of its values. */
     double load_mass = s->load_mass;
@@ -285,7 +302,8 @@ static int check_effects(const scene_file *f, const char *path, hasel_error *err
         return hasel_error_set(err, HASEL_EINVAL,
                                "%s: [effects] inertia is on but the moving mass is zero: [load] mass = 0 and "
                                "neither the film '%s' nor the liquid '%s' has a density",
-                               path, s->design.film.name, s->design.liquid.name);
+                               at(f, path, "effects", "inertia", "load", "mass").text, s->design.film.name,
+                               s->design.liquid.name);
     return HASEL_OK;
 }
 
@@ -298,11 +316,12 @@ static int check_sweep(scene_file *f, const char *path, hasel_error *err)
             if (given(f, "sweep", keys[i]))
                 return hasel_error_set(err, HASEL_EINVAL,
                                        "%s: [sweep] %s is given but [scene] analysis = %s (a sweep needs analysis = sweep)",
-                                       path, keys[i], analysis_names[s->analysis]);
+                                       at(f, path, "sweep", keys[i], NULL, NULL).text, keys[i], analysis_names[s->analysis]);
         return HASEL_OK;
     }
     if (!given(f, "sweep", "parameter"))
-        return hasel_error_set(err, HASEL_EINVAL, "%s: [scene] analysis = sweep needs [sweep] parameter", path);
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [scene] analysis = sweep needs [sweep] parameter",
+                               at(f, path, "scene", "analysis", NULL, NULL).text);
     static const char *const linear[] = {"from", "to", "count"};
     int nlinear = 0;
     for (size_t i = 0; i < 3; ++i) nlinear += given(f, "sweep", linear[i]);
@@ -311,17 +330,18 @@ static int check_sweep(scene_file *f, const char *path, hasel_error *err)
         while (!given(f, "sweep", linear[i])) ++i;
         return hasel_error_set(err, HASEL_EINVAL,
                                "%s: [sweep] values and [sweep] %s are both given: give either values or from, to and count",
-                               path, linear[i]);
+                               at(f, path, "sweep", linear[i], NULL, NULL).text, linear[i]);
     }
     if (!given(f, "sweep", "values") && nlinear == 0)
         return hasel_error_set(err, HASEL_EINVAL,
-                               "%s: [scene] analysis = sweep needs [sweep] values (or [sweep] from, to and count)", path);
+                               "%s: [scene] analysis = sweep needs [sweep] values (or [sweep] from, to and count)",
+                               at(f, path, "scene", "analysis", NULL, NULL).text);
     if (nlinear > 0) {
         for (size_t i = 0; i < 3; ++i)
             if (!given(f, "sweep", linear[i]))
                 return hasel_error_set(err, HASEL_EINVAL,
-                                       "%s: [sweep] from, to and count go together: [sweep] %s is missing", path,
-                                       linear[i]);
+                                       "%s: [sweep] from, to and count go together: [sweep] %s is missing",
+                                       at(f, path, "sweep", "from", "sweep", "to").text, linear[i]);
         /* value k = from + k (to - from) / (count - 1); the last is `to` exactly. */
         size_t n = (size_t)f->points;
         for (size_t k = 0; k + 1 < n; ++k) s->sweep_values[k] = f->from + (double)k * (f->to - f->from) / (double)(n - 1);
@@ -332,15 +352,15 @@ static int check_sweep(scene_file *f, const char *path, hasel_error *err)
         double x = s->sweep_values[k];
         if (s->sweep_parameter == HASEL_SWEEP_SCALE && !(x > 0.0))
             return hasel_error_set(err, HASEL_ERANGE, "%s: [sweep] value %zu = %g: parameter = scale needs values > 0",
-                                   path, k + 1, x);
+                                   at(f, path, "sweep", "values", "sweep", "from").text, k + 1, x);
         if (s->sweep_parameter == HASEL_SWEEP_VOLTAGE && !(x <= 1e6))
             return hasel_error_set(err, HASEL_ERANGE, "%s: [sweep] value %zu = %g: parameter = voltage needs values <= 1e+06",
-                                   path, k + 1, x);
+                                   at(f, path, "sweep", "values", "sweep", "from").text, k + 1, x);
     }
     if (given(f, "sweep", "reference_strain") && s->sweep_record != HASEL_RECORD_SHORTENING_VELOCITY)
         return hasel_error_set(err, HASEL_EINVAL,
                                "%s: [sweep] reference_strain is given but [sweep] record = %s (it is for shortening_velocity)",
-                               path, record_names[s->sweep_record]);
+                               at(f, path, "sweep", "reference_strain", NULL, NULL).text, record_names[s->sweep_record]);
     return HASEL_OK;
 }
 

@@ -552,10 +552,13 @@ static void test_consistency_errors(void **state)
 {
     (void)state;
     /* [drive] */
-    expect_error("[drive]\nnetlist = driver.cir\n", HASEL_EINVAL, "[drive] netlist is given but [drive] kind = ideal",
+    expect_error("[drive]\nnetlist = driver.cir\n", HASEL_EINVAL, ":2: [drive] netlist is given but [drive] kind = ideal",
                  NULL);
-    expect_error("[drive]\nkind = ideal\nnetlist = driver.cir\n", HASEL_EINVAL, "[drive] netlist", "[drive] kind = ideal",
+    expect_error("[drive]\nkind = ideal\nnetlist = driver.cir\n", HASEL_EINVAL, ":3: [drive] netlist", "[drive] kind = ideal",
                  NULL);
+    /* The line of the key at fault, for the "mass 0 with inertia on" class too. */
+    expect_error("[scene]\nanalysis = transient\n[effects]\ninertia = off\nviscous = off\n", HASEL_EINVAL,
+                 ":4: [scene] analysis = transient: transient needs inertia", NULL);
     expect_error("[drive]\nkind = netlist\n", HASEL_EINVAL, "[drive] kind = netlist needs [drive] netlist", NULL);
     expect_error("[scene]\nanalysis = sweep\n[drive]\nkind = netlist\nnetlist = driver.cir\n[sweep]\nparameter = "
                  "load_force\nvalues = 0, 1\n",
