@@ -216,6 +216,13 @@ static int run_cosim(const hasel_scene *sc, const char *dir, const run_args *a, 
         cJSON_AddNumberToObject(cir, "into_fibres_J", r->into_fibres);
         cJSON_AddNumberToObject(cir, "driver_J", r->driver);
         cJSON_AddNumberToObject(cir, "peak_source_current_A", r->peak_source_current);
+        cJSON_AddNumberToObject(cir, "rms_source_current_A", r->rms_source_current);
+        cJSON *ch = cJSON_AddObjectToObject(root, "charge");
+        cJSON_AddNumberToObject(ch, "delivered_C", r->charge_delivered);
+        cJSON_AddNumberToObject(ch, "recovered_C", r->charge_recovered);
+        cJSON *ng = cJSON_AddObjectToObject(root, "ngspice");
+        cJSON_AddNumberToObject(ng, "accepted", (double)r->npoints);
+        cJSON_AddNumberToObject(ng, "rejected", (double)r->rejected);
         cJSON_AddNumberToObject(cir, "accepted_points", (double)r->npoints);
         cJSON_AddNumberToObject(cir, "rejected_points", (double)r->rejected);
         cJSON_AddNumberToObject(cir, "source_calls", (double)r->source_calls);
@@ -242,6 +249,8 @@ static int run_cosim(const hasel_scene *sc, const char *dir, const run_args *a, 
         for (size_t i = 0; i < r->nfibres; ++i)
             printf("fibre %s: max strain %.3f %%, final %.3f %%, fibre books balance %.2e\n", r->fibre_name[i],
                    100 * r->fibre[i]->max_strain, 100 * r->fibre[i]->final_strain, r->fibre[i]->books.balance_error_rel);
+        printf("charge: delivered %.4g uC, recovered %.4g uC; source current rms %.4g uA\n", 1e6 * r->charge_delivered,
+               1e6 * r->charge_recovered, 1e6 * r->rms_source_current);
         printf("coupling: largest predicted-angle error %.3g rad (tolerance %.3g rad per step), %.3f s\n",
                r->coupling_error, sc->coupling_tol, r->wall_s);
     }

@@ -59,6 +59,8 @@ typedef struct {
     size_t ns;
     int indexed;     /* vector indices looked up (at the first accepted point) */
     double t_last;   /* last accepted time */
+    double i_last;   /* the sources' total current out of their + terminals at t_last, A */
+    double i2;       /* integral of its square, A^2 s */
 } cosim_ctx;
 
 static double predicted_alpha(const fibre_state *f, double t)
@@ -152,7 +154,7 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
     int s = HASEL_OK;
     if (!c->indexed && (s = index_vectors(c, err)) != HASEL_OK) return s;
     /* Sources: delivered power -v i (SPICE's branch current flows into the + node). */
-    double current = 0.0;
+    double current = 0.0, out = 0.0;
     for (size_t k = 0; k < c->ns; ++k) {
         vsource *v = &c->src[k];
         const double i = vec(values, v->ib);
@@ -160,8 +162,17 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
         if (c->r->npoints > 0) c->r->supply += 0.5 * (p + v->p_last) * (t - c->t_last);
         v->p_last = p;
         current = fmax(current, fabs(i));
+        out -= i;
     }
     if (current > c->r->peak_source_current) c->r->peak_source_current = current;
+    if (c->r->npoints > 0) {
+        /* Trapezoids of the total current, split by sign for delivered and recovered charge. */
+        const double dt = t - c->t_last, q = 0.5 * (out + c->i_last) * dt;
+        if (q > 0.0) c->r->charge_delivered += q;
+        else c->r->charge_recovered -= q;
+        c->i2 += 0.5 * (out * out + c->i_last * c->i_last) * dt;
+    }
+    c->i_last = out;
     for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) {
         fibre_state *f = &c->f[i];
         const double v = vec(values, f->ip) - vec(values, f->in);
@@ -293,6 +304,7 @@ int hasel_cosim_run(const hasel_model *m, const char *netlist_path, const hasel_
         if (s == HASEL_OK) r->into_fibres += r->fibre[i]->books.supply;
     }
     r->driver = r->supply - r->into_fibres;
+    if (c->t_last > 0.0) r->rms_source_current = sqrt(c->i2 / c->t_last);
     hasel_spice_free(c->spice);
     hasel_netlist_free(c->nl);
     free(c);

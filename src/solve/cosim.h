@@ -27,7 +27,10 @@ typedef struct hasel_cosim_result {
     double into_fibres;      /* J: electrical energy into all fibres (their books' supply) */
     double driver;           /* J: the rest, supply - into_fibres: the driver's losses and stores */
     double coupling_error;   /* rad: largest |alpha - predicted alpha| at an accepted point */
-    double peak_source_current; /* A */
+    double peak_source_current; /* A, largest |current| of any source */
+    double charge_delivered;    /* C: charge the sources pushed out of their + terminals */
+    double charge_recovered;    /* C: charge that flowed back into them (discharge) */
+    double rms_source_current;  /* A: of the sources' total current over the run */
     unsigned long source_calls, rejected;
     double wall_s;
 } hasel_cosim_result;

@@ -60,6 +60,10 @@ static void test_cosim_matches_monolithic(void **state)
     assert_close(co->into_fibres, r->books.supply - series, 1e-4, 0.0);
     assert_close(co->supply, r->books.supply, 5e-3, 0.0);
     assert_close(co->driver, series, 3e-2, 0.0);
+    /* Charge conservation: the cycle ends discharged (source at 0 V, fibre emptied through rs), so all
+     * the charge delivered comes back, to the trapezoid's accuracy. */
+    assert_true(co->charge_delivered > 0.0);
+    assert_close(co->charge_recovered, co->charge_delivered, 1e-3, 0.0);
     /* The fibre's own books close on the circuit's voltage. */
     assert_true(f->books.balance_error_rel < 1e-5);
     print_message("strain %.9g vs %.9g; into fibres %.6g vs %.6g J; supply %.6g vs %.6g J; driver %.6g vs %.6g J\n",
