@@ -207,53 +207,11 @@ static int run_cosim(const hasel_scene *sc, const char *dir, const run_args *a, 
     }
     if (s == HASEL_OK) {
         cJSON *root = cJSON_CreateObject();
-        cJSON_AddStringToObject(root, "scene", sc->name);
-        cJSON_AddStringToObject(root, "analysis", "transient");
-        cJSON_AddStringToObject(root, "drive", "netlist");
-        cJSON_AddStringToObject(root, "netlist", sc->netlist);
-        cJSON *cir = cJSON_AddObjectToObject(root, "circuit");
-        cJSON_AddNumberToObject(cir, "supply_J", r->supply);
-        cJSON_AddNumberToObject(cir, "into_fibres_J", r->into_fibres);
-        cJSON_AddNumberToObject(cir, "driver_J", r->driver);
-        cJSON_AddNumberToObject(cir, "peak_source_current_A", r->peak_source_current);
-        cJSON_AddNumberToObject(cir, "rms_source_current_A", r->rms_source_current);
-        cJSON *ch = cJSON_AddObjectToObject(root, "charge");
-        cJSON_AddNumberToObject(ch, "delivered_C", r->charge_delivered);
-        cJSON_AddNumberToObject(ch, "recovered_C", r->charge_recovered);
-        cJSON *ng = cJSON_AddObjectToObject(root, "ngspice");
-        cJSON_AddNumberToObject(ng, "accepted", (double)r->npoints);
-        cJSON_AddNumberToObject(ng, "rejected", (double)r->rejected);
-        cJSON_AddNumberToObject(cir, "accepted_points", (double)r->npoints);
-        cJSON_AddNumberToObject(cir, "rejected_points", (double)r->rejected);
-        cJSON_AddNumberToObject(cir, "source_calls", (double)r->source_calls);
-        cJSON_AddNumberToObject(cir, "coupling_error_rad", r->coupling_error);
-        cJSON_AddNumberToObject(cir, "coupling_tol_rad", sc->coupling_tol);
-        cJSON_AddNumberToObject(cir, "wall_s", r->wall_s);
-        cJSON *fa = cJSON_AddArrayToObject(root, "fibres");
-        for (size_t i = 0; i < r->nfibres; ++i) {
-            cJSON *fo = cJSON_CreateObject();
-            hasel_report_run_json_fill(fo, sc, &m, r->fibre[i]);
-            cJSON_DeleteItemFromObject(fo, "scene");
-            cJSON_AddStringToObject(fo, "instance", r->fibre_name[i]);
-            cJSON_AddItemToArray(fa, fo);
-        }
+        hasel_report_cosim_json_fill(root, sc, &m, r);
         s = write_json(dir, root, a->json, err);
         cJSON_Delete(root);
     }
-    if (s == HASEL_OK && !a->quiet && !a->json) {
-        printf("scene %s: netlist %s, %zu fibre(s), %zu accepted circuit points\n", sc->name, sc->netlist, r->nfibres,
-               r->npoints);
-        printf("circuit (mJ): supply %.5g, into the fibres %.5g, driver (losses and stores) %.5g; peak source current "
-               "%.4g uA\n",
-               1e3 * r->supply, 1e3 * r->into_fibres, 1e3 * r->driver, 1e6 * r->peak_source_current);
-        for (size_t i = 0; i < r->nfibres; ++i)
-            printf("fibre %s: max strain %.3f %%, final %.3f %%, fibre books balance %.2e\n", r->fibre_name[i],
-                   100 * r->fibre[i]->max_strain, 100 * r->fibre[i]->final_strain, r->fibre[i]->books.balance_error_rel);
-        printf("charge: delivered %.4g uC, recovered %.4g uC; source current rms %.4g uA\n", 1e6 * r->charge_delivered,
-               1e6 * r->charge_recovered, 1e6 * r->rms_source_current);
-        printf("coupling: largest predicted-angle error %.3g rad (tolerance %.3g rad per step), %.3f s\n",
-               r->coupling_error, sc->coupling_tol, r->wall_s);
-    }
+    if (s == HASEL_OK && !a->quiet && !a->json) hasel_report_cosim_text(stdout, sc, r);
     hasel_cosim_free(r);
     return s;
 }

@@ -48,7 +48,6 @@ typedef struct {
 } vsource;
 
 typedef struct {
-    const hasel_model *base;
     const hasel_cosim_options *o;
     hasel_cosim_result *r;
     hasel_netlist *nl;
@@ -248,7 +247,6 @@ int hasel_cosim_run(const hasel_model *m, const char *netlist_path, const hasel_
     const double t0 = now_s();
     cosim_ctx *c = calloc(1, sizeof *c);
     if (c == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the co-simulation");
-    c->base = m;
     c->o = o;
     c->r = r;
     int s = hasel_netlist_read(netlist_path, &c->nl, err);
