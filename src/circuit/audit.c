@@ -335,3 +335,36 @@ void hasel_audit_totals_get(const hasel_audit *a, hasel_audit_totals *t)
     t->closure_rel = big > 0.0 ? fabs(t->delivered - t->absorbed) / big : 0.0;
     t->duration = a->npoints > 1 ? a->t_last - a->t_first : 0.0;
 }
+
+void hasel_audit_state_get(const hasel_audit *a, hasel_audit_state *st)
+{
+    memset(st, 0, sizeof *st);
+    if (a == NULL) return;
+    *st = (hasel_audit_state){a->npoints, a->t_first, a->t_last, a->worst_sum, a->worst_scale};
+}
+
+int hasel_audit_restore(const hasel_audit_element *el, size_t n, const char *unaudited, const hasel_audit_state *st,
+                        hasel_audit **out, hasel_error *err)
+{
+    *out = NULL;
+    hasel_audit *a = calloc(1, sizeof *a);
+    if (a == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+    a->el = calloc(n > 0 ? n : 1, sizeof *a->el);
+    const size_t ulen = unaudited != NULL ? strlen(unaudited) : 0;
+    a->unaudited = malloc(ulen + 1);
+    if (a->el == NULL || a->unaudited == NULL) {
+        hasel_audit_free(a);
+        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+    }
+    for (size_t k = 0; k < n; ++k) a->el[k].e = el[k];
+    a->n = a->cap = n;
+    memcpy(a->unaudited, ulen > 0 ? unaudited : "", ulen + 1);
+    a->unaudited_len = ulen;
+    a->npoints = st->npoints;
+    a->t_first = st->t_first;
+    a->t_last = st->t_last;
+    a->worst_sum = st->worst_sum;
+    a->worst_scale = st->worst_scale;
+    *out = a;
+    return HASEL_OK;
+}

@@ -78,4 +78,17 @@ void hasel_audit_totals_get(const hasel_audit *a, hasel_audit_totals *t);
 
 const char *hasel_audit_kind_name(int kind);
 
+/* A finished audit as plain data, and an audit rebuilt from it: how a run's audit crosses from
+ * the confined child process that ran ngspice to the parent that reports it (sys/sandbox.h).
+ * The rebuilt audit answers every query above (count, get, unaudited, tellegen, totals) as the
+ * original did; it cannot accept further points. */
+typedef struct hasel_audit_state {
+    size_t npoints;
+    double t_first, t_last;        /* s */
+    double worst_sum, worst_scale; /* W: Tellegen's largest |sum p| and largest sum |p| */
+} hasel_audit_state;
+void hasel_audit_state_get(const hasel_audit *a, hasel_audit_state *st);
+int hasel_audit_restore(const hasel_audit_element *el, size_t n, const char *unaudited, const hasel_audit_state *st,
+                        hasel_audit **out, hasel_error *err);
+
 #endif

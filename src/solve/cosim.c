@@ -389,6 +389,7 @@ void hasel_cosim_free(hasel_cosim_result *r)
     free(r->series.v);
     free(r->series.i);
     free(r->series.supply);
+    free(r->measurements);
     free(r);
 }
 

@@ -54,6 +54,14 @@ typedef struct hasel_cosim_series {
     double *supply;  /* W, total power the circuit's sources deliver (sum over sources) */
 } hasel_cosim_series;
 
+/* One `.meas` / `.measure` result of the netlist (issue 12): its name as ngspice prints it (lower
+ * case) and its value in SI units; ok = 0 when ngspice could not measure it (value NAN). */
+typedef struct hasel_cosim_measure {
+    char name[64];
+    double value;
+    int ok;
+} hasel_cosim_measure;
+
 typedef struct hasel_cosim_result {
     size_t nfibres;
     char (*fibre_name)[32];           /* instance names, as written in the netlist */
@@ -77,6 +85,8 @@ typedef struct hasel_cosim_result {
     double rms_fibre_current;   /* A, RMS of the total current into the fibres */
     unsigned long source_calls, rejected;
     double wall_s;
+    size_t nmeasurements;             /* the netlist's .meas results, in netlist order */
+    hasel_cosim_measure *measurements; /* malloc'ed, freed by hasel_cosim_free */
 } hasel_cosim_result;
 
 /* The options a scene asks for: its tolerances, t_end, coupling_tol, max_step, voltage_step
