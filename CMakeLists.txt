@@ -22,6 +22,7 @@ pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 # The rest of the stack is found now so that a missing package fails early; later modules link it.
 pkg_check_modules(NGSPICE REQUIRED IMPORTED_TARGET ngspice)
+pkg_check_modules(SECCOMP REQUIRED IMPORTED_TARGET libseccomp)
 find_package(SUNDIALS 6.4 REQUIRED)
 find_package(MPI COMPONENTS C)
 find_program(GNUPLOT_EXECUTABLE gnuplot)

@@ -1,13 +1,13 @@
 # libhaselsim (all physics, files and reports) and the thin haselsim CLI.
 set(HASEL_LIB_SOURCES
   circuit/ngspice_bridge.c circuit/netlist.c circuit/audit.c circuit/netlist_policy.c
-  status.c units.c sys/cleanup.c
+  status.c units.c sys/cleanup.c sys/blob.c sys/sandbox.c
   fibre/fibre.c fibre/geometry.c fibre/capacitance.c fibre/force.c fibre/breakdown.c fibre/energy.c
   muscle/muscle.c muscle/frechet.c
   scene/inifile.c scene/modelfile.c scene/scene.c scene/scene_optimize.c
   effects/inertia.c effects/viscous.c effects/rayleigh.c effects/leakage.c effects/load_damper.c
   effects/compliance.c
-  solve/drive.c solve/model.c solve/transient.c solve/cosim.c
+  solve/drive.c solve/model.c solve/transient.c solve/cosim.c solve/cosim_child.c
   analysis/curve.c analysis/sweep.c analysis/ringdown.c analysis/severity.c analysis/bundle.c analysis/muscle_circuit.c
   optimize/es.c optimize/cost.c optimize/distribute.c optimize/circuit_eval.c analysis/optimize.c
   report/outfile.c report/outdir.c report/plot.c report/curve_report.c report/run_report.c report/cosim_report.c
@@ -26,6 +26,13 @@ target_link_libraries(haselsim PUBLIC PkgConfig::GSL
 
 # The ngspice bridge (src/circuit/) is the only user of libngspice.
 target_link_libraries(haselsim PRIVATE PkgConfig::NGSPICE)
+# The confined child (sys/sandbox.c): seccomp filters; the folders ngspice reads its code models
+# and start-up scripts from are allowed to it (solve/cosim_child.c).
+target_link_libraries(haselsim PRIVATE PkgConfig::SECCOMP)
+pkg_get_variable(HASEL_NGSPICE_LIBDIR ngspice libdir)
+pkg_get_variable(HASEL_NGSPICE_PREFIX ngspice prefix)
+target_compile_definitions(haselsim PRIVATE HASEL_NGSPICE_CODEMODEL_DIR="${HASEL_NGSPICE_LIBDIR}/ngspice"
+  HASEL_NGSPICE_SCRIPT_DIR="${HASEL_NGSPICE_PREFIX}/share/ngspice")
 
 # optimize/distribute.c spreads an optimisation's evaluations over MPI ranks when MPI is found.
 if(MPI_C_FOUND)

@@ -195,7 +195,7 @@ static int run_cycle(const hasel_scene *s, const hasel_pouch *p, cycle_scan *c, 
     }
     hasel_transient_result *r = hasel_transient_alloc();
     if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-    const hasel_transient_options o = {s->rtol, s->atol, s->max_step, s->t_end, CYCLE_SAMPLES};
+    const hasel_transient_options o = {s->rtol, s->atol, s->max_step, s->t_end, CYCLE_SAMPLES, s->wall_limit};
     st = hasel_transient_run(&m, &o, r, err);
     if (st == HASEL_OK) scan_cycle(s, p, r, c);
     hasel_transient_free(r);

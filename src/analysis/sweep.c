@@ -118,7 +118,7 @@ static int reference_run(const hasel_scene *s, hasel_transient_result *r, double
 {
     hasel_model m;
     int st = hasel_model_assemble(&m, s, err);
-    const hasel_transient_options o = {1e-11, 1e-14, 0.0, s->t_end, GRID};
+    const hasel_transient_options o = {1e-11, 1e-14, 0.0, s->t_end, GRID, s->wall_limit};
     if (st == HASEL_OK) st = hasel_transient_run(&m, &o, r, err);
     if (st != HASEL_OK) {
         hasel_error_prefix(err, "accuracy sweep: the reference run (rtol 1e-11)");
@@ -163,7 +163,7 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
         status = hasel_sweep_apply(copy, s->sweep_parameter, s->sweep_values[i], err);
         hasel_model m;
         if (status == HASEL_OK) status = hasel_model_assemble(&m, copy, err);
-        const hasel_transient_options o = {copy->rtol, copy->atol, copy->max_step, copy->t_end, GRID};
+        const hasel_transient_options o = {copy->rtol, copy->atol, copy->max_step, copy->t_end, GRID, copy->wall_limit};
         if (status == HASEL_OK) status = hasel_transient_run(&m, &o, r, err);
         if (status != HASEL_OK) {
             hasel_error_prefix(err, "sweep value %g", s->sweep_values[i]);

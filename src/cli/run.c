@@ -188,7 +188,7 @@ static int run_transient(const hasel_scene *sc, hasel_outdir *dir, const run_arg
     if (s != HASEL_OK) return s;
     hasel_transient_result *r = hasel_transient_alloc();
     if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-    const hasel_transient_options o = {sc->rtol, sc->atol, sc->max_step, sc->t_end, 2001};
+    const hasel_transient_options o = {sc->rtol, sc->atol, sc->max_step, sc->t_end, 2001, sc->wall_limit};
     s = hasel_transient_run(&m, &o, r, err);
     char path[HASEL_PATH_MAX];
     if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE) {

@@ -1,20 +1,30 @@
-/* gnuplot through a pipe (see plot.h). gnuplot's own messages go to a log whose first line
- * becomes the error message, so a failed plot is one clear line, not a screenful. The figure's
- * temporary name comes from outfile.h, like every result file's. */
+/* gnuplot in a confined child (see plot.h, sys/sandbox.h). The script is collected in memory
+ * and fed to a gnuplot that may read only the system's program files and fonts, write only the
+ * figure's reserved temporary file, start no program and open no socket: so even a string that
+ * slipped through unescaped could not run a command (gnuplot's `system`, backquotes and pipes
+ * need a new process). gnuplot's messages are collected and their last line becomes the error
+ * message, so a failed plot is one clear line, not a screenful. */
+#define _GNU_SOURCE /* open_memstream */
 #include "plot.h"
 
+#include <elf.h>
 #include <errno.h>
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include "../sys/sandbox.h"
 #include "outfile.h"
 
+#define PLOT_WALL_S 120.0      /* a figure takes well under a second; a stuck gnuplot is killed */
+#define PLOT_MEMORY 2e9        /* bytes */
+
 struct hasel_plot {
-    FILE *pipe;
+    FILE *script;      /* gnuplot's commands and inline data, in memory */
+    char *text;
+    size_t size;
     hasel_outfile out; /* the figure: reserved temporary file, renamed by commit */
-    char log[64];
 };
 
 static const char *extension(const char *path)
@@ -49,61 +59,119 @@ int hasel_plot_open(hasel_plot **out, const char *path, hasel_error *err)
         free(pl);
         return s;
     }
-    snprintf(pl->log, sizeof pl->log, "/tmp/haselsim-gnuplot.XXXXXX");
-    int fd = mkstemp(pl->log);
-    if (fd < 0) {
+    pl->script = open_memstream(&pl->text, &pl->size);
+    if (pl->script == NULL) {
         hasel_outfile_abort(&pl->out);
         free(pl);
-        return hasel_error_set(err, HASEL_EIO, "cannot create a log for gnuplot: %s", strerror(errno));
+        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for a plot script");
     }
-    close(fd);
-    char cmd[128];
-    /* pl->log is ours: no user text in the shell. stdout to /dev/null: if `set output` fails,
-     * gnuplot would write the figure's bytes to our standard output. */
-    snprintf(cmd, sizeof cmd, "gnuplot >/dev/null 2>'%s'", pl->log);
-    pl->pipe = popen(cmd, "w");
-    if (pl->pipe == NULL) {
-        unlink(pl->log);
-        hasel_outfile_abort(&pl->out);
-        free(pl);
-        return hasel_error_set(err, HASEL_EEXTERNAL, "cannot start gnuplot: %s", strerror(errno));
-    }
-    fprintf(pl->pipe, "set terminal %s\nset output ", terminal);
-    put_quoted(pl->pipe, pl->out.tmp);
-    fputc('\n', pl->pipe);
+    fprintf(pl->script, "set terminal %s\nset output ", terminal);
+    put_quoted(pl->script, pl->out.tmp);
+    fputc('\n', pl->script);
     *out = pl;
     return HASEL_OK;
 }
 
-FILE *hasel_plot_stream(hasel_plot *pl) { return pl->pipe; }
+FILE *hasel_plot_stream(hasel_plot *pl) { return pl->script; }
+
+/* The first gnuplot on PATH, as a real path (the confined child may execute only that file). */
+static int find_gnuplot(char *path, size_t size)
+{
+    const char *env = getenv("PATH");
+    const char *p = env != NULL && env[0] != '\0' ? env : "/usr/bin:/bin";
+    while (*p != '\0') {
+        size_t n = strcspn(p, ":");
+        char cand[PATH_MAX];
+        if (n > 0 && (size_t)snprintf(cand, sizeof cand, "%.*s/gnuplot", (int)n, p) < sizeof cand &&
+            access(cand, X_OK) == 0 && realpath(cand, path) != NULL && strlen(path) < size)
+            return 1;
+        p += n + (p[n] == ':');
+    }
+    return 0;
+}
+
+/* The ELF interpreter (dynamic loader) a program names: the kernel executes it too. */
+static int elf_interpreter(const char *program, char *path, size_t size)
+{
+    FILE *f = fopen(program, "rb");
+    if (f == NULL) return 0;
+    Elf64_Ehdr eh;
+    int found = 0;
+    if (fread(&eh, sizeof eh, 1, f) == 1 && memcmp(eh.e_ident, ELFMAG, SELFMAG) == 0 &&
+        eh.e_ident[EI_CLASS] == ELFCLASS64 && eh.e_phentsize == sizeof(Elf64_Phdr)) {
+        for (unsigned i = 0; i < eh.e_phnum && !found; ++i) {
+            Elf64_Phdr ph;
+            if (fseek(f, (long)(eh.e_phoff + i * sizeof ph), SEEK_SET) != 0 || fread(&ph, sizeof ph, 1, f) != 1) break;
+            if (ph.p_type != PT_INTERP || ph.p_filesz == 0 || ph.p_filesz >= PATH_MAX) continue;
+            char interp[PATH_MAX];
+            if (fseek(f, (long)ph.p_offset, SEEK_SET) == 0 && fread(interp, 1, ph.p_filesz, f) == ph.p_filesz) {
+                interp[ph.p_filesz - 1] = '\0';
+                found = realpath(interp, path) != NULL && strlen(path) < size;
+            }
+        }
+    }
+    fclose(f);
+    return found;
+}
+
+/* gnuplot echoes the failing command ("gnuplot> ...") and a caret line before its reason: keep
+ * the last line that is neither. */
+static void last_reason(const char *log, char *line, size_t size)
+{
+    line[0] = '\0';
+    for (const char *p = log; *p != '\0';) {
+        size_t n = strcspn(p, "\n");
+        if (strncmp(p, "gnuplot>", 8) != 0 && strspn(p, " \t\r^") < n)
+            snprintf(line, size, "%.*s", (int)(n < size ? n : size - 1), p);
+        p += n + (p[n] == '\n');
+    }
+    line[strcspn(line, "\r")] = '\0';
+}
+
+static int run_gnuplot(hasel_plot *pl, hasel_error *err)
+{
+    char program[PATH_MAX], loader[PATH_MAX];
+    if (!find_gnuplot(program, sizeof program))
+        return hasel_error_set(err, HASEL_EEXTERNAL, "gnuplot is not installed (needed for %s)", pl->out.path);
+    const char *exec_files[3] = {program, NULL, NULL};
+    if (elf_interpreter(program, loader, sizeof loader)) exec_files[1] = loader;
+    const char *read_dirs[4] = {"/usr", NULL};
+    size_t k = 1;
+    static const char *const optional[] = {"/etc/fonts", "/var/cache/fontconfig"};
+    for (size_t i = 0; i < sizeof optional / sizeof optional[0]; ++i)
+        if (access(optional[i], R_OK) == 0) read_dirs[k++] = optional[i];
+    static const char *const read_files[] = {"/etc/ld.so.cache", "/etc/localtime", NULL};
+    const char *write_files[] = {pl->out.tmp, NULL};
+    const hasel_sandbox_rules rules = {.read_dirs = read_dirs, .read_files = read_files,
+                                       .write_files = write_files, .exec_files = exec_files};
+    char what[PATH_MAX + 16];
+    snprintf(what, sizeof what, "gnuplot for %s", pl->out.path);
+    const hasel_sandbox_limits lim = {PLOT_WALL_S, PLOT_MEMORY, what};
+    char *argv[] = {program, NULL};
+    char *envp[] = {"LC_ALL=C", "PATH=/usr/bin:/bin", "HOME=/nonexistent", NULL};
+    hasel_blob log;
+    int code = -1;
+    int s = hasel_sandbox_exec(&rules, &lim, argv, envp, pl->text, pl->size, &log, &code, err);
+    if (s == HASEL_OK && code != 0) {
+        char line[256];
+        last_reason(log.data != NULL ? (const char *)log.data : "", line, sizeof line);
+        s = hasel_error_set(err, HASEL_EEXTERNAL, "gnuplot failed for %s: %s", pl->out.path,
+                            line[0] ? line : (code > 128 ? "killed by a signal" : "no message"));
+    }
+    hasel_blob_release(&log);
+    return s;
+}
 
 int hasel_plot_close(hasel_plot *pl, hasel_error *err)
 {
-    fprintf(pl->pipe, "unset output\nexit\n");
-    int rc = pclose(pl->pipe);
-    int status = HASEL_OK;
-    if (rc == -1 || !WIFEXITED(rc) || WEXITSTATUS(rc) != 0) {
-        /* gnuplot echoes the failing command ("gnuplot> ...") and a caret line before its reason:
-         * keep the last line that is neither. */
-        char line[256] = "", buf[256];
-        FILE *log = fopen(pl->log, "r");
-        if (log != NULL) {
-            while (fgets(buf, sizeof buf, log) != NULL)
-                if (strncmp(buf, "gnuplot>", 8) != 0 && strspn(buf, " \t\r\n^") != strlen(buf))
-                    memcpy(line, buf, sizeof line);
-            fclose(log);
-        }
-        line[strcspn(line, "\r\n")] = '\0';
-        if (rc != -1 && WIFEXITED(rc) && WEXITSTATUS(rc) == 127)
-            status = hasel_error_set(err, HASEL_EEXTERNAL, "gnuplot is not installed (needed for %s)", pl->out.path);
-        else
-            status = hasel_error_set(err, HASEL_EEXTERNAL, "gnuplot failed for %s: %s", pl->out.path,
-                                     line[0] ? line : "no message");
-        hasel_outfile_abort(&pl->out);
-    } else {
-        status = hasel_outfile_commit(&pl->out, err);
-    }
-    unlink(pl->log);
+    fprintf(pl->script, "unset output\nexit\n");
+    int s = fclose(pl->script) == 0 && pl->text != NULL
+                ? HASEL_OK
+                : hasel_error_set(err, HASEL_ENOMEM, "out of memory for the plot script of %s", pl->out.path);
+    if (s == HASEL_OK) s = run_gnuplot(pl, err);
+    if (s == HASEL_OK) s = hasel_outfile_commit(&pl->out, err);
+    else hasel_outfile_abort(&pl->out);
+    free(pl->text);
     free(pl);
-    return status;
+    return s;
 }

@@ -132,6 +132,9 @@ static const hasel_ini_key scene_keys[] = {
     NUM("solver", "voltage_step", s.voltage_step, 0.0, 0, 1e6, 0),
     TEXT("solver", "spice_options", HASEL_INI_STRING, s.spice_options),
     NUM("solver", "t_end", s.t_end, 1e-9, 0, 1e6, 0),
+    NUM("solver", "wall_limit", s.wall_limit, 1e-3, 0, 1e7, 0),
+    NUM("solver", "memory_limit", s.memory_limit, 1e7, 0, 1e13, 0),
+    NUM("solver", "node_limit", s.node_limit, 1.0, 0, 1e12, 0),
 
     TEXT("output", "dir", HASEL_INI_PATH, s.output_dir),
     CHOICE("output", "plots", s.plots, plots_names),
@@ -246,6 +249,9 @@ void hasel_scene_defaults(hasel_scene *s)
     s->atol = 1e-9;
     s->max_step = 0.0;
     s->coupling_tol = 1e-3;
+    s->wall_limit = 600.0;
+    s->memory_limit = 4e9;
+    s->node_limit = 1e6;
     s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
     snprintf(s->output_dir, sizeof s->output_dir, "out/%s", s->name);
     s->plots = HASEL_PLOTS_PNG;
@@ -342,6 +348,12 @@ static int check_drive(const scene_file *f, const char *path, hasel_error *err)
             return st;
         }
     }
+    static const char *const child_keys[] = {"memory_limit", "node_limit"};
+    for (size_t k = 0; k < sizeof child_keys / sizeof child_keys[0]; ++k)
+        if (given(f, "solver", child_keys[k]) && s->drive_kind != HASEL_DRIVE_NETLIST)
+            return hasel_error_set(err, HASEL_EINVAL,
+                                   "%s: [solver] %s bounds the confined ngspice child: it is for [drive] kind = netlist",
+                                   at(f, path, "solver", child_keys[k], NULL, NULL).text, child_keys[k]);
     if (given(f, "solver", "spice_options")) {
         if (s->drive_kind != HASEL_DRIVE_NETLIST)
             return hasel_error_set(err, HASEL_EINVAL, "%s: [solver] spice_options is for [drive] kind = netlist",

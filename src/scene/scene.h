@@ -130,6 +130,9 @@ typedef struct hasel_scene {
                                   (0, the default: 0.5 % of the design's voltage) */
     double t_end;              /* s (default ramp + hold + fall + 40 ms) */
     char spice_options[128];   /* netlist drives: ngspice options, "reltol=1e-4 ..." (default "": ngspice's own) */
+    double wall_limit;         /* s, wall-clock limit of each simulation (default 600) */
+    double memory_limit;       /* bytes, resident ceiling of the confined ngspice child (default 4e9) */
+    double node_limit;         /* V, netlist drives: a node beyond it is a runaway (default 1e6) */
 
     /* [output] */
     char output_dir[HASEL_PATH_MAX]; /* default "out/<name>" relative to the working directory */

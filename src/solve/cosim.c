@@ -64,6 +64,8 @@ typedef struct {
     double t_last;   /* last accepted time */
     double i_last;   /* the fibres' total current at t_last, A */
     double i2;       /* integral of its square, A^2 s */
+    long *node;      /* vector indices of the circuit's node voltages (the runaway watch) */
+    size_t nnode;
 } cosim_ctx;
 
 /* The angle the circuit uses at t: the prescribed path, or the committed state's linear predictor. */
@@ -174,8 +176,34 @@ static int index_vectors(cosim_ctx *c, hasel_error *err)
         if (f->nt == 0)
             s = hasel_error_set(err, HASEL_EINTERNAL, "fibre %s: no element at its + node", c->nl->fibres[i].instance);
     }
+    if (s == HASEL_OK && c->o->node_limit > 0.0) {
+        c->node = malloc((n > 0 ? n : 1) * sizeof *c->node);
+        if (c->node == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+        for (size_t k = 0; k < n; ++k)
+            if (strchr(names[k], '#') == NULL && names[k][0] != '@' && strcmp(names[k], "time") != 0 &&
+                strncmp(names[k], "i(", 2) != 0)
+                c->node[c->nnode++] = (long)k;
+    }
     c->indexed = 1;
     return s;
+}
+
+/* A circuit that runs away (a negative resistance, an unbounded source, a floating node) would
+ * shrink ngspice's step for ever or overflow: a node beyond the scene's bound ends the run. */
+static int runaway_check(const cosim_ctx *c, double t, const double *values, hasel_error *err)
+{
+    const char *const *names = NULL;
+    size_t n = 0;
+    for (size_t k = 0; k < c->nnode; ++k) {
+        const double v = values[c->node[k]];
+        if (isfinite(v) && fabs(v) <= c->o->node_limit) continue;
+        hasel_spice_vector_names(c->spice, &names, &n, err);
+        return hasel_error_set(err, HASEL_ESOLVER,
+                               "%s: node %s reached %.4g V at t = %.6g s, beyond the runaway bound of %.4g V "
+                               "([solver] node_limit): the circuit runs away",
+                               c->nl->path, (size_t)c->node[k] < n ? names[c->node[k]] : "?", v, t, c->o->node_limit);
+    }
+    return HASEL_OK;
 }
 
 /* Makes room for one more accepted point. */
@@ -286,6 +314,7 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
     hasel_cosim_result *r = c->r;
     int s = HASEL_OK;
     if (!c->indexed && (s = index_vectors(c, err)) != HASEL_OK) return s;
+    if ((s = runaway_check(c, t, values, err)) != HASEL_OK) return s;
     if ((s = series_grow(&r->series, err)) != HASEL_OK) return s;
     hasel_audit_accept(r->audit, t, values);
     hasel_cosim_series *sr = &r->series;
@@ -366,12 +395,15 @@ void hasel_cosim_fibre_energy(const hasel_cosim_result *r, size_t i, double *cap
 void hasel_cosim_options_from_scene(hasel_cosim_options *o, const hasel_scene *s)
 {
     memset(o, 0, sizeof *o);
-    o->mech = (hasel_transient_options){s->rtol, s->atol, 0.0, s->t_end, 2};
+    o->mech = (hasel_transient_options){s->rtol, s->atol, 0.0, s->t_end, 2, s->wall_limit};
     o->coupling_tol = s->coupling_tol;
     o->max_step = s->max_step;
     o->voltage_step = s->voltage_step > 0.0 ? s->voltage_step : 5e-3 * s->design.fibre.voltage;
     o->params = s->netlist_params[0] != '\0' ? s->netlist_params : NULL;
     o->spice_options = s->spice_options[0] != '\0' ? s->spice_options : NULL;
+    o->wall_limit = s->wall_limit;
+    o->memory_limit = s->memory_limit;
+    o->node_limit = s->node_limit;
 }
 
 hasel_cosim_result *hasel_cosim_alloc(void) { return calloc(1, sizeof(hasel_cosim_result)); }
@@ -501,8 +533,8 @@ static int load_circuit(cosim_ctx *c, hasel_error *err)
     return s;
 }
 
-int hasel_cosim_run(const hasel_model *m, const char *netlist_path, const hasel_cosim_options *o,
-                    hasel_cosim_result *r, hasel_error *err)
+int hasel_cosim_run_here(const hasel_model *m, const char *netlist_path, const hasel_cosim_options *o,
+                         hasel_cosim_result *r, hasel_error *err)
 {
     const double t0 = now_s();
     cosim_ctx *c = calloc(1, sizeof *c);
@@ -546,6 +578,7 @@ int hasel_cosim_run(const hasel_model *m, const char *netlist_path, const hasel_
     hasel_spice_free(c->spice);
     hasel_netlist_free(c->nl);
     free(c->f);
+    free(c->node);
     free(c);
     r->wall_s = now_s() - t0;
     return s;

@@ -35,7 +35,12 @@ typedef struct hasel_cosim_options {
     int trust_netlist;            /* 1: run a netlist's .control block (circuit/netlist_policy.h) */
     const char *const *policy_roots; /* if set (and not trusted): the netlist object that is run is
                                         checked against these allowed folders first, so that no file
-                                        swapped in after an earlier check can run (NULL-terminated) */
+                                        swapped in after an earlier check can run (NULL-terminated);
+                                        also the folders the confined child may read (with the
+                                        netlist's own folder) */
+    double wall_limit;            /* s: the child is stopped after this much wall-clock time (0: none) */
+    double memory_limit;          /* bytes: ... or beyond this resident size (0: none) */
+    double node_limit;            /* V: a node voltage beyond this ends the run as a runaway (0: none) */
 } hasel_cosim_options;
 
 /* A fibre's breakdown margins over the run (strength / field, > 1 is safe; 0 = unknown). */
@@ -85,6 +90,8 @@ typedef struct hasel_cosim_result {
     double rms_fibre_current;   /* A, RMS of the total current into the fibres */
     unsigned long source_calls, rejected;
     double wall_s;
+    int landlock_abi;       /* the Landlock ABI the child ran under (0: seccomp only, trusted netlist) */
+    double child_peak_rss;  /* bytes, the child's largest resident size */
     size_t nmeasurements;             /* the netlist's .meas results, in netlist order */
     hasel_cosim_measure *measurements; /* malloc'ed, freed by hasel_cosim_free */
 } hasel_cosim_result;
@@ -102,9 +109,16 @@ int hasel_cosim_spice_options_check(const char *options, hasel_error *err);
 hasel_cosim_result *hasel_cosim_alloc(void);
 void hasel_cosim_free(hasel_cosim_result *r);
 
-/* Runs the netlist at path with the model's fibres in it. The model's drive is ignored. */
+/* Runs the netlist at path with the model's fibres in it, in a confined child process
+ * (solve/cosim_child.c, sys/sandbox.h): a crash or exit inside ngspice, or a limit reached, is an
+ * error of this call, never the end of the process. The model's drive is ignored. */
 int hasel_cosim_run(const hasel_model *m, const char *netlist_path, const hasel_cosim_options *o,
                     hasel_cosim_result *r, hasel_error *err);
+
+/* The same in the calling process, unconfined: what the child runs. ngspice's global state then
+ * lives in this process (one simulation at a time; a fatal ngspice error ends ngspice for it). */
+int hasel_cosim_run_here(const hasel_model *m, const char *netlist_path, const hasel_cosim_options *o,
+                         hasel_cosim_result *r, hasel_error *err);
 
 /* Per fibre i, from the audit: the energy into its variable capacitor (J, net) and into its
  * leakage and drift branches (J); the circuit-side counterpart of fibre[i]->books.supply. */

@@ -36,7 +36,25 @@ typedef struct {
     hasel_error model_failure; /* the last failure of an evaluation (CVODES may recover from it) */
     hasel_error cvode_failure; /* CVODES's own message when it gives up */
     hasel_error *err;
+    double deadline;   /* monotonic s after which the run stops (0: none) */
+    unsigned long calls; /* right-hand-side evaluations since the clock was read */
+    int timed_out;
 } run_ctx;
+
+static double clock_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The wall-clock limit, read every 256 evaluations (a clock read costs about as much as one). */
+static int past_deadline(run_ctx *c)
+{
+    if (c->deadline <= 0.0 || (++c->calls & 255u) != 0) return 0;
+    if (clock_s() > c->deadline) c->timed_out = 1;
+    return c->timed_out;
+}
 
 /* A failed evaluation outside CVODES (setup, events, records) is final: report it. */
 static int evaluation_failed(run_ctx *c)
@@ -143,6 +161,7 @@ static int rhs(double t, N_Vector yv, N_Vector ydotv, void *user)
     run_ctx *c = user;
     const double *y = N_VGetArrayPointer(yv);
     double *yd = N_VGetArrayPointer(ydotv);
+    if (past_deadline(c)) return -1; /* fatal for CVODES: the advance loop reports it */
     eval_t e;
     int s = evaluate(c, t, y, &e);
     if (s != 0) return s;
@@ -418,7 +437,8 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     r->min_air_margin = 0.0;
 
     run_ctx *c = &st->c;
-    *c = (run_ctx){m, HASEL_MODE_FREE, -1, -1, -1, 1, Q_EFFECTS + m->neffects, 0.0, 0.0, {0}, {0}, err};
+    *c = (run_ctx){m, HASEL_MODE_FREE, -1, -1, -1, 1, Q_EFFECTS + m->neffects, 0.0, 0.0, {0}, {0}, err, 0.0, 0, 0};
+    if (o->wall_limit > 0.0) c->deadline = clock_s() + o->wall_limit;
     c->force_hair = 1e-12 * (1.0 + m->load_force + m->count * hasel_force_kellaris(&m->pouch, m->pouch.fibre.alpha0,
                                                                                       m->drive.voltage));
     if (m->elastic_films) c->iy = c->n++;
@@ -531,6 +551,11 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
         CVodeSetStopTime(in->mem, m->input != NULL ? t_target : t_next_bp);
         double tret = st->t;
         int flag = CVode(in->mem, t_bp, in->y, &tret, CV_NORMAL);
+        if (flag < 0 && c->timed_out)
+            return hasel_error_set(err, HASEL_ESOLVER,
+                                   "transient: stopped at the wall-clock limit of %.4g s at t = %.9g s of %.9g s "
+                                   "([solver] wall_limit, --wall-limit)",
+                                   st->o.wall_limit, tret, st->o.t_end);
         if (flag < 0)
             return hasel_error_set(err, HASEL_ESOLVER, "the integrator failed at t = %.9g s: %s%s%s", tret,
                                    c->cvode_failure.message[0] ? c->cvode_failure.message : "CVODES error",

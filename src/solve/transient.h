@@ -14,6 +14,8 @@ typedef struct hasel_transient_options {
     double max_step; /* s, 0 = none */
     double t_end;    /* s */
     size_t samples;  /* evenly spaced output samples over [0, t_end] (>= 2); events are added */
+    double wall_limit; /* s of wall-clock time the run may take, 0 = none: a run that would take
+                          longer (a max_step far below the dynamics) ends with an error */
 } hasel_transient_options;
 
 /* One output row. All quantities SI; force is the fibres' total electrostatic force. */

@@ -333,7 +333,7 @@ static void test_equilibrium_matches_settled_transient(void **state)
     hasel_model m;
     assert_int_equal(hasel_model_assemble(&m, s, NULL), HASEL_OK);
     hasel_transient_result *r = hasel_transient_alloc();
-    const hasel_transient_options o = {1e-9, 1e-12, 0.0, s->t_end, 101};
+    const hasel_transient_options o = {1e-9, 1e-12, 0.0, s->t_end, 101, 0.0};
     assert_int_equal(hasel_transient_run(&m, &o, r, NULL), HASEL_OK);
     assert_close(r->samples[r->n - 1].strain, eq, 1e-6, 0.0);
     hasel_transient_free(r);

@@ -185,7 +185,7 @@ static int act_run(const hasel_scene *base, const act_cfg *c, trace *tr, hasel_t
     hasel_model m;
     hasel_error err = {0};
     int st = hasel_model_assemble(&m, s, &err);
-    const hasel_transient_options o = {c->rtol, c->atol, c->max_step, s->t_end, GRID};
+    const hasel_transient_options o = {c->rtol, c->atol, c->max_step, s->t_end, GRID, 0.0};
     const double t0 = now();
     if (st == HASEL_OK) st = hasel_transient_run(&m, &o, res, &err);
     *wall = now() - t0;

@@ -94,7 +94,7 @@ static int bus(int n, int repeats, const char *dir)
             points = r->npoints;
         }
         hasel_cosim_free(r);
-        const hasel_transient_options to = {s->rtol, s->atol, 0.0, 25e-3, 251};
+        const hasel_transient_options to = {s->rtol, s->atol, 0.0, 25e-3, 251, 0.0};
         hasel_transient_result *tr = hasel_transient_alloc();
         t0 = now();
         fail = fail || tr == NULL || hasel_transient_run(&mm, &to, tr, &err) != HASEL_OK;

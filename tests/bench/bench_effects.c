@@ -57,7 +57,7 @@ static int bench(const char *label, const hasel_scene *s)
         fprintf(stderr, "bench_effects: %s: %s\n", label, err.message);
         return 1;
     }
-    hasel_transient_options o = {s->rtol, s->atol, s->max_step, s->t_end, 2001};
+    hasel_transient_options o = {s->rtol, s->atol, s->max_step, s->t_end, 2001, 0.0};
     hasel_transient_result *r = hasel_transient_alloc();
     double t[REPEATS];
     for (int k = 0; k < REPEATS; ++k) {

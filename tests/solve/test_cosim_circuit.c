@@ -84,7 +84,7 @@ static hasel_transient_result *ideal_ramp_twin(const hasel_scene *s, double *ser
     hasel_error err = {0};
     assert_int_equal(hasel_model_assemble(&mm, mono, &err), HASEL_OK);
     hasel_transient_result *ref = hasel_transient_alloc();
-    const hasel_transient_options to = {s->rtol, s->atol, 0.0, s->t_end, 2001};
+    const hasel_transient_options to = {s->rtol, s->atol, 0.0, s->t_end, 2001, 0.0};
     assert_int_equal(hasel_transient_run(&mm, &to, ref, &err), HASEL_OK);
     *series = 0.0;
     for (size_t i = 0; i < ref->books.nlosses; ++i)
@@ -375,7 +375,7 @@ static void test_eighty_fibres_on_a_bus(void **state)
     hasel_model mm;
     assert_int_equal(hasel_model_assemble(&mm, mono, &err), HASEL_OK);
     hasel_transient_result *ref = hasel_transient_alloc();
-    const hasel_transient_options to = {s->rtol, s->atol, 0.0, 25e-3, 11};
+    const hasel_transient_options to = {s->rtol, s->atol, 0.0, 25e-3, 11, 0.0};
     assert_int_equal(hasel_transient_run(&mm, &to, ref, &err), HASEL_OK);
     double lo = 1.0, hi = 0.0;
     for (size_t i = 0; i < N; ++i) {

@@ -49,7 +49,7 @@ static void assemble_ok(hasel_model *m, const hasel_scene *s)
 
 static void run_ok(const hasel_model *m, const hasel_scene *s, size_t samples, hasel_transient_result *r)
 {
-    hasel_transient_options o = {s->rtol, s->atol, s->max_step, s->t_end, samples};
+    hasel_transient_options o = {s->rtol, s->atol, s->max_step, s->t_end, samples, 0.0};
     hasel_error err = {0};
     int st = hasel_transient_run(m, &o, r, &err);
     if (st != HASEL_OK) print_error("hasel_transient_run: %s\n", err.message);
@@ -700,9 +700,9 @@ static void test_bad_options(void **state)
     assemble_ok(&m, &s);
     hasel_transient_result *r = hasel_transient_alloc();
     const hasel_transient_options bad[] = {
-        {1e-6, 1e-9, 0.0, 0.0, 2001},  {1e-6, 1e-9, 0.0, -1.0, 2001}, {1e-6, 1e-9, 0.0, NAN, 2001},
-        {1e-6, 1e-9, 0.0, 0.1, 1},     {1e-6, 1e-9, 0.0, 0.1, 0},     {0.0, 1e-9, 0.0, 0.1, 2001},
-        {1e-6, 0.0, 0.0, 0.1, 2001},
+        {1e-6, 1e-9, 0.0, 0.0, 2001, 0.0},  {1e-6, 1e-9, 0.0, -1.0, 2001, 0.0}, {1e-6, 1e-9, 0.0, NAN, 2001, 0.0},
+        {1e-6, 1e-9, 0.0, 0.1, 1, 0.0},     {1e-6, 1e-9, 0.0, 0.1, 0, 0.0},     {0.0, 1e-9, 0.0, 0.1, 2001, 0.0},
+        {1e-6, 0.0, 0.0, 0.1, 2001, 0.0},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
         hasel_error err = {0};

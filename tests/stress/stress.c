@@ -321,7 +321,7 @@ static int run_scene(const char *path, verdict *v, double *wall, long *steps)
         hasel_cosim_free(r);
     } else {
         hasel_transient_result *r = hasel_transient_alloc();
-        const hasel_transient_options o = {sc->rtol, sc->atol, sc->max_step, sc->t_end, SAMPLES};
+        const hasel_transient_options o = {sc->rtol, sc->atol, sc->max_step, sc->t_end, SAMPLES, 0.0};
         st = r ? hasel_transient_run(&m, &o, r, &err) : HASEL_ENOMEM;
         if (st != HASEL_OK) fail_check(v, "transient: %s", err.message);
         else {
