@@ -11,6 +11,7 @@ function(hasel_add_test name)
 endfunction()
 
 hasel_add_test(test_units test_units.c)
+hasel_add_test(test_sandbox sys/test_sandbox.c)
 hasel_add_test(test_geometry fibre/test_geometry.c)
 hasel_add_test(test_capacitance fibre/test_capacitance.c)
 hasel_add_test(test_force_energy fibre/test_force_energy.c)

@@ -198,8 +198,8 @@ static int seccomp_confine(const char *exec_path, hasel_error *err)
 static int child_confine(const hasel_sandbox_rules *r, const char *work_dir, int abi, const char *exec_path,
                          hasel_error *err)
 {
-    static const int sigs[] = {SIGINT, SIGTERM, SIGXFSZ, SIGPIPE, SIGHUP, SIGQUIT};
-    for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; ++i) signal(sigs[i], SIG_DFL);
+    for (int sig = 1; sig < NSIG; ++sig)
+        if (sig != SIGKILL && sig != SIGSTOP) signal(sig, SIG_DFL);
     const struct rlimit no_core = {0, 0};
     setrlimit(RLIMIT_CORE, &no_core);
     if (prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) != 0)
