@@ -29,6 +29,7 @@
 #include "../scene/scene.h"
 #include "../solve/cosim.h"
 #include "cli.h"
+#include "../units.h"
 
 static const char run_usage[] =
     "usage: haselsim run SCENE [--out DIR] [--force] [--json] [--quiet] [--trust-netlist]\n"
@@ -52,6 +53,8 @@ static const char run_usage[] =
     "  --json      print summary.json on stdout\n"
     "  --trust-netlist  run a netlist drive even if it has a .control block or includes files\n"
     "              outside the scene's folder and netlists/ (netlists are code: docs/netlists.md)\n"
+    "  --wall-limit S  wall-clock limit of each simulation, seconds (overrides [solver] wall_limit,\n"
+    "              default 600): a run that would take longer ends with exit 1\n"
     "  -q, --quiet no summary text and no progress bar\n"
     "  -h, --help  this text\n"
     "Exit status: 0 success, 1 the run failed, 2 bad input.\n";
@@ -59,6 +62,7 @@ static const char run_usage[] =
 typedef struct {
     const char *scene, *out;
     int json, quiet, trust_netlist, force;
+    double wall_limit; /* s, 0: the scene's */
 } run_args;
 
 static int parse(int argc, char **argv, run_args *a, int *done)
@@ -66,7 +70,7 @@ static int parse(int argc, char **argv, run_args *a, int *done)
     static const struct option opts[] = {{"out", required_argument, NULL, 'o'}, {"json", no_argument, NULL, 'j'},
                                          {"quiet", no_argument, NULL, 'q'},     {"help", no_argument, NULL, 'h'},
                                          {"trust-netlist", no_argument, NULL, 't'}, {"force", no_argument, NULL, 'f'},
-                                         {NULL, 0, NULL, 0}};
+                                         {"wall-limit", required_argument, NULL, 'w'}, {NULL, 0, NULL, 0}};
     *done = 0;
     opterr = 0;
     optind = 1;
@@ -79,6 +83,14 @@ static int parse(int argc, char **argv, run_args *a, int *done)
         case 'q': a->quiet = 1; break;
         case 't': a->trust_netlist = 1; break;
         case 'f': a->force = 1; break;
+        case 'w': {
+            hasel_error e = {0};
+            if (hasel_units_parse_range(optarg, "--wall-limit", 1e-3, 0, 1e7, &a->wall_limit, &e) != HASEL_OK) {
+                fprintf(stderr, "haselsim: run: %s\n", e.message);
+                return HASEL_EXIT_USAGE;
+            }
+            break;
+        }
         case ':': fprintf(stderr, "haselsim: run: option '%s' needs a value\n", argv[optind - 1]); return HASEL_EXIT_USAGE;
         default: fprintf(stderr, "haselsim: run: unknown option '%s' (try 'haselsim run --help')\n", argv[optind - 1]);
             return HASEL_EXIT_USAGE;
@@ -474,7 +486,7 @@ static int run_optimize(const hasel_scene *sc, hasel_outdir *dir, const run_args
         char sub[HASEL_PATH_MAX];
         hasel_scene *best = malloc(sizeof *best);
         hasel_outdir *subdir = malloc(sizeof *subdir);
-        const run_args quiet = {a->scene, NULL, 0, 1, a->trust_netlist, 0};
+        const run_args quiet = {a->scene, NULL, 0, 1, a->trust_netlist, 0, a->wall_limit};
         s = best && subdir ? join(sub, sizeof sub, dir, "best-circuit", NULL, err)
                            : hasel_error_set(err, HASEL_ENOMEM, "out of memory");
         if (s == HASEL_OK) s = hasel_outdir_open(subdir, sub, 0, err);
@@ -507,6 +519,7 @@ int hasel_cli_run(int argc, char **argv)
         return hasel_cli_fail(&err);
     }
     int s = hasel_scene_load(a.scene, sc, &err);
+    if (s == HASEL_OK && a.wall_limit > 0.0) sc->wall_limit = a.wall_limit;
     /* Input first, so that bad input (a design the model refuses, a refused netlist) leaves the
      * output folder as it was: the same checks the run makes, before the folder is touched. */
     if (s == HASEL_OK && sc->analysis == HASEL_ANALYSIS_CURVE) {
