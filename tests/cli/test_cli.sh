@@ -120,7 +120,7 @@ fibre_netlist noinclude '.include /nonexistent/haselsim-test.lib\n'
 expect 2 "noinclude.cir:6: .include '/nonexistent/haselsim-test.lib': no such file to check" -- run noinclude.ini --out noinclude-out
 expect 2 "ngspice: Could not find include file /nonexistent/haselsim-test.lib" -- run noinclude.ini --out noinclude-out --trust-netlist
 fibre_netlist blowup 'Cx fp 0 1n\nRneg fp 0 -1\n'
-expect 1 "Timestep too small|ran away" -- run blowup.ini --out blowup-out
+expect 1 "Timestep too small|ran away|runs away" -- run blowup.ini --out blowup-out
 [ ! -e blowup-out/summary.json ] && [ ! -e blowup-out/circuit.raw ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a failed netlist run left results"; }
 fibre_netlist control '.control\nrun\n.endc\n'
 expect 2 "control.cir:6: .control block: ngspice runs its commands while loading" -- run control.ini --out control-out
