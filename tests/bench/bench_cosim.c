@@ -119,6 +119,45 @@ static int bus(int n, int repeats, const char *dir)
     return fail;
 }
 
+/* What the confined child costs: the 1-fibre bus through hasel_cosim_run (fork, Landlock,
+ * seccomp, the result as a blob) against hasel_cosim_run_here (the same work in this process). */
+static int confinement(int repeats, const char *dir)
+{
+    hasel_scene *s = malloc(sizeof *s);
+    if (s == NULL || load_scene("netlist-ideal-ramp.ini", s)) return 1;
+    char net[600];
+    snprintf(net, sizeof net, "%s/bus1.cir", dir);
+    hasel_model m;
+    hasel_error err = {0};
+    int fail = write_bus(net, 1) || hasel_model_assemble(&m, s, &err) != HASEL_OK;
+    const int n = 2 * repeats + 1;
+    double *tc = calloc((size_t)n, sizeof *tc), *th = calloc((size_t)n, sizeof *th);
+    fail = fail || tc == NULL || th == NULL;
+    for (int k = 0; k < n && !fail; ++k) {
+        hasel_cosim_options o;
+        hasel_cosim_options_from_scene(&o, s);
+        o.mech.t_end = 25e-3;
+        o.max_step = 25e-6;
+        for (int way = 0; way < 2 && !fail; ++way) {
+            hasel_cosim_result *r = hasel_cosim_alloc();
+            const double t0 = now();
+            fail = r == NULL || (way == 0 ? hasel_cosim_run(&m, net, &o, r, &err) : hasel_cosim_run_here(&m, net, &o, r, &err)) != HASEL_OK;
+            (way == 0 ? tc : th)[k] = now() - t0;
+            hasel_cosim_free(r);
+        }
+    }
+    if (fail) fprintf(stderr, "bench_cosim: confinement: %s\n", err.message);
+    else {
+        qsort(tc, (size_t)n, sizeof *tc, cmp_double);
+        qsort(th, (size_t)n, sizeof *th, cmp_double);
+        printf("%12.1f %12.1f %12.1f\n", 1e3 * tc[n / 2], 1e3 * th[n / 2], 1e3 * (tc[n / 2] - th[n / 2]));
+    }
+    free(tc);
+    free(th);
+    free(s);
+    return fail;
+}
+
 static int example(const char *name)
 {
     hasel_scene *s = malloc(sizeof *s);
@@ -158,6 +197,9 @@ int main(int argc, char **argv)
     int fails = 0;
     const int ns[] = {1, 10, 80};
     for (size_t i = 0; i < 3; ++i) fails += bus(ns[i], repeats, dir);
+    printf("\n# the confined child: 1 fibre, 25 ms, median of %d\n", 2 * repeats + 1);
+    printf("%12s %12s %12s\n", "confined_ms", "in_proc_ms", "cost_ms");
+    fails += confinement(repeats, dir);
     printf("\n# shipped examples, one run each (defaults: circuit step cap t_end / 10000)\n");
     printf("%-34s %10s %9s %9s %12s %10s\n", "example", "wall_s", "points", "rejected", "us/point", "max_strain");
     static const char *const ex[] = {"netlist-ideal-ramp.ini", "netlist-hv-dcdc.ini", "netlist-polarity-reversal.ini",
