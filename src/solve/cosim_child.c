@@ -161,6 +161,7 @@ static int child_job(void *user, const char *work_dir, hasel_blob *out, hasel_er
     if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     int s = hasel_cosim_run_here(a->m, a->path, &o, r, err);
     if (s == HASEL_OK) pack(out, r);
+    hasel_cosim_free(r);
     return s;
 }
 

@@ -372,7 +372,10 @@ static void child_run(const hasel_sandbox_rules *rules, const char *work_dir, in
     hasel_blob_put_u64(&b, s == HASEL_OK ? payload.size : 0);
     if (s == HASEL_OK) hasel_blob_put(&b, payload.data, payload.size);
     if (!b.failed) write_all(RESULT_FD, b.data, b.size);
-    _exit(b.failed ? 3 : 0);
+    const int code = b.failed ? 3 : 0;
+    hasel_blob_release(&payload);
+    hasel_blob_release(&b);
+    _exit(code);
 }
 
 static int landlock_check(const hasel_sandbox_rules *rules, const hasel_sandbox_limits *lim, int abi,

@@ -36,5 +36,8 @@ check fuzz_netlist_replay "$build/tests/fuzz/fuzz_netlist_replay" "$src/tests/fu
 check curve "$build/haselsim" curve --points 21 --output "$work/curve.csv" --plot "$work/curve.png" --quiet
 check transient "$build/haselsim" run "$src/tests/valgrind/short.ini" --out "$work/short" --quiet
 check sweep "$build/haselsim" run "$src/tests/valgrind/short-sweep.ini" --out "$work/sweep" --quiet
-check netlist "$build/haselsim" run "$src/tests/valgrind/short-netlist.ini" --out "$work/netlist" --quiet
+# Valgrind 3.19 does not know the Landlock system calls (it answers ENOSYS), so under it the
+# confined child would refuse the netlist as on a kernel without Landlock: the netlist runs trusted
+# here (seccomp alone); the confinement itself is tested in the normal and sanitizer builds.
+check netlist "$build/haselsim" run "$src/tests/valgrind/short-netlist.ini" --out "$work/netlist" --quiet --trust-netlist
 exit $status
