@@ -57,6 +57,14 @@ add_test(NAME cli_confinement COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_
 set_tests_properties(cli_confinement PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 
+# Stored answers of every example (tests/examples/answers/; refresh: build/tests/answers build/haselsim . --refresh).
+# Normal build only: the sanitizer build runs the same code paths through the unit and CLI tests.
+add_executable(answers examples/answers.c)
+target_link_libraries(answers PRIVATE PkgConfig::CJSON m hasel_warnings)
+if(NOT HASEL_SANITIZE)
+  add_test(NAME examples_answers COMMAND answers $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR})
+endif()
+
 # Fuzz harnesses: replayed on their seeds and saved crashes in every build, fuzzed with HASEL_FUZZ.
 add_subdirectory(fuzz)
 # The hard-case suite (stress scenes).
