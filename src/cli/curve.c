@@ -1,6 +1,7 @@
 /* `haselsim curve`: argument parsing for the quasi-static curve; the work is in analysis/curve.c
  * and report/curve_report.c. Command-line values override the design file. */
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -8,6 +9,7 @@
 #include "../analysis/curve.h"
 #include "../report/curve_report.h"
 #include "../report/outfile.h"
+#include "../report/spice_export.h"
 #include "../scene/modelfile.h"
 #include "../units.h"
 #include "cli.h"
@@ -31,7 +33,11 @@ static const char curve_usage[] =
     "  --capacitance MODEL         parallel-plate | elliptic (default elliptic)\n"
     "  --precision P               elliptic integrals: double | single | approx (default double)\n"
     "  --points N                  number of states, >= 2 (default 101)\n"
-    "  --format csv|json           output format (default csv)\n"
+    "  --format csv|json|spice     output format (default csv); spice: a subcircuit whose charge\n"
+    "                              follows the quasi-static Q(V) under --load, |V| from 0 to\n"
+    "                              --voltage, --points nodes along the stroke (docs/spice-export.md)\n"
+    "  --load F                    with --format spice: the constant load force, N (> 0; required)\n"
+    "  --subckt NAME               with --format spice: subcircuit name (default hasel_fibre)\n"
     "  --output FILE               write the curve to FILE (atomically) instead of stdout, and print\n"
     "                              a readable summary on stdout\n"
     "  --plot FILE.png|FILE.svg    draw force and capacitance against strain with gnuplot\n"
@@ -44,7 +50,7 @@ static const char curve_usage[] =
 
 enum {
     OPT_DESIGN = 256, OPT_WIDTH, OPT_ALPHA0, OPT_THICKNESS, OPT_VOLTAGE, OPT_LP, OPT_LE, OPT_EPSF, OPT_EPSL,
-    OPT_CAP, OPT_PREC, OPT_POINTS, OPT_FORMAT, OPT_OUTPUT, OPT_PLOT
+    OPT_CAP, OPT_PREC, OPT_POINTS, OPT_FORMAT, OPT_OUTPUT, OPT_PLOT, OPT_LOAD, OPT_SUBCKT
 };
 
 static const struct option curve_options[] = {
@@ -63,6 +69,8 @@ static const struct option curve_options[] = {
     {"format", required_argument, NULL, OPT_FORMAT},
     {"output", required_argument, NULL, OPT_OUTPUT},
     {"plot", required_argument, NULL, OPT_PLOT},
+    {"load", required_argument, NULL, OPT_LOAD},
+    {"subckt", required_argument, NULL, OPT_SUBCKT},
     {"quiet", no_argument, NULL, 'q'},
     {"help", no_argument, NULL, 'h'},
     {NULL, 0, NULL, 0},
@@ -96,7 +104,7 @@ static int usage_error(const char *fmt, const char *arg)
 }
 
 typedef struct {
-    const char *design, *output, *plot, *format;
+    const char *design, *output, *plot, *format, *load, *subckt;
     const hasel_capacitance_type *model;
     int precision, quiet;
     long points;
@@ -116,9 +124,11 @@ static int parse_args(int argc, char **argv, curve_args *a, int *done)
         case OPT_DESIGN: a->design = optarg; break;
         case OPT_OUTPUT: a->output = optarg; break;
         case OPT_PLOT: a->plot = optarg; break;
+        case OPT_LOAD: a->load = optarg; break;
+        case OPT_SUBCKT: a->subckt = optarg; break;
         case OPT_FORMAT:
-            if (strcmp(optarg, "csv") != 0 && strcmp(optarg, "json") != 0)
-                return usage_error("--format '%s': expected csv or json", optarg);
+            if (strcmp(optarg, "csv") != 0 && strcmp(optarg, "json") != 0 && strcmp(optarg, "spice") != 0)
+                return usage_error("--format '%s': expected csv, json or spice", optarg);
             a->format = optarg;
             break;
         case OPT_CAP:
@@ -147,17 +157,27 @@ static int parse_args(int argc, char **argv, curve_args *a, int *done)
         }
     }
     if (optind < argc) return usage_error("unexpected argument '%s'", argv[optind]);
+    /* An option that would have no effect is refused, not ignored. */
+    const int spice = strcmp(a->format, "spice") == 0;
+    if (!spice && a->load != NULL) return usage_error("--load '%s' needs --format spice", a->load);
+    if (!spice && a->subckt != NULL) return usage_error("--subckt '%s' needs --format spice", a->subckt);
+    if (spice && a->load == NULL)
+        return usage_error("%s needs --load F (the constant load force, N): the quasi-static Q(V) depends on it",
+                           "--format spice");
     return HASEL_EXIT_OK;
 }
 
-static int build_pouch(const curve_args *a, hasel_pouch *p, hasel_error *err)
+static int build_pouch(const curve_args *a, hasel_pouch *p, char design_name[64], hasel_error *err)
 {
     hasel_fibre f = hasel_fibre_default();
+    design_name[0] = '\0';
     if (a->design != NULL) {
         hasel_design d;
         int s = hasel_design_load(a->design, &d, err);
         if (s != HASEL_OK) return s;
         f = d.fibre;
+        memcpy(design_name, d.name, sizeof d.name);
+        design_name[63] = '\0';
     }
     /* The same ranges as the design and scene keys (scene/modelfile.c): the model's validity. */
     static const struct { const char *name; double lo; int lo_open; double hi; } range[] = {
@@ -175,6 +195,62 @@ static int build_pouch(const curve_args *a, hasel_pouch *p, hasel_error *err)
         if (s != HASEL_OK) return s;
     }
     return hasel_pouch_init(p, &f, err);
+}
+
+static const char *precision_name(int precision)
+{
+    return precision == HASEL_PREC_SINGLE ? "single" : precision == HASEL_PREC_APPROX ? "approx" : "double";
+}
+
+/* The command line as one string for the header of a generated file (sanitised there). */
+static void join_args(int argc, char **argv, char *buf, size_t size)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < argc && used + 1 < size; ++i) {
+        int n = snprintf(buf + used, size - used, "%s%s", i ? " " : "haselsim ", argv[i]);
+        if (n < 0) break;
+        used += (size_t)n;
+    }
+    if (used + 1 >= size && size > 4) memcpy(buf + size - 4, "...", 4);
+}
+
+/* --format spice: the quasi-static Q(V) table under the load and its subcircuit. */
+static int write_spice(const curve_args *a, const hasel_pouch *p, const char *design_name, const char *command,
+                       hasel_error *err)
+{
+    double load;
+    int st = hasel_units_parse_range(a->load, "--load", 0.0, 1, 1e6, &load, err);
+    if (st != HASEL_OK) return st;
+    const char *name = a->subckt ? a->subckt : "hasel_fibre";
+    st = hasel_spice_name_check(name, err);
+    if (st != HASEL_OK) return st;
+    if (!(p->fibre.voltage > 0.0))
+        return hasel_error_set(err, HASEL_ERANGE, "--voltage 0: the table's upper end must be positive");
+    hasel_spice_table *t = hasel_spice_table_alloc((size_t)a->points);
+    if (t == NULL) return hasel_error_set(err, HASEL_ENOMEM, "cannot allocate a table of %ld points", a->points);
+    st = hasel_spice_table_compute(t, p, a->model, a->precision, load, p->fibre.voltage, err);
+    const hasel_spice_meta m = {.subckt = name, .generator = "haselsim " HASEL_VERSION, .command = command,
+                                .design_file = a->design, .design_name = design_name, .model = a->model->name,
+                                .precision = precision_name(a->precision)};
+    hasel_outfile out;
+    if (st == HASEL_OK) st = hasel_outfile_open(&out, a->output ? a->output : "-", err);
+    if (st == HASEL_OK) {
+        st = hasel_spice_write(out.fp, t, p, &m, err);
+        if (st == HASEL_OK) st = hasel_outfile_commit(&out, err);
+        else hasel_outfile_abort(&out);
+    }
+    if (st == HASEL_OK && a->output != NULL && !a->quiet) {
+        const size_t last = t->n - 1;
+        printf("%s: %s and %s_strain, |V| 0 to %.6g V under %.6g N, %zu nodes\n", a->output, name, name, t->vmax,
+               load, t->n);
+        printf("  C at rest %.5g pF (to %.6g V), at %.6g V %.5g pF, strain %.4g %%\n", 1e12 * t->capacitance[0],
+               fmin(t->onset, t->vmax), t->vmax, 1e12 * t->capacitance[last], 100.0 * t->strain[last]);
+        printf("  interpolation error at midpoints: charge %.2g, strain %.2g of its end value\n", t->err_charge,
+               t->err_strain);
+    }
+    hasel_spice_table_free(t);
+    return st;
 }
 
 static int write_result(const curve_args *a, const hasel_curve *c, const hasel_curve_summary *s,
@@ -209,7 +285,8 @@ int hasel_cli_curve(int argc, char **argv)
 
     hasel_error err = {0};
     hasel_pouch p;
-    if (build_pouch(&a, &p, &err) != HASEL_OK) return hasel_cli_fail(&err);
+    char design_name[64];
+    if (build_pouch(&a, &p, design_name, &err) != HASEL_OK) return hasel_cli_fail(&err);
     hasel_curve *c = hasel_curve_alloc((size_t)a.points);
     if (c == NULL) {
         hasel_error_set(&err, HASEL_ENOMEM, "cannot allocate a curve of %ld points", a.points);
@@ -219,8 +296,14 @@ int hasel_cli_curve(int argc, char **argv)
     int st = hasel_curve_compute(c, &s, &p, a.model, a.precision, &err);
     /* The plot first: gnuplot is the likelier failure, and then no result file is left behind. */
     if (st == HASEL_OK && a.plot != NULL) st = hasel_report_curve_plot(c, &s, a.plot, &err);
-    if (st == HASEL_OK) st = write_result(&a, c, &s, &p, &err);
-    if (st == HASEL_OK && a.output != NULL && !a.quiet) hasel_report_curve_text(stdout, &s, &p);
+    if (strcmp(a.format, "spice") == 0) {
+        char command[1024];
+        join_args(argc, argv, command, sizeof command);
+        if (st == HASEL_OK) st = write_spice(&a, &p, design_name, command, &err);
+    } else {
+        if (st == HASEL_OK) st = write_result(&a, c, &s, &p, &err);
+        if (st == HASEL_OK && a.output != NULL && !a.quiet) hasel_report_curve_text(stdout, &s, &p);
+    }
     hasel_curve_free(c);
     return st == HASEL_OK ? HASEL_EXIT_OK : hasel_cli_fail(&err);
 }
