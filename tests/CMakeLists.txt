@@ -19,6 +19,7 @@ hasel_add_test(test_frechet muscle/test_frechet.c)
 hasel_add_test(test_modelfile scene/test_modelfile.c)
 hasel_add_test(test_scene scene/test_scene.c)
 hasel_add_test(test_curve analysis/test_curve.c)
+hasel_add_test(test_spice_export analysis/test_spice_export.c)
 hasel_add_test(test_ringdown analysis/test_ringdown.c)
 hasel_add_test(test_severity analysis/test_severity.c)
 set_tests_properties(test_severity PROPERTIES
@@ -42,6 +43,11 @@ set_tests_properties(test_cosim_circuit PROPERTIES
 find_program(NGSPICE_EXECUTABLE ngspice)
 if(NGSPICE_EXECUTABLE)
   target_compile_definitions(test_cosim_circuit PRIVATE HASEL_NGSPICE_EXE="${NGSPICE_EXECUTABLE}")
+  # The exported fibre (curve --format spice) in the ngspice program against the co-simulation.
+  add_test(NAME cli_spice_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_spice_export.sh
+    $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR} ${NGSPICE_EXECUTABLE} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(cli_spice_export PROPERTIES
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 endif()
 
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:haselsim_cli>

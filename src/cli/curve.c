@@ -32,7 +32,7 @@ static const char curve_usage[] =
     "  --liquid-permittivity E     relative permittivity of the liquid\n"
     "  --capacitance MODEL         parallel-plate | elliptic (default elliptic)\n"
     "  --precision P               elliptic integrals: double | single | approx (default double)\n"
-    "  --points N                  number of states, >= 2 (default 101)\n"
+    "  --points N                  number of states, >= 2 (default 101; 201 table nodes with spice)\n"
     "  --format csv|json|spice     output format (default csv); spice: a subcircuit whose charge\n"
     "                              follows the quasi-static Q(V) under --load, |V| from 0 to\n"
     "                              --voltage, --points nodes along the stroke (docs/spice-export.md)\n"
@@ -278,10 +278,12 @@ static int write_result(const curve_args *a, const hasel_curve *c, const hasel_c
 
 int hasel_cli_curve(int argc, char **argv)
 {
-    curve_args a = {.format = "csv", .model = &hasel_capacitance_elliptic, .points = 101};
+    curve_args a = {.format = "csv", .model = &hasel_capacitance_elliptic};
     int done = 0;
     int rc = parse_args(argc, argv, &a, &done);
     if (rc != HASEL_EXIT_OK || done) return rc;
+    /* A table's nodes: 201 keep its charge within ~3e-5 of the model (docs/spice-export.md). */
+    if (a.points == 0) a.points = strcmp(a.format, "spice") == 0 ? 201 : 101;
 
     hasel_error err = {0};
     hasel_pouch p;

@@ -165,6 +165,7 @@ int hasel_spice_table_compute(hasel_spice_table *t, const hasel_pouch *p, const 
     st = stroke_end(p, model, precision, load / (vmax * vmax), &a_top, &at_stop, err);
     if (st != HASEL_OK) return st;
     for (size_t k = 0; k < points; ++k) {
+        /* Quadratic in u: C(V) bends hardest just after the onset, where the fibre leaves rest. */
         const double u = (double)k / (double)(points - 1);
         const double a = (k + 1 == points) ? a_top : a0 + (a_top - a0) * u * u;
         double f, c;
