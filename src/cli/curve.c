@@ -215,26 +215,31 @@ static void join_args(int argc, char **argv, char *buf, size_t size)
     if (used + 1 >= size && size > 4) memcpy(buf + size - 4, "...", 4);
 }
 
-/* --format spice: the quasi-static Q(V) table under the load and its subcircuit. */
-static int write_spice(const curve_args *a, const hasel_pouch *p, const char *design_name, const char *command,
-                       hasel_error *err)
+/* --format spice, before anything is written: the load, the name and the Q(V) table under the load. */
+static int spice_table(const curve_args *a, const hasel_pouch *p, hasel_spice_table **table, hasel_error *err)
 {
     double load;
     int st = hasel_units_parse_range(a->load, "--load", 0.0, 1, 1e6, &load, err);
-    if (st != HASEL_OK) return st;
-    const char *name = a->subckt ? a->subckt : "hasel_fibre";
-    st = hasel_spice_name_check(name, err);
+    if (st == HASEL_OK) st = hasel_spice_name_check(a->subckt ? a->subckt : "hasel_fibre", err);
     if (st != HASEL_OK) return st;
     if (!(p->fibre.voltage > 0.0))
         return hasel_error_set(err, HASEL_ERANGE, "--voltage 0: the table's upper end must be positive");
-    hasel_spice_table *t = hasel_spice_table_alloc((size_t)a->points);
-    if (t == NULL) return hasel_error_set(err, HASEL_ENOMEM, "cannot allocate a table of %ld points", a->points);
-    st = hasel_spice_table_compute(t, p, a->model, a->precision, load, p->fibre.voltage, err);
+    *table = hasel_spice_table_alloc((size_t)a->points);
+    if (*table == NULL)
+        return hasel_error_set(err, HASEL_ENOMEM, "cannot allocate a table of %ld points", a->points);
+    return hasel_spice_table_compute(*table, p, a->model, a->precision, load, p->fibre.voltage, err);
+}
+
+/* Writes the subcircuit library (atomically) and, with --output, a short summary. */
+static int write_spice(const curve_args *a, const hasel_spice_table *t, const hasel_pouch *p,
+                       const char *design_name, const char *command, hasel_error *err)
+{
+    const char *name = a->subckt ? a->subckt : "hasel_fibre";
     const hasel_spice_meta m = {.subckt = name, .generator = "haselsim " HASEL_VERSION, .command = command,
                                 .design_file = a->design, .design_name = design_name, .model = a->model->name,
                                 .precision = precision_name(a->precision)};
     hasel_outfile out;
-    if (st == HASEL_OK) st = hasel_outfile_open(&out, a->output ? a->output : "-", err);
+    int st = hasel_outfile_open(&out, a->output ? a->output : "-", err);
     if (st == HASEL_OK) {
         st = hasel_spice_write(out.fp, t, p, &m, err);
         if (st == HASEL_OK) st = hasel_outfile_commit(&out, err);
@@ -243,13 +248,12 @@ static int write_spice(const curve_args *a, const hasel_pouch *p, const char *de
     if (st == HASEL_OK && a->output != NULL && !a->quiet) {
         const size_t last = t->n - 1;
         printf("%s: %s and %s_strain, |V| 0 to %.6g V under %.6g N, %zu nodes\n", a->output, name, name, t->vmax,
-               load, t->n);
+               t->load, t->n);
         printf("  C at rest %.5g pF (to %.6g V), at %.6g V %.5g pF, strain %.4g %%\n", 1e12 * t->capacitance[0],
                fmin(t->onset, t->vmax), t->vmax, 1e12 * t->capacitance[last], 100.0 * t->strain[last]);
         printf("  interpolation error at midpoints: charge %.2g, strain %.2g of its end value\n", t->err_charge,
                t->err_strain);
     }
-    hasel_spice_table_free(t);
     return st;
 }
 
@@ -296,12 +300,16 @@ int hasel_cli_curve(int argc, char **argv)
     }
     hasel_curve_summary s;
     int st = hasel_curve_compute(c, &s, &p, a.model, a.precision, &err);
+    const int spice = strcmp(a.format, "spice") == 0;
+    hasel_spice_table *t = NULL;
+    if (st == HASEL_OK && spice) st = spice_table(&a, &p, &t, &err);
     /* The plot first: gnuplot is the likelier failure, and then no result file is left behind. */
     if (st == HASEL_OK && a.plot != NULL) st = hasel_report_curve_plot(c, &s, a.plot, &err);
-    if (strcmp(a.format, "spice") == 0) {
+    if (spice) {
         char command[1024];
         join_args(argc, argv, command, sizeof command);
-        if (st == HASEL_OK) st = write_spice(&a, &p, design_name, command, &err);
+        if (st == HASEL_OK) st = write_spice(&a, t, &p, design_name, command, &err);
+        hasel_spice_table_free(t);
     } else {
         if (st == HASEL_OK) st = write_result(&a, c, &s, &p, &err);
         if (st == HASEL_OK && a.output != NULL && !a.quiet) hasel_report_curve_text(stdout, &s, &p);

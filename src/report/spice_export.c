@@ -1,5 +1,5 @@
 /* The quasi-static Q(V) table of one loaded fibre and its SPICE subcircuit (see spice_export.h,
- * docs/spice-export.md). Nodes are uniform in the pouch angle, where the physics is smooth, and
+ * docs/spice-export.md). Nodes are placed in the pouch angle, where the physics is smooth, and
  * their voltages come from the closed form V = sqrt(P / f(alpha)): no root solve per node. */
 #include "spice_export.h"
 
@@ -28,7 +28,8 @@ hasel_spice_table *hasel_spice_table_alloc(size_t points)
     if (block == NULL) { free(t); return NULL; }
     double **cols[COLS] = {&t->voltage, &t->alpha, &t->capacitance, &t->strain, &t->contraction};
     for (size_t j = 0; j < COLS; ++j) *cols[j] = block + j * cap;
-    t->n = points; /* the requested stroke nodes until computed */
+    t->points = points;
+    t->n = 0;
     return t;
 }
 
@@ -142,7 +143,8 @@ int hasel_spice_table_compute(hasel_spice_table *t, const hasel_pouch *p, const 
                                                   "stroke jumps to its no-load end at any voltage)", load);
     if (!(vmax > 0.0) || !isfinite(vmax))
         return hasel_error_set(err, HASEL_ERANGE, "table voltage %g V: must be positive", vmax);
-    const size_t points = t->n;
+    const size_t points = t->points;
+    t->n = 0; /* not a table until computed */
     const double a0 = p->fibre.alpha0;
     t->load = load;
     t->vmax = vmax;
@@ -192,6 +194,9 @@ int hasel_spice_table_compute(hasel_spice_table *t, const hasel_pouch *p, const 
 
 void hasel_spice_table_eval(const hasel_spice_table *t, double v, double *charge, double *strain)
 {
+    if (charge != NULL) *charge = 0.0;
+    if (strain != NULL) *strain = 0.0;
+    if (t->n < 2) return; /* not computed */
     const double a = fabs(v);
     size_t last = t->n - 1;
     double c, s;
@@ -317,7 +322,7 @@ static void put_header(FILE *fp, const hasel_spice_table *t, const hasel_pouch *
           "* Table: |V| from 0 to ",
           fp);
     put_eng(fp, t->vmax, "V");
-    fprintf(fp, ", %zu nodes (uniform in the pouch angle along the loaded stroke); above ", t->n);
+    fprintf(fp, ", %zu nodes (quadratic in the pouch angle, dense at the onset); above ", t->n);
     put_eng(fp, t->vmax, "V");
     fputs("\n*   the capacitance and the stroke are HELD at their last values (an underestimate if the fibre\n"
           "*   has not reached its stop): generate with --voltage at or above the circuit's peak.\n"
@@ -373,6 +378,7 @@ int hasel_spice_write(FILE *fp, const hasel_spice_table *t, const hasel_pouch *p
 {
     int st = hasel_spice_name_check(m->subckt, err);
     if (st != HASEL_OK) return st;
+    if (t->n < 2) return hasel_error_set(err, HASEL_EINTERNAL, "the SPICE table has not been computed");
     put_header(fp, t, p, m);
     put_subckt(fp, t, m->subckt, 0);
     fputc('\n', fp);

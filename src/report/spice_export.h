@@ -11,6 +11,7 @@
 #include "../fibre/capacitance.h"
 
 typedef struct hasel_spice_table {
+    size_t points;        /* stroke nodes, as allocated */
     size_t n;             /* nodes, including |V| = 0 and the onset */
     double *voltage;      /* |V|, V, strictly increasing from 0 to vmax */
     double *alpha;        /* rad */
@@ -25,7 +26,8 @@ typedef struct hasel_spice_table {
     double err_strain;    /* largest strain error at the midpoints, over the strain at vmax (0 if none) */
 } hasel_spice_table;
 
-/* points: nodes along the stroke (>= 2); the table adds |V| = 0 (and vmax past a stop). */
+/* points: nodes along the stroke (2 to 1e6); the table adds |V| = 0 (and vmax past a stop). NULL
+ * when out of memory or out of range. The table is empty (n = 0) until computed. */
 hasel_spice_table *hasel_spice_table_alloc(size_t points);
 void hasel_spice_table_free(hasel_spice_table *t);
 
@@ -36,7 +38,7 @@ int hasel_spice_table_compute(hasel_spice_table *t, const hasel_pouch *p, const 
                               int precision, double load, double vmax, hasel_error *err);
 
 /* The subcircuit's own interpolation at any V (both signs): Q (C) and strain, as ngspice computes
- * them from the written table (linear in |V| for Q/V and strain, held beyond vmax). */
+ * them from the written table (linear in |V| for Q/V and strain, held beyond vmax); 0 if empty. */
 void hasel_spice_table_eval(const hasel_spice_table *t, double v, double *charge, double *strain);
 
 typedef struct hasel_spice_meta {
