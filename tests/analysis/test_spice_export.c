@@ -4,8 +4,8 @@
  * error is largest. Stated bound (docs/spice-export.md): for the paper's optimum under 1 N with the
  * default 201 nodes, charge within 5e-5 (relative) and strain within 5e-5 of its end value, and never
  * worse than twice the midpoint error the file's header states. Also: the nodes are equilibria, the
- * odd symmetry Q(-V) = -Q(V), the stop and held-at-rest cases, and the written library (numbers,
- * Q= form, user text kept out of SPICE cards). */
+ * odd symmetry Q(-V) = -Q(V), the stop and held-at-rest cases, the snap-through refusal, and the
+ * written library (numbers, Q= form, user text kept out of SPICE cards). */
 #include "testutil.h"
 
 #include <stdlib.h>
@@ -199,6 +199,31 @@ static void test_stop_and_rest(void **state)
     hasel_spice_table_free(t);
 }
 
+static void test_snap_through_refused(void **state)
+{
+    (void)state;
+    /* With alpha0 = 0.2 the elliptic model's F / V^2 has a local minimum near alpha 0.9445 rad (seen
+     * directly below): past it the loaded fibre jumps, and Q(V) would be hysteretic. */
+    hasel_fibre f = hasel_fibre_default();
+    f.alpha0 = 0.2;
+    hasel_pouch p;
+    assert_int_equal(hasel_pouch_init(&p, &f, NULL), HASEL_OK);
+    double f1 = 0.0, f2 = 0.0;
+    assert_int_equal(hasel_force_energy(&p, &hasel_capacitance_elliptic, 0, 0.9445, 1.0, &f1, NULL, NULL), HASEL_OK);
+    assert_int_equal(hasel_force_energy(&p, &hasel_capacitance_elliptic, 0, 0.9460, 1.0, &f2, NULL, NULL), HASEL_OK);
+    assert_true(f2 > f1);
+    hasel_spice_table *t = hasel_spice_table_alloc(51);
+    hasel_error err = {0};
+    assert_int_equal(hasel_spice_table_compute(t, &p, &hasel_capacitance_elliptic, 0, 1.0, 20000.0, &err),
+                     HASEL_EINVAL);
+    assert_non_null(strstr(err.message, "snaps through"));
+    assert_int_equal(t->n, 0);
+    /* Below the voltage that reaches the minimum the table is single-valued and is written. */
+    assert_int_equal(hasel_spice_table_compute(t, &p, &hasel_capacitance_elliptic, 0, 1.0, 3000.0, NULL), HASEL_OK);
+    assert_true(t->n > 2);
+    hasel_spice_table_free(t);
+}
+
 /* The numbers of `.func NAME(u) {pwl(u, ...)}` in the first subcircuit, into xs/ys. */
 static size_t read_func(const char *text, const char *name, double *xs, double *ys, size_t cap)
 {
@@ -285,6 +310,7 @@ int main(void)
         cmocka_unit_test(test_between_nodes),
         cmocka_unit_test(test_both_polarities),
         cmocka_unit_test(test_stop_and_rest),
+        cmocka_unit_test(test_snap_through_refused),
         cmocka_unit_test(test_written_library),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
