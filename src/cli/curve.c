@@ -161,6 +161,12 @@ static int parse_args(int argc, char **argv, curve_args *a, int *done)
     const int spice = strcmp(a->format, "spice") == 0;
     if (!spice && a->load != NULL) return usage_error("--load '%s' needs --format spice", a->load);
     if (!spice && a->subckt != NULL) return usage_error("--subckt '%s' needs --format spice", a->subckt);
+    /* Beyond this the library only costs load time (10000 nodes: 1.7 MB, 3.4 s in ngspice). */
+    if (spice && a->points > 10000) {
+        char text[32];
+        snprintf(text, sizeof text, "%ld", a->points);
+        return usage_error("--points '%s': at most 10000 table nodes with --format spice", text);
+    }
     if (spice && a->load == NULL)
         return usage_error("%s needs --load F (the constant load force, N): the quasi-static Q(V) depends on it",
                            "--format spice");

@@ -28,6 +28,7 @@ expect 2 "--format spice needs --load" -- curve --format spice
 expect 2 "--load.*0" -- curve --format spice --load 0
 expect 2 "subcircuit name '1x'" -- curve --format spice --load 1 --subckt 1x
 expect 2 "--format 'spyce': expected csv, json or spice" -- curve --format spyce
+expect 2 "--points '20000': at most 10000" -- curve --format spice --load 1 --points 20000
 expect 0 "" -- curve --format spice --load 1 --output fib.lib --quiet --design "$design" --voltage 8k
 [ -s fib.lib ] && ok || bad "no fib.lib"
 expect 0 "" -- curve --format spice --load 2 --subckt fibre_b --points 11
