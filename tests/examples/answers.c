@@ -187,6 +187,10 @@ int main(int argc, char **argv)
         snprintf(answer, sizeof answer, "%s/tests/examples/answers/%.*s.json", src, (int)(len - 4), name);
         const int rc = run_example(bin, scene, out);
         char *text = rc == 0 ? slurp(summary) : NULL;
+        if (rc == 0 && text == NULL) { /* the severity analysis's summary */
+            snprintf(summary, sizeof summary, "%s/severity.json", out);
+            text = slurp(summary);
+        }
         cJSON *sum = text != NULL ? cJSON_Parse(text) : NULL;
         free(text);
         cJSON *now = cJSON_CreateObject();
