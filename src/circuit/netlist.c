@@ -196,17 +196,28 @@ static int add_fibre(builder *b, char *logical, unsigned line, const char *subck
     return HASEL_OK;
 }
 
-/* An include line: drops the stand-in (inserting haselsim's subcircuit once), makes a relative
- * path absolute, leaves a ".lib section" header alone. */
+/* An include line, in any spelling ngspice 39 takes for one (a card starting `.inc` or `.lib`,
+ * whatever follows, in any case): drops the stand-in (inserting haselsim's subcircuit once), makes
+ * a relative path absolute (ngspice runs in a private folder), leaves a `.lib section` header
+ * alone. The file name is read as ngspice reads it: for `.inc`, one quoted or blank-delimited
+ * token; for `.lib`, a run between blanks and quotes (ngspice's expand_section_ref), and a `.lib`
+ * line with one such run is a section header. */
 static int include_line(builder *b, const char *directive, const char *rest, const char *raw, unsigned line,
                         hasel_error *err)
 {
+    int is_lib = strncmp(directive, ".lib", 4) == 0;
     while (isspace((unsigned char)*rest)) ++rest;
     const char *p = rest, *path;
     size_t plen;
-    char quote = 0;
-    if (*p == '"' || *p == '\'') {
-        quote = *p++;
+    if (is_lib) {
+        while (*p == '"' || *p == '\'' || isspace((unsigned char)*p)) ++p;
+        path = p;
+        while (*p && *p != '"' && *p != '\'' && !isspace((unsigned char)*p)) ++p;
+        plen = (size_t)(p - path);
+        while (*p == '"' || *p == '\'' || isspace((unsigned char)*p)) ++p;
+        if (plen > 0 && *p == '\0') return push_line(b, strdup(raw), line, err); /* section header */
+    } else if (*p == '"' || *p == '\'') {
+        char quote = *p++;
         path = p;
         const char *end = strchr(p, quote);
         if (end == NULL) return hasel_error_set(err, HASEL_EPARSE, "%s:%u: unterminated quote in %s", b->name, line, directive);
@@ -219,9 +230,7 @@ static int include_line(builder *b, const char *directive, const char *rest, con
     }
     const char *tail = p;
     while (isspace((unsigned char)*tail)) ++tail;
-    int is_lib = strcasecmp(directive, ".lib") == 0;
     if (plen == 0) return hasel_error_set(err, HASEL_EPARSE, "%s:%u: %s without a file name", b->name, line, directive);
-    if (is_lib && *tail == '\0' && !quote) return push_line(b, strdup(raw), line, err); /* section header */
     const char *base = path;
     for (size_t i = 0; i < plen; ++i)
         if (path[i] == '/') base = path + i + 1;
@@ -316,7 +325,7 @@ static int prepare(builder *b, const char *text, hasel_error *err)
                 if (depth++ == 0) snprintf(subckt_name, sizeof subckt_name, "%s", name);
             } else if (strcmp(word, ".ends") == 0) {
                 if (depth > 0 && --depth == 0) subckt_name[0] = '\0';
-            } else if (strcmp(word, ".include") == 0 || strcmp(word, ".inc") == 0 || strcmp(word, ".lib") == 0) {
+            } else if (strncmp(word, ".inc", 4) == 0 || strncmp(word, ".lib", 4) == 0) {
                 pop_to(b, mark);
                 st = include_line(b, word, rest, logical, first_line, err);
             } else if (strcmp(word, ".end") == 0 && depth == 0) {
