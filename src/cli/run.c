@@ -1,9 +1,11 @@
 /* `haselsim run SCENE`: loads a scene and runs its analysis (curve, transient or sweep) into the
  * output folder. Only what the scene's analysis needs runs: a curve never starts an integrator. */
+#include <errno.h>
 #include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cjson/cJSON.h>
@@ -32,6 +34,7 @@
 
 static const char run_usage[] =
     "usage: haselsim run SCENE [--out DIR] [--force] [--json] [--quiet] [--trust-netlist]\n"
+    "                          [--include-dir DIR]...\n"
     "\n"
     "Runs the analysis a scene file asks for (docs/scenes.md) and writes its results into DIR\n"
     "(default: the scene's [output] dir):\n"
@@ -52,13 +55,19 @@ static const char run_usage[] =
     "  --json      print summary.json on stdout\n"
     "  --trust-netlist  run a netlist drive even if it has a .control block or includes files\n"
     "              outside the scene's folder and netlists/ (netlists are code: docs/netlists.md)\n"
+    "  --include-dir DIR  a folder a netlist drive may also include from (repeatable, up to 4;\n"
+    "              added to the scene's [drive] include_path)\n"
     "  -q, --quiet no summary text and no progress bar\n"
     "  -h, --help  this text\n"
     "Exit status: 0 success, 1 the run failed, 2 bad input.\n";
 
+#define RUN_INCLUDE_DIRS_MAX 4
+
 typedef struct {
     const char *scene, *out;
     int json, quiet, trust_netlist, force;
+    const char *include_dir[RUN_INCLUDE_DIRS_MAX]; /* --include-dir, each an existing folder */
+    size_t n_include_dir;
 } run_args;
 
 static int parse(int argc, char **argv, run_args *a, int *done)
@@ -66,7 +75,7 @@ static int parse(int argc, char **argv, run_args *a, int *done)
     static const struct option opts[] = {{"out", required_argument, NULL, 'o'}, {"json", no_argument, NULL, 'j'},
                                          {"quiet", no_argument, NULL, 'q'},     {"help", no_argument, NULL, 'h'},
                                          {"trust-netlist", no_argument, NULL, 't'}, {"force", no_argument, NULL, 'f'},
-                                         {NULL, 0, NULL, 0}};
+                                         {"include-dir", required_argument, NULL, 'I'}, {NULL, 0, NULL, 0}};
     *done = 0;
     opterr = 0;
     optind = 1;
@@ -79,6 +88,20 @@ static int parse(int argc, char **argv, run_args *a, int *done)
         case 'q': a->quiet = 1; break;
         case 't': a->trust_netlist = 1; break;
         case 'f': a->force = 1; break;
+        case 'I': {
+            struct stat st;
+            if (a->n_include_dir == RUN_INCLUDE_DIRS_MAX) {
+                fprintf(stderr, "haselsim: run: --include-dir: more than %d folders\n", RUN_INCLUDE_DIRS_MAX);
+                return HASEL_EXIT_USAGE;
+            }
+            const int found = stat(optarg, &st) == 0;
+            if (!found || !S_ISDIR(st.st_mode)) {
+                fprintf(stderr, "haselsim: run: --include-dir %s: %s\n", optarg, found ? "not a folder" : strerror(errno));
+                return HASEL_EXIT_USAGE;
+            }
+            a->include_dir[a->n_include_dir++] = optarg;
+            break;
+        }
         case ':': fprintf(stderr, "haselsim: run: option '%s' needs a value\n", argv[optind - 1]); return HASEL_EXIT_USAGE;
         default: fprintf(stderr, "haselsim: run: unknown option '%s' (try 'haselsim run --help')\n", argv[optind - 1]);
             return HASEL_EXIT_USAGE;
@@ -210,23 +233,31 @@ static int run_transient(const hasel_scene *sc, hasel_outdir *dir, const run_arg
     return s;
 }
 
-/* Netlists are code (circuit/netlist_policy.h): without --trust-netlist, only the scene's folder
- * and the shipped netlists/ (in the source tree and where installed) may be included. */
+/* Netlists are code (circuit/netlist_policy.h): without --trust-netlist, only the scene's folder,
+ * its [drive] include_path, the --include-dir folders and the shipped netlists/ (in the source
+ * tree and where installed) may be included. The same list goes to the co-simulation as its
+ * policy_roots (what its confinement allows to be read). */
+#define NETLIST_ROOTS_MAX (3 + HASEL_SCENE_INCLUDE_MAX + RUN_INCLUDE_DIRS_MAX + 1)
+
 /* The allowed folders, NULL-terminated, into roots (scene_dir holds the first). */
-static void netlist_roots(const hasel_scene *sc, char *scene_dir, size_t size, const char *roots[4])
+static void netlist_roots(const hasel_scene *sc, const run_args *a, char *scene_dir, size_t size,
+                          const char *roots[NETLIST_ROOTS_MAX])
 {
+    size_t n = 0;
     hasel_ini_dirname(sc->path, scene_dir, size);
-    roots[0] = scene_dir;
-    roots[1] = HASEL_NETLISTS_DIR;
-    roots[2] = HASEL_INSTALLED_NETLISTS_DIR;
-    roots[3] = NULL;
+    roots[n++] = scene_dir;
+    roots[n++] = HASEL_NETLISTS_DIR;
+    roots[n++] = HASEL_INSTALLED_NETLISTS_DIR;
+    for (size_t i = 0; i < sc->include_path_count; ++i) roots[n++] = sc->include_path[i];
+    for (size_t i = 0; i < a->n_include_dir; ++i) roots[n++] = a->include_dir[i];
+    roots[n] = NULL;
 }
 
-static int check_netlist(const hasel_scene *sc, hasel_error *err)
+static int check_netlist(const hasel_scene *sc, const run_args *a, hasel_error *err)
 {
     char scene_dir[HASEL_PATH_MAX];
-    const char *roots[4];
-    netlist_roots(sc, scene_dir, sizeof scene_dir, roots);
+    const char *roots[NETLIST_ROOTS_MAX];
+    netlist_roots(sc, a, scene_dir, sizeof scene_dir, roots);
     return hasel_netlist_policy_check_file(sc->netlist, roots, err);
 }
 
@@ -276,8 +307,8 @@ static int run_cosim(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
     /* Checked again on the very netlist object that runs (the check before the output folder was
      * opened read the file once already). */
     char scene_dir[HASEL_PATH_MAX];
-    const char *roots[4];
-    netlist_roots(sc, scene_dir, sizeof scene_dir, roots);
+    const char *roots[NETLIST_ROOTS_MAX];
+    netlist_roots(sc, a, scene_dir, sizeof scene_dir, roots);
     o.policy_roots = roots;
     if (s == HASEL_OK) s = hasel_cosim_run(&m, sc->netlist, &o, r, err);
     if (s == HASEL_OK) s = cosim_outputs(sc, dir, r, 1, err);
@@ -474,7 +505,11 @@ static int run_optimize(const hasel_scene *sc, hasel_outdir *dir, const run_args
         char sub[HASEL_PATH_MAX];
         hasel_scene *best = malloc(sizeof *best);
         hasel_outdir *subdir = malloc(sizeof *subdir);
-        const run_args quiet = {a->scene, NULL, 0, 1, a->trust_netlist, 0};
+        run_args quiet = *a; /* the same netlist flags and include folders, no output of its own */
+        quiet.out = NULL;
+        quiet.json = 0;
+        quiet.quiet = 1;
+        quiet.force = 0;
         s = best && subdir ? join(sub, sizeof sub, dir, "best-circuit", NULL, err)
                            : hasel_error_set(err, HASEL_ENOMEM, "out of memory");
         if (s == HASEL_OK) s = hasel_outdir_open(subdir, sub, 0, err);
@@ -518,7 +553,10 @@ int hasel_cli_run(int argc, char **argv)
         hasel_model m;
         s = hasel_model_assemble(&m, sc, &err);
     }
-    if (s == HASEL_OK && sc->drive_kind == HASEL_DRIVE_NETLIST && !a.trust_netlist) s = check_netlist(sc, &err);
+    if (s == HASEL_OK && a.n_include_dir > 0 && sc->drive_kind != HASEL_DRIVE_NETLIST)
+        s = hasel_error_set(&err, HASEL_EINVAL, "--include-dir %s: the scene %s has no netlist drive to include into",
+                            a.include_dir[0], a.scene);
+    if (s == HASEL_OK && sc->drive_kind == HASEL_DRIVE_NETLIST && !a.trust_netlist) s = check_netlist(sc, &a, &err);
     hasel_outdir *dir = malloc(sizeof *dir);
     if (s == HASEL_OK && dir == NULL) s = hasel_error_set(&err, HASEL_ENOMEM, "out of memory");
     /* Only rank 0 writes (an optimisation runs on every rank; the other analyses on rank 0 alone). */

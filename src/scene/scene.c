@@ -5,11 +5,14 @@
 #include "../circuit/netlist.h"
 #include "../solve/cosim.h"
 
+#include <ctype.h>
+#include <errno.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #define SCENE_KEYS_MAX 128
 #define CAPACITANCE_NAMES_MAX 16
@@ -37,6 +40,7 @@ typedef struct scene_file {
     size_t nkeys;
     unsigned seen[SCENE_KEYS_MAX]; /* line of each key given, 0 if absent */
     const char *capacitance_names[CAPACITANCE_NAMES_MAX + 1];
+    char include_path[256]; /* [drive] include_path as written */
 } scene_file;
 
 static const char *const analysis_names[] = {"curve", "transient", "sweep", "severity", "muscle", "optimize", NULL};
@@ -82,6 +86,7 @@ static const hasel_ini_key scene_keys[] = {
     NUM("drive", "series_resistance", s.series_resistance, 0.0, 0, R_MAX, 0),
     TEXT("drive", "netlist", HASEL_INI_PATH, s.netlist),
     TEXT("drive", "parameters", HASEL_INI_STRING, s.netlist_params),
+    TEXT("drive", "include_path", HASEL_INI_STRING, include_path),
 
     NUM("load", "force", s.load_force, 0.0, 0, FORCE_MAX, 0),
     NUM("load", "mass", s.load_mass, 0.0, 0, MASS_MAX, 0),
@@ -359,6 +364,45 @@ static int check_drive(const scene_file *f, const char *path, hasel_error *err)
     return HASEL_OK;
 }
 
+/* [drive] include_path: each folder, relative to the scene file, must exist (the netlist policy
+ * allows includes from it as from the netlist's own folder). */
+static int resolve_include_path(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    s->include_path_count = 0;
+    if (!given(f, "drive", "include_path")) return HASEL_OK;
+    const char *where = at(f, path, "drive", "include_path", NULL, NULL).text;
+    if (s->drive_kind != HASEL_DRIVE_NETLIST)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] include_path is for kind = netlist", where);
+    char dir[HASEL_PATH_MAX];
+    hasel_ini_dirname(path, dir, sizeof dir);
+    for (const char *p = f->include_path; *p != '\0';) {
+        size_t n = strcspn(p, ",");
+        const char *a = p, *b = p + n;
+        while (a < b && isspace((unsigned char)*a)) ++a;
+        while (b > a && isspace((unsigned char)b[-1])) --b;
+        p += n + (p[n] == ',');
+        if (a == b) return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] include_path: an empty folder name", where);
+        if (s->include_path_count == HASEL_SCENE_INCLUDE_MAX)
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] include_path: more than %d folders", where,
+                                   HASEL_SCENE_INCLUDE_MAX);
+        char name[HASEL_PATH_MAX];
+        snprintf(name, sizeof name, "%.*s", (int)(b - a), a);
+        char *out = s->include_path[s->include_path_count];
+        if (hasel_ini_resolve(dir, name, out, HASEL_PATH_MAX, err) != HASEL_OK) {
+            hasel_error_prefix(err, "%s: [drive] include_path", where);
+            return HASEL_EINVAL;
+        }
+        struct stat st;
+        if (stat(out, &st) != 0)
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] include_path: '%s': %s", where, name, strerror(errno));
+        if (!S_ISDIR(st.st_mode))
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] include_path: '%s' is not a folder", where, name);
+        s->include_path_count++;
+    }
+    return HASEL_OK;
+}
+
 static int check_effects(const scene_file *f, const char *path, hasel_error *err)
 {
     const hasel_scene *s = &f->s;
@@ -534,6 +578,7 @@ static int load(scene_file *f, const char *path, hasel_error *err)
             return hasel_error_set(err, HASEL_ERANGE, "%s: [drive] %s = %g s: must be 0 (a step) or at least %g s",
                                    at(f, path, "drive", times[i], NULL, NULL).text, times[i], tv[i], T_MIN);
     if ((st = check_drive(f, path, err))) return st;
+    if ((st = resolve_include_path(f, path, err))) return st;
     if ((st = check_sweep(f, path, err))) return st;
     if ((st = check_effects(f, path, err))) return st;
     if ((st = check_analysis_sections(f, path, err))) return st;

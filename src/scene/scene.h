@@ -10,6 +10,7 @@
 #include "scene_optimize.h"
 
 #define HASEL_SWEEP_MAX 256
+#define HASEL_SCENE_INCLUDE_MAX 4 /* folders in [drive] include_path */
 
 enum hasel_analysis {
     HASEL_ANALYSIS_CURVE = 0,
@@ -70,6 +71,10 @@ typedef struct hasel_scene {
     double series_resistance;  /* ohm, between source and fibres (default 0: ideal source) */
     char netlist[HASEL_PATH_MAX]; /* kind = netlist: the driver netlist (resolved path) */
     char netlist_params[256];  /* kind = netlist: "name=value ..." overriding the netlist's .param values */
+    /* kind = netlist: extra folders the netlist may include from (include_path = DIR[, DIR...],
+     * relative to the scene file; each an existing folder) */
+    char include_path[HASEL_SCENE_INCLUDE_MAX][HASEL_PATH_MAX];
+    size_t include_path_count;
 
     /* [load] (all default 0) */
     double load_force;         /* N, constant, opposing contraction */
