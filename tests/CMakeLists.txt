@@ -49,6 +49,10 @@ add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.s
 # It runs netlists too: ngspice's own leaks are suppressed as for the bridge tests.
 set_tests_properties(cli_errors PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
+# The netlist policy against what ngspice itself opens and runs (strace; skipped without it).
+hasel_add_test(policy_vs_ngspice circuit/policy_vs_ngspice.c)
+set_tests_properties(policy_vs_ngspice PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 # The netlist policy's refusals through the command (issue 11's routes), and include folders.
 add_test(NAME cli_netlist_policy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_netlist_policy.sh
   $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
