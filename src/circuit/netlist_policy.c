@@ -31,6 +31,7 @@
 
 #define POLICY_MAX_BYTES (16u << 20) /* as the front end's limit on a netlist */
 #define POLICY_MAX_CANDIDATES 10
+#define POLICY_MAX_READS 2000 /* included files read in one check: a fan-out tree must not hang it */
 #define POLICY_WHERE "the allowed folders (the scene's folder, its include folders and netlists/)"
 
 /* The names ngspice tries for one file, in order. */
@@ -45,6 +46,7 @@ typedef struct policy {
     char lib_path[PATH_MAX]; /* ngspice's scripts folder, the second sourcepath entry */
     const char *inp_path;    /* $NGSPICE_INPUT_DIR, the third one (NULL if unset) */
     candidates cand;         /* scratch for one lookup (done before any recursion) */
+    unsigned reads;          /* included files read so far */
     hasel_error *err;
 } policy;
 
@@ -190,7 +192,12 @@ static int choose(policy *p, const scan_file *f, unsigned line, const char *card
         snprintf(what, sizeof what, "%s '%s': no such file to check", card, shown);
         return refuse(p, f, line, what);
     }
-    snprintf(found, PATH_MAX, "%s", c->path[hit]);
+    size_t len = strlen(c->path[hit]);
+    if (len >= PATH_MAX) {
+        snprintf(what, sizeof what, "%s '%s': the name ngspice would open is too long", card, shown);
+        return refuse(p, f, line, what);
+    }
+    memcpy(found, c->path[hit], len + 1);
     struct stat st;
     if (realpath(found, real) == NULL || stat(real, &st) != 0 || !S_ISREG(st.st_mode)) {
         /* A folder, a FIFO or a device: ngspice would read nothing, block or never end. */
@@ -302,6 +309,10 @@ static int scan_included(policy *p, const scan_file *f, unsigned line, const cha
     char what[2 * PATH_MAX];
     if (f->depth + 1 >= HASEL_POLICY_MAX_DEPTH) {
         snprintf(what, sizeof what, "%s '%s': includes nested deeper than %d", card, found, HASEL_POLICY_MAX_DEPTH);
+        return refuse(p, f, line, what);
+    }
+    if (++p->reads > POLICY_MAX_READS) {
+        snprintf(what, sizeof what, "%s '%s': more than %d included files to read", card, found, POLICY_MAX_READS);
         return refuse(p, f, line, what);
     }
     char *text = NULL;

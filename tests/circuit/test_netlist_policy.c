@@ -336,6 +336,25 @@ static void test_code_model_files(void **state)
     remove_in(f->dir, "cm.lib");
 }
 
+/* A fan-out of includes (each file includes the next ten times) ends the check, not the machine. */
+static void test_include_fan_out(void **state)
+{
+    const fixture *f = *state;
+    char name[32], text[512];
+    for (int k = 0; k < 6; ++k) {
+        size_t n = 0;
+        for (int r = 0; r < 10; ++r) n += (size_t)snprintf(text + n, sizeof text - n, ".include fan%d.inc\n", k + 1);
+        snprintf(name, sizeof name, "fan%d.inc", k);
+        write_file(f->dir, name, text);
+    }
+    write_file(f->dir, "fan6.inc", "* leaf\n");
+    expect_refused(f, "* t\n.include fan0.inc\n" FIBRE ".end\n", "more than 2000 included files", NULL);
+    for (int k = 0; k < 7; ++k) {
+        snprintf(name, sizeof name, "fan%d.inc", k);
+        remove_in(f->dir, name);
+    }
+}
+
 /* Extra folders (a scene's include_path, --include-dir) are allowed like the netlist's own. */
 static void test_extra_roots(void **state)
 {
@@ -375,6 +394,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_spellings, setup, teardown),
         cmocka_unit_test_setup_teardown(test_search_order, setup, teardown),
         cmocka_unit_test_setup_teardown(test_code_model_files, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_include_fan_out, setup, teardown),
         cmocka_unit_test_setup_teardown(test_extra_roots, setup, teardown),
         cmocka_unit_test_setup_teardown(test_front_end_errors_come_first, setup, teardown),
     };
