@@ -94,6 +94,8 @@ netlist notdir "Rs drv fp 100k\n" "include_path = rs.inc\n"
 expect 2 "notdir.ini:6: \[drive\] include_path: 'rs.inc' is not a folder" -- run notdir.ini --out o-notdir
 printf '[scene]\nanalysis = transient\n[drive]\ninclude_path = ../vendor\n' >ideal.ini
 expect 2 "ideal.ini:4: \[drive\] include_path is for kind = netlist" -- run ideal.ini --out o-ideal
+printf '[scene]\nanalysis = curve\n' >curve.ini
+expect 2 "--include-dir ../vendor: the scene curve.ini has no netlist drive" -- run curve.ini --include-dir ../vendor --out o-curve
 expect 2 "--include-dir nosuch: No such file or directory" -- run vend.ini --include-dir nosuch
 expect 2 "--include-dir rs.inc: not a folder" -- run vend.ini --include-dir rs.inc
 
