@@ -266,14 +266,6 @@ static void netlist_roots(const hasel_scene *sc, const run_args *a, char *scene_
     roots[n] = NULL;
 }
 
-static int check_netlist(const hasel_scene *sc, const run_args *a, hasel_error *err)
-{
-    char scene_dir[HASEL_PATH_MAX];
-    const char *roots[NETLIST_ROOTS_MAX];
-    netlist_roots(sc, a, scene_dir, sizeof scene_dir, roots);
-    return hasel_netlist_policy_check_file(sc->netlist, roots, err);
-}
-
 /* A netlist drive: the circuit in ngspice, each fibre's mechanics in lock-step (solve/cosim.c). */
 static int circuit_csv(FILE *fp, const void *a, const void *b, hasel_error *err)
 {
@@ -316,13 +308,8 @@ static int run_cosim(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
     hasel_cosim_options o;
     hasel_cosim_options_from_scene(&o, sc);
     o.raw_path = raw;
-    o.trust_netlist = a->trust_netlist;
-    /* Checked again on the very netlist object that runs (the check before the output folder was
-     * opened read the file once already). */
-    char scene_dir[HASEL_PATH_MAX];
-    const char *roots[NETLIST_ROOTS_MAX];
-    netlist_roots(sc, a, scene_dir, sizeof scene_dir, roots);
-    o.policy_roots = roots;
+    /* The policy is checked again on the very netlist object that runs, against the scene's
+     * netlist_roots (the check before the output folder was opened read the file once already). */
     if (s == HASEL_OK) s = hasel_cosim_run(&m, sc->netlist, &o, r, err);
     if (s == HASEL_OK) s = cosim_outputs(sc, dir, r, 1, err);
     if (s == HASEL_OK) {
@@ -570,7 +557,17 @@ int hasel_cli_run(int argc, char **argv)
     if (s == HASEL_OK && a.n_include_dir > 0 && sc->drive_kind != HASEL_DRIVE_NETLIST)
         s = hasel_error_set(&err, HASEL_EINVAL, "--include-dir %s: the scene %s has no netlist drive to include into",
                             a.include_dir[0], a.scene);
-    if (s == HASEL_OK && sc->drive_kind == HASEL_DRIVE_NETLIST && !a.trust_netlist) s = check_netlist(sc, &a, &err);
+    /* One list of allowed folders for the whole run: every co-simulation of the scene takes it
+     * (and --trust-netlist) from the scene. */
+    char scene_dir[HASEL_PATH_MAX];
+    const char *roots[NETLIST_ROOTS_MAX];
+    if (s == HASEL_OK) {
+        netlist_roots(sc, &a, scene_dir, sizeof scene_dir, roots);
+        sc->netlist_roots = roots;
+        sc->trust_netlist = a.trust_netlist;
+    }
+    if (s == HASEL_OK && sc->drive_kind == HASEL_DRIVE_NETLIST && !a.trust_netlist)
+        s = hasel_netlist_policy_check_file(sc->netlist, roots, &err);
     hasel_outdir *dir = malloc(sizeof *dir);
     if (s == HASEL_OK && dir == NULL) s = hasel_error_set(&err, HASEL_ENOMEM, "out of memory");
     /* Only rank 0 writes (an optimisation runs on every rank; the other analyses on rank 0 alone). */

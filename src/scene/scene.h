@@ -75,6 +75,11 @@ typedef struct hasel_scene {
      * relative to the scene file; each an existing folder) */
     char include_path[HASEL_SCENE_INCLUDE_MAX][HASEL_PATH_MAX];
     size_t include_path_count;
+    /* Set by the caller after loading, not by the scene file: every co-simulation of the scene
+     * (transient, severity, muscle, the optimiser's circuit tier) takes them through
+     * hasel_cosim_options_from_scene. */
+    const char *const *netlist_roots; /* NULL-terminated folders a netlist may read (policy and confinement) */
+    int trust_netlist;                 /* --trust-netlist: the policy is lifted (not the confinement) */
 
     /* [load] (all default 0) */
     double load_force;         /* N, constant, opposing contraction */

@@ -401,6 +401,8 @@ void hasel_cosim_options_from_scene(hasel_cosim_options *o, const hasel_scene *s
     o->voltage_step = s->voltage_step > 0.0 ? s->voltage_step : 5e-3 * s->design.fibre.voltage;
     o->params = s->netlist_params[0] != '\0' ? s->netlist_params : NULL;
     o->spice_options = s->spice_options[0] != '\0' ? s->spice_options : NULL;
+    o->policy_roots = s->netlist_roots;
+    o->trust_netlist = s->trust_netlist;
     o->wall_limit = s->wall_limit;
     o->memory_limit = s->memory_limit;
     o->node_limit = s->node_limit;

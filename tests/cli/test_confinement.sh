@@ -12,6 +12,9 @@ work=$(mktemp -d)
 marker=$(mktemp -u /tmp/haselsim-pwned-XXXXXX)
 trap 'rm -rf "$work" "$marker"' EXIT
 cd "$work" || exit 1
+# The children's private folders go here, so that what is left behind is this script's alone.
+mkdir -p "$work/tmp"
+export TMPDIR="$work/tmp"
 # shellcheck source=tests/cli/lib.sh
 . "$here/lib.sh"
 
@@ -117,8 +120,7 @@ expect 2 "--wall-limit = 'soon': not a number" -- run tinystep.ini --wall-limit 
 expect_within 30 1 "netlist .*crash.cir: crashed with signal 11 \(Segmentation fault\); no result was written" -- \
   run crash.ini --out o-crash
 # No private folder left behind by any of the runs above.
-if [ -z "$(find "${TMPDIR:-/tmp}" -maxdepth 1 -name 'haselsim-child-*' -newer floating.cir 2>/dev/null)" ]; then ok
-else bad "private folders left behind: $(find "${TMPDIR:-/tmp}" -maxdepth 1 -name 'haselsim-child-*' -newer floating.cir)"; fi
+if [ -z "$(ls -A "$TMPDIR")" ]; then ok; else bad "private folders left behind: $(ls -A "$TMPDIR")"; fi
 
 # Trusted: the policy is lifted, the confinement is not: neither the shell nor the write happens.
 "$bin" run shell.ini --out o-shell --trust-netlist >out.txt 2>err.txt
