@@ -331,14 +331,21 @@ int hasel_report_cosim_plot(const hasel_cosim_result *r, const char *title, cons
             fprintf(g, "%.9g %.9g\n", 1e3 * f->samples[k].time, 100 * f->samples[k].strain);
         fprintf(g, "EOD\n");
     }
-    fprintf(g, "set multiplot layout 3,1 title '%s' noenhanced\nset grid\nset key outside right\n", title);
+    fputs("set multiplot layout 3,1 title ", g);
+    hasel_plot_put_text(g, title);
+    fputs(" noenhanced\nset grid\nset key outside right noenhanced\n", g);
     fprintf(g, "set ylabel 'fibre voltage (kV)'\nplot ");
-    for (size_t i = 0; i < shown; ++i)
-        fprintf(g, "%s$c u 1:%zu w l lw 2 t '%s'", i ? ", " : "", 4 + i, r->fibre_name[i]);
+    for (size_t i = 0; i < shown; ++i) {
+        fprintf(g, "%s$c u 1:%zu w l lw 2 t ", i ? ", " : "", 4 + i);
+        hasel_plot_put_text(g, r->fibre_name[i]);
+    }
     fprintf(g, "\nset ylabel 'current (uA)'\nset y2label 'source power (mW)'\nset ytics nomirror\nset y2tics\n"
                "plot $c u 1:2 w l lw 2 t 'into the fibres', $c u 1:3 axes x1y2 w l t 'sources'\n");
     fprintf(g, "unset y2tics\nunset y2label\nset ytics mirror\nset xlabel 'time (ms)'\nset ylabel 'strain (%%)'\nplot ");
-    for (size_t i = 0; i < shown; ++i) fprintf(g, "%s$m%zu u 1:2 w l lw 2 t '%s'", i ? ", " : "", i, r->fibre_name[i]);
+    for (size_t i = 0; i < shown; ++i) {
+        fprintf(g, "%s$m%zu u 1:2 w l lw 2 t ", i ? ", " : "", i);
+        hasel_plot_put_text(g, r->fibre_name[i]);
+    }
     fprintf(g, "\nunset multiplot\n");
     return hasel_plot_close(pl, err);
 }
@@ -360,7 +367,8 @@ int hasel_report_cosim_energy_plot(const hasel_cosim_result *r, const char *titl
         const hasel_audit_element *e = hasel_audit_get(a, k);
         if (e->fibre < 0 && (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED) &&
             e->delivered - e->absorbed > 1e-6 * b.supply) {
-            fprintf(g, " \"%s\"", e->name);
+            fputc(' ', g);
+            hasel_plot_put_column(g, e->name);
             ++nsrc;
         }
     }
@@ -380,7 +388,9 @@ int hasel_report_cosim_energy_plot(const hasel_cosim_result *r, const char *titl
     fprintf(g, "\n\"where it went\"");
     for (size_t k = 0; k < nsrc; ++k) fprintf(g, " 0");
     for (size_t j = 0; j < 8; ++j) fprintf(g, " %.9g", 1e3 * fmax(sv[j], 0.0));
-    fprintf(g, "\nEOD\nset title '%s: where the energy went (closure %.1e)' noenhanced\n", title, b.closure_rel);
+    fputs("\nEOD\nset title ", g);
+    hasel_plot_put_textf(g, "%s: where the energy went (closure %.1e)", title, b.closure_rel);
+    fputs(" noenhanced\n", g);
     fprintf(g, "set style data histograms\nset style histogram rowstacked\nset style fill solid 0.8 border -1\n"
                "set boxwidth 0.5\nset grid ytics\nset ylabel 'energy (mJ)'\nset key outside right noenhanced\n"
                "colors = '#7a1fa2 #1f77b4 #ff7f0e #2ca02c #d62728 #9467bd #8c564b #e377c2 #17becf #bcbd22 "

@@ -137,12 +137,15 @@ int hasel_report_curve_plot(const hasel_curve *c, const hasel_curve_summary *s, 
         fprintf(g, "%.10g %.10g %.10g %.10g\n", 100 * c->strain[i], c->force[i], c->force_kellaris[i],
                 c->capacitance[i] * 1e12);
     fprintf(g, "EOD\n");
-    fprintf(g, "set title 'Quasi-static curve (%s capacitance)' noenhanced\n", s->model);
+    fputs("set title ", g);
+    hasel_plot_put_textf(g, "Quasi-static curve (%s capacitance)", s->model);
+    fputs(" noenhanced\n", g);
     fprintf(g, "set xlabel 'strain (%%)'\nset ylabel 'force (N)'\nset y2label 'capacitance (pF)'\n");
     fprintf(g, "set ytics nomirror\nset y2tics\nset y2range [0:*]\nset grid\nset key center right\n");
-    fprintf(g, "plot $curve using 1:2 with lines lw 2 title 'force, energy-consistent (%s)' noenhanced, \\\n"
-               "     $curve using 1:3 with lines lw 1 dt 2 title 'force, Kellaris closed form', \\\n"
-               "     $curve using 1:4 axes x1y2 with lines lw 2 title 'capacitance'\n",
-            s->model);
+    fputs("plot $curve using 1:2 with lines lw 2 title ", g);
+    hasel_plot_put_textf(g, "force, energy-consistent (%s)", s->model);
+    fputs(" noenhanced, \\\n"
+          "     $curve using 1:3 with lines lw 1 dt 2 title 'force, Kellaris closed form', \\\n"
+          "     $curve using 1:4 axes x1y2 with lines lw 2 title 'capacitance'\n", g);
     return hasel_plot_close(pl, err);
 }

@@ -128,15 +128,17 @@ int hasel_report_muscle_plot(const hasel_scene *s, const hasel_muscle_result *r,
         else fprintf(g, "NaN\n");
     }
     fprintf(g, "EOD\nset datafile missing 'NaN'\nset grid\nset key top right\n");
-    fprintf(g, "set title 'Muscle force-length: %zu fibres x %d pouches, L0 = %.0f mm (%s)' noenhanced\n",
-            (size_t)s->muscle_fibres, s->muscle_pouches, 1e3 * r->rest_length, s->name);
+    fputs("set title ", g);
+    hasel_plot_put_textf(g, "Muscle force-length: %zu fibres x %d pouches, L0 = %.0f mm (%s)", (size_t)s->muscle_fibres,
+                         s->muscle_pouches, 1e3 * r->rest_length, s->name);
+    fputs(" noenhanced\n", g);
     fprintf(g, "set xlabel 'muscle strain (%%)  [human: 100 (1 - L/L0)]'\nset ylabel 'force (N)'\n");
     fprintf(g, "set arrow from first 5, graph 0 to first 5, graph 1 nohead dt 3 lc rgb 'gray'\n");
     fprintf(g, "set label 'high load | muscle-like' at first 5, graph 0.96 center\n");
     fprintf(g, "plot $d u 1:2 w l lw 3 t 'synthetic muscle', $d u 1:3 w l lw 1 dt 2 t 'N nominal fibres (no spread)', "
-               "$d u 1:4 w l lw 2 dt 4 t sprintf('%s, F_L0 = %%.0f N (same L0)', %.9g) noenhanced, "
-               "800 w l dt 3 lc rgb 'black' t 'paper: up to 800 N'\n",
-            s->muscle_reference.name, r->human_force);
+               "$d u 1:4 w l lw 2 dt 4 t ");
+    hasel_plot_put_textf(g, "%s, F_L0 = %.0f N (same L0)", s->muscle_reference.name, r->human_force);
+    fprintf(g, " noenhanced, 800 w l dt 3 lc rgb 'black' t 'paper: up to 800 N'\n");
     return hasel_plot_close(pl, err);
 }
 
@@ -152,8 +154,9 @@ int hasel_report_spread_plot(const hasel_scene *s, const hasel_bundle *b, const 
         fprintf(g, "%zu %.9g %.9g %.9g %.9g\n", i, f->blocked_force, 100 * f->max_strain, f->film_margin,
                 1e6 * f->pouch.fibre.thickness);
     }
-    fprintf(g, "EOD\nset multiplot layout 1,2 title 'Manufacturing spread per fibre (%s; seed %d)' noenhanced\n", s->name,
-            s->muscle_seed);
+    fputs("EOD\nset multiplot layout 1,2 title ", g);
+    hasel_plot_put_textf(g, "Manufacturing spread per fibre (%s; seed %d)", s->name, s->muscle_seed);
+    fputs(" noenhanced\n", g);
     fprintf(g, "set grid\nset xlabel 'max strain (%%)'\nset ylabel 'blocked force (N)'\nunset key\n");
     fprintf(g, "plot $f u 3:2 w p pt 7 ps 0.8\n");
     fprintf(g, "set xlabel 'film thickness (um)'\nset ylabel 'film breakdown margin'\n");

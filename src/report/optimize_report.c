@@ -198,8 +198,10 @@ int hasel_report_optimize_convergence_plot(const hasel_scene *s, const hasel_opt
         positive &= h->best_cost > 0.0;
     }
     fprintf(g, "EOD\n");
-    fprintf(g, "set title 'Convergence: %s, mu %d, lambda %d, seed %d' noenhanced\n", s->name, s->optimize.mu,
-            s->optimize.lambda, s->optimize.seed);
+    fputs("set title ", g);
+    hasel_plot_put_textf(g, "Convergence: %s, mu %d, lambda %d, seed %d", s->name, s->optimize.mu, s->optimize.lambda,
+                         s->optimize.seed);
+    fputs(" noenhanced\n", g);
     fprintf(g, "set xlabel 'generation'\nset grid\nset key top right\n");
     if (strain) fprintf(g, "set ylabel 'maximum strain of the parents (%%)'\nset key bottom right\n");
     else fprintf(g, "set ylabel 'cost of the parents (Eq. 11-13)'\n%s", positive ? "set logscale y\n" : "");
@@ -232,9 +234,10 @@ int hasel_report_optimize_population_plot(const hasel_scene *s, const hasel_opti
      * thickness against alpha0; one parameter is drawn against the cost. */
     int pairs[2][2] = {{0, 1}, {2, 3}}, npanels = c->nparams >= 4 ? 2 : 1;
     if (c->nparams == 3) pairs[0][1] = 1;
-    fprintf(g, "set multiplot layout 1,%d title 'Population over the search space: %s (initial grey, after %zu "
-               "generations red)' noenhanced\nset grid\n",
-            npanels, s->name, r->generations);
+    fprintf(g, "set multiplot layout 1,%d title ", npanels);
+    hasel_plot_put_textf(g, "Population over the search space: %s (initial grey, after %zu generations red)", s->name,
+                         r->generations);
+    fputs(" noenhanced\nset grid\n", g);
     for (int p = 0; p < npanels; ++p) {
         const int xi = c->param[pairs[p][0]];
         const int yi = c->nparams > 1 ? c->param[pairs[p][1]] : -1;

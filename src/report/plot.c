@@ -4,6 +4,7 @@
 #include "plot.h"
 
 #include <errno.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
@@ -32,6 +33,52 @@ static void put_quoted(FILE *fp, const char *s)
         fputc(*s, fp);
     }
     fputc('\'', fp);
+}
+
+/* Writes s with each character that is not printable UTF-8 as '?', and quote as twice itself
+ * (0: as itself) or as the replacement. */
+static void put_clean(FILE *g, const char *s, char quote, const char *quote_as)
+{
+    const unsigned char *t = (const unsigned char *)s;
+    const size_t n = strlen(s);
+    for (size_t i = 0; i < n;) {
+        unsigned long c;
+        size_t len = hasel_utf8_char(t + i, n - i, &c);
+        if (len == 0 || !hasel_utf8_printable(c)) {
+            fputc('?', g);
+            i += len ? len : 1;
+        } else if (quote != 0 && c == (unsigned char)quote) {
+            fputs(quote_as, g);
+            ++i;
+        } else {
+            fwrite(t + i, 1, len, g);
+            i += len;
+        }
+    }
+}
+
+void hasel_plot_put_text(FILE *g, const char *s)
+{
+    fputc('\'', g);
+    put_clean(g, s, '\'', "''");
+    fputc('\'', g);
+}
+
+void hasel_plot_put_textf(FILE *g, const char *fmt, ...)
+{
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    hasel_plot_put_text(g, buf);
+}
+
+void hasel_plot_put_column(FILE *g, const char *s)
+{
+    fputc('"', g);
+    put_clean(g, s, '"', "'");
+    fputc('"', g);
 }
 
 int hasel_plot_open(hasel_plot **out, const char *path, hasel_error *err)

@@ -127,7 +127,9 @@ int hasel_report_run_plot(const hasel_transient_result *r, const char *title, co
                 1e6 * s->current, 100 * s->strain, s->velocity, s->force, 1e3 * s->supply_energy,
                 1e3 * s->field_energy, 1e3 * s->kinetic_energy);
     }
-    fprintf(g, "EOD\nset multiplot layout 2,2 title '%s' noenhanced\nset grid\nset xlabel 'time (ms)'\n", title);
+    fputs("EOD\nset multiplot layout 2,2 title ", g);
+    hasel_plot_put_text(g, title);
+    fputs(" noenhanced\nset grid\nset xlabel 'time (ms)'\n", g);
     fprintf(g, "set ylabel 'voltage (kV)'\nset y2label 'current (uA)'\nset ytics nomirror\nset y2tics\n"
                "plot $d u 1:2 w l lw 2 t 'voltage', $d u 1:3 axes x1y2 w l t 'source current'\n");
     fprintf(g, "set ylabel 'strain (%%)'\nset y2label 'velocity (m/s)'\n"
@@ -152,8 +154,13 @@ int hasel_report_energy_plot(const hasel_transient_result *r, const char *title,
                "\"kinetic\" %.9g\n\"films\" %.9g\n",
             -1e3 * (b->supply + b->returned), 1e3 * b->returned, 1e3 * b->stored, 1e3 * b->mechanical,
             1e3 * b->kinetic, 1e3 * b->elastic);
-    for (size_t i = 0; i < b->nlosses; ++i) fprintf(g, "\"%s\" %.9g\n", b->loss_name[i], 1e3 * b->loss[i]);
-    fprintf(g, "EOD\nset title '%s: energy books (balance error %.1e)' noenhanced\n", title, b->balance_error_rel);
+    for (size_t i = 0; i < b->nlosses; ++i) {
+        hasel_plot_put_column(g, b->loss_name[i]);
+        fprintf(g, " %.9g\n", 1e3 * b->loss[i]);
+    }
+    fputs("EOD\nset title ", g);
+    hasel_plot_put_textf(g, "%s: energy books (balance error %.1e)", title, b->balance_error_rel);
+    fputs(" noenhanced\n", g);
     fprintf(g, "set style data histograms\nset style fill solid 0.7 border -1\nset boxwidth 0.8\nset grid ytics\n"
                "set ylabel 'energy (mJ): from the source < 0 < where it went'\nset xtics rotate by -30 noenhanced\nunset key\n"
                "plot $b using 2:xtic(1) lc rgb '#3b7dd8'\n");

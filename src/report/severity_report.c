@@ -126,8 +126,9 @@ int hasel_report_severity_plot(const hasel_scene *s, const hasel_severity_result
         fprintf(g, "%.9g %.9g %.9g\n", 1e-9 * r->stiffness[i].modulus, 100 * r->stiffness[i].strain,
                 1e-6 * r->stiffness[i].stress);
     fprintf(g, "EOD\nset grid\nset key top center\nset logscale x 2\n");
-    fprintf(g, "set title 'Film stiffness: strain and film stress under a %.4g N load (%s)' noenhanced\n", s->load_force,
-            s->name);
+    fputs("set title ", g);
+    hasel_plot_put_textf(g, "Film stiffness: strain and film stress under a %.4g N load (%s)", s->load_force, s->name);
+    fputs(" noenhanced\n", g);
     fprintf(g, "set xlabel 'film Young''s modulus (GPa)'\nset ylabel 'strain (%%)'\nset y2label 'film stress (MPa)'\n"
                "set ytics nomirror\nset y2tics\n");
     fprintf(g, "plot $d u 1:2 w lp lw 2 pt 7 t 'strain', $d u 1:3 axes x1y2 w lp lw 2 pt 5 t 'film stress'\n");

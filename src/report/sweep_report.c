@@ -94,7 +94,9 @@ int hasel_report_sweep_plot(const hasel_scene *s, const hasel_sweep_result *r, c
             if (r->points[i].ring_ok)
                 fprintf(g, "%.9g %.9g %.9g\n", r->points[i].value, r->points[i].ring.damping_ratio,
                         r->points[i].ring.frequency_fft);
-        fprintf(g, "EOD\nset title 'Ring-down after the activation ramp (%s)' noenhanced\n", s->name);
+        fputs("EOD\nset title ", g);
+        hasel_plot_put_textf(g, "Ring-down after the activation ramp (%s)", s->name);
+        fputs(" noenhanced\n", g);
         fprintf(g, "set xlabel '%s' noenhanced\nset ylabel 'damping ratio'\nset y2label 'damped frequency (Hz)'\n"
                    "set ytics nomirror\nset y2tics\n",
                 parameter_names[s->sweep_parameter]);
@@ -109,8 +111,10 @@ int hasel_report_sweep_plot(const hasel_scene *s, const hasel_sweep_result *r, c
         for (size_t i = 0; i < r->n; ++i)
             fprintf(g, "%.9g %.9g %.9g %.9g\n", r->points[i].wall_s, fmax(r->points[i].error_l2, 1e-16),
                     fmax(r->points[i].error_force, 1e-16), r->points[i].value);
-        fprintf(g, "EOD\nset title 'Work-precision over %s (%s): error against rtol 1e-11' noenhanced\n",
-                parameter_names[s->sweep_parameter], s->name);
+        fputs("EOD\nset title ", g);
+        hasel_plot_put_textf(g, "Work-precision over %s (%s): error against rtol 1e-11", parameter_names[s->sweep_parameter],
+                             s->name);
+        fputs(" noenhanced\n", g);
         fprintf(g, "set logscale xy\nset format y '%%.0e'\nset xlabel 'wall time (s)'\n"
                    "set ylabel 'relative L2 error on the 2001-point grid'\n"
                    "plot $d u 1:2 w lp lw 2 pt 7 t 'strain', $d u 1:3 w lp lw 2 pt 5 t 'force', "
@@ -146,16 +150,22 @@ int hasel_report_sweep_plot(const hasel_scene *s, const hasel_sweep_result *r, c
     }
     fprintf(g, "EOD\n");
     if (fv) {
-        fprintf(g, "set title 'Force-velocity at %.3g %% strain (%s)' noenhanced\n", 100 * s->reference_strain, s->name);
+        fputs("set title ", g);
+        hasel_plot_put_textf(g, "Force-velocity at %.3g %% strain (%s)", 100 * s->reference_strain, s->name);
+        fputs(" noenhanced\n", g);
         fprintf(g, "set xlabel 'shortening velocity / largest (%.4g m/s)  [muscle: v / v_max]'\n"
                    "set ylabel 'load / largest (%.4g N)  [muscle: F / F_L]'\n", vmax, fmax);
-        fprintf(g, "plot $d u 1:2 w lp lw 2 pt 7 t 'fibre', $m u 1:2 w l lw 2 dt 2 t 'Hill, %s (a = %.2g, b = %.2g)' noenhanced\n",
-                mu->name, mu->hill_a, mu->hill_b);
+        fputs("plot $d u 1:2 w lp lw 2 pt 7 t 'fibre', $m u 1:2 w l lw 2 dt 2 t ", g);
+        hasel_plot_put_textf(g, "Hill, %s (a = %.2g, b = %.2g)", mu->name, mu->hill_a, mu->hill_b);
+        fputs(" noenhanced\n", g);
     } else {
-        fprintf(g, "set title 'Force-length: static strain under isotonic loads (%s)' noenhanced\n", s->name);
+        fputs("set title ", g);
+        hasel_plot_put_textf(g, "Force-length: static strain under isotonic loads (%s)", s->name);
+        fputs(" noenhanced\n", g);
         fprintf(g, "set xlabel 'strain (%%)  [muscle: 100 (1 - L/L0)]'\nset ylabel 'load / largest (%.4g N)  [muscle: F / F(L0)]'\n", fmax);
-        fprintf(g, "plot $d u 1:2 w lp lw 2 pt 7 t 'fibre', $m u 1:2 w l lw 2 dt 2 t 'Ralston force-length, %s' noenhanced\n",
-                mu->name);
+        fputs("plot $d u 1:2 w lp lw 2 pt 7 t 'fibre', $m u 1:2 w l lw 2 dt 2 t ", g);
+        hasel_plot_put_textf(g, "Ralston force-length, %s", mu->name);
+        fputs(" noenhanced\n", g);
     }
     return hasel_plot_close(pl, err);
 }

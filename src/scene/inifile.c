@@ -24,12 +24,81 @@ typedef struct {
     unsigned char *target;
     unsigned *seen; /* line of each key, 0 if absent */
     hasel_error *err;
-    FILE *fp;
+    const char *text; /* the whole file, checked (see check_text) */
+    size_t size, pos;
     int lineno;    /* lines read so far */
     int indented;  /* the line just read starts with a blank: libinih passes it on as a continuation */
     int too_long;  /* the first line that did not fit libinih's line buffer, or 0 */
     int line_max;  /* the longest line that fits */
+    int bad_header; /* the first section line with text after its ']', or 0 */
 } ini_context;
+
+size_t hasel_utf8_char(const unsigned char *s, size_t n, unsigned long *cp)
+{
+    if (n == 0) return 0;
+    unsigned long c = s[0];
+    size_t len = c < 0x80 ? 1 : (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : (c & 0xF8) == 0xF0 ? 4 : 0;
+    if (len == 0 || len > n) return 0;
+    if (len > 1) c &= 0x3Fu >> (len - 1);
+    for (size_t i = 1; i < len; ++i) {
+        if ((s[i] & 0xC0) != 0x80) return 0;
+        c = (c << 6) | (s[i] & 0x3Fu);
+    }
+    /* Overlong forms, UTF-16 surrogates and values past U+10FFFF are not UTF-8 (RFC 3629). */
+    static const unsigned long least[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (c < least[len] || (c >= 0xD800 && c <= 0xDFFF) || c > 0x10FFFF) return 0;
+    if (cp != NULL) *cp = c;
+    return len;
+}
+
+int hasel_utf8_printable(unsigned long c)
+{
+    /* C0 and C1 controls, DEL, the line and paragraph separators, and the bidirectional overrides
+     * and isolates (text that displays in another order than it reads). */
+    return c >= 0x20 && c != 0x7F && !(c >= 0x80 && c <= 0x9F) && c != 0x2028 && c != 0x2029 &&
+           !(c >= 0x202A && c <= 0x202E) && !(c >= 0x2066 && c <= 0x2069) && c != 0xFEFF;
+}
+
+/* The whole file is text haselsim can read as written: no NUL (libinih would stop the line there
+ * and read on), UTF-8 only, no control characters but tabs, and LF or CRLF line ends (a lone CR,
+ * the old Mac line end, would make the file one line). Names the line at fault. */
+static int check_text(const char *path, const char *text, size_t size, hasel_error *err)
+{
+    const unsigned char *t = (const unsigned char *)text;
+    size_t line = 1;
+    /* A UTF-8 byte-order mark (libinih skips it) is not a character of the first line. */
+    size_t i = size >= 3 && t[0] == 0xEF && t[1] == 0xBB && t[2] == 0xBF ? 3 : 0;
+    while (i < size) {
+        unsigned long c;
+        size_t len = hasel_utf8_char(t + i, size - i, &c);
+        if (len == 0)
+            return hasel_error_set(err, HASEL_EPARSE, "%s:%zu: byte 0x%02x is not UTF-8 (save the file as UTF-8)", path,
+                                   line, t[i]);
+        if (c == '\n') ++line;
+        else if (c == '\r' && (i + 1 == size || t[i + 1] != '\n'))
+            return hasel_error_set(err, HASEL_EPARSE,
+                                   "%s:%zu: carriage return without a line feed (save the file with LF or CRLF line ends)",
+                                   path, line);
+        else if (c == 0)
+            return hasel_error_set(err, HASEL_EPARSE, "%s:%zu: NUL byte (not a text file)", path, line);
+        else if (c != '\t' && c != '\r' && !hasel_utf8_printable(c))
+            return hasel_error_set(err, HASEL_EPARSE, "%s:%zu: control character U+%04lX", path, line, c);
+        i += len;
+    }
+    return HASEL_OK;
+}
+
+/* libinih keeps the name between '[' and ']' and drops the rest of the line: only blanks or a
+ * comment may follow. */
+static int header_has_trailing_text(const char *line)
+{
+    line += strspn(line, " \t");
+    if (*line != '[') return 0;
+    const char *close = strchr(line, ']');
+    if (close == NULL) return 0; /* libinih refuses it itself */
+    const char *p = close + 1 + strspn(close + 1, " \t\r\n");
+    return *p != '\0' && *p != ';' && *p != '#';
+}
 
 void hasel_ini_dirname(const char *path, char *out, size_t size)
 {
@@ -207,24 +276,62 @@ static int handler(void *user, const char *section, const char *name, const char
     return 0;
 }
 
-/* fgets for libinih that counts lines, notes indentation, and stops at a line too long for libinih's
- * buffer (which would otherwise go on with the rest of the line as if it were the next). */
+/* fgets over the file in memory for libinih: counts lines, notes indentation, and stops at a line
+ * too long for libinih's buffer (which would otherwise go on with the rest of the line as if it
+ * were the next) or at a section line with text after its ']'. */
 static char *reader(char *str, int num, void *stream)
 {
     ini_context *c = stream;
-    if (c->too_long || fgets(str, num, c->fp) == NULL) return NULL;
+    if (c->too_long || c->bad_header || c->pos >= c->size || num < 2) return NULL;
+    const char *start = c->text + c->pos;
+    const char *nl = memchr(start, '\n', c->size - c->pos);
+    size_t n = nl != NULL ? (size_t)(nl - start) + 1 : c->size - c->pos; /* with its newline */
     ++c->lineno;
     c->line_max = num - 1;
-    size_t n = strlen(str);
-    if (n + 1 == (size_t)num && str[n - 1] != '\n') {
-        int next = getc(c->fp); /* a line that fills the buffer exactly leaves only its newline */
-        if (next != EOF && next != '\n') {
-            c->too_long = c->lineno;
-            return NULL;
-        }
+    size_t body = n - (nl != NULL);
+    if (body > (size_t)num - 1) {
+        c->too_long = c->lineno;
+        return NULL;
+    }
+    size_t copy = n <= (size_t)num - 1 ? n : body; /* a line that fills the buffer exactly leaves only its newline */
+    memcpy(str, start, copy);
+    str[copy] = '\0';
+    c->pos += n;
+    if (header_has_trailing_text(str)) {
+        c->bad_header = c->lineno;
+        return NULL;
     }
     c->indented = str[0] == ' ' || str[0] == '\t';
     return str;
+}
+
+/* Reads the regular file path whole (at most HASEL_INI_FILE_MAX bytes) into a new buffer. */
+static int read_whole(const char *path, char **text, size_t *size, hasel_error *err)
+{
+    errno = 0;
+    FILE *fp = fopen(path, "rb");
+    if (fp == NULL)
+        return hasel_error_set(err, HASEL_ENOENT, "%s: cannot open: %s", path, strerror(errno ? errno : ENOENT));
+    char *buf = malloc(HASEL_INI_FILE_MAX + 1);
+    if (buf == NULL) {
+        fclose(fp);
+        return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory while reading", path);
+    }
+    size_t n = fread(buf, 1, HASEL_INI_FILE_MAX + 1, fp);
+    int read_error = ferror(fp) ? (errno ? errno : EIO) : 0;
+    fclose(fp);
+    if (read_error) {
+        free(buf);
+        return hasel_error_set(err, HASEL_ENOENT, "%s: cannot read: %s", path, strerror(read_error));
+    }
+    if (n > HASEL_INI_FILE_MAX) {
+        free(buf);
+        return hasel_error_set(err, HASEL_EINVAL, "%s: larger than %d bytes", path, HASEL_INI_FILE_MAX);
+    }
+    buf[n] = '\0';
+    *text = buf;
+    *size = n;
+    return HASEL_OK;
 }
 
 int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, void *target, unsigned *seen,
@@ -237,7 +344,7 @@ int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, vo
         seen = local_seen;
     }
     memset(seen, 0, nkeys * sizeof *seen);
-    ini_context c = {path, {0}, keys, nkeys, target, seen, err, NULL, 0, 0, 0, 0};
+    ini_context c = {path, {0}, keys, nkeys, target, seen, err, NULL, 0, 0, 0, 0, 0, 0, 0};
     hasel_ini_dirname(path, c.dir, sizeof c.dir);
 
     hasel_error mine = {0};
@@ -246,16 +353,15 @@ int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, vo
     struct stat sb;
     if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode))
         return hasel_error_set(err, HASEL_EINVAL, "%s: not a regular file", path);
-    errno = 0;
-    c.fp = fopen(path, "r");
-    if (c.fp == NULL)
-        return hasel_error_set(err, HASEL_ENOENT, "%s: cannot open: %s", path, strerror(errno ? errno : ENOENT));
-    int line = ini_parse_stream(reader, &c, handler, &c);
-    int read_error = ferror(c.fp) ? (errno ? errno : EIO) : 0;
-    fclose(c.fp);
+    char *text = NULL;
+    int s = read_whole(path, &text, &c.size, err);
+    if (s != HASEL_OK) return s;
+    c.text = text;
+    s = check_text(path, text, c.size, err);
+    int line = s == HASEL_OK ? ini_parse_stream(reader, &c, handler, &c) : 0;
+    free(text);
+    if (s != HASEL_OK) return s;
     if (line == -2) return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory while reading", path);
-    if (read_error)
-        return hasel_error_set(err, HASEL_ENOENT, "%s: cannot read: %s", path, strerror(read_error));
     if (line > 0) {
         if (mine.status == HASEL_OK)
             return hasel_error_set(err, HASEL_EPARSE, "%s:%d: malformed line (expected 'key = value' or '[section]')",
@@ -266,6 +372,9 @@ int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, vo
         return hasel_error_set(err, HASEL_EPARSE,
                                "%s:%d: line longer than %d characters (a list can go on over indented lines)", path,
                                c.too_long, c.line_max);
+    if (c.bad_header)
+        return hasel_error_set(err, HASEL_EPARSE, "%s:%d: text after the section's ']' (only a ; or # comment may follow)",
+                               path, c.bad_header);
     for (size_t i = 0; i < nkeys; ++i)
         if (keys[i].required && !seen[i])
             return hasel_error_set(err, HASEL_EINVAL, "%s: missing key '%s' in [%s]", path, keys[i].name,

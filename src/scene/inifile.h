@@ -9,6 +9,8 @@
 #include "../status.h"
 
 #define HASEL_PATH_MAX 4096
+/* The largest file hasel_ini_load reads (scenes and models are a few kB). */
+#define HASEL_INI_FILE_MAX (1 << 20)
 
 enum hasel_ini_kind {
     HASEL_INI_NUMBER, /* double, engineering notation, range-checked */
@@ -41,9 +43,21 @@ typedef struct hasel_ini_key {
 /* Reads path into target. seen (nkeys entries, may be NULL) gets the line of each key present (0 if
  * absent), for messages about keys in conflict; a required key that is missing is an error naming
  * the file and the key. A line longer than libinih's buffer (199 characters by default) is an
- * error, not cut in two. */
+ * error, not cut in two. The file must be UTF-8 text with LF or CRLF line ends: a NUL byte, a
+ * byte that is not UTF-8, a control character other than tab, a carriage return not followed by
+ * a line feed, and text after a section line's ']' (other than a ; or # comment) are errors
+ * naming file:line. */
 int hasel_ini_load(const char *path, const hasel_ini_key *keys, size_t nkeys, void *target, unsigned *seen,
                    hasel_error *err);
+
+/* The length of the UTF-8 character at s (n bytes available), its code point in *cp (may be NULL);
+ * 0 if s does not start with a well-formed character (RFC 3629: no overlong forms, surrogates or
+ * values past U+10FFFF). */
+size_t hasel_utf8_char(const unsigned char *s, size_t n, unsigned long *cp);
+
+/* Whether code point c is printable text: not a control character (C0, DEL, C1), not a line or
+ * paragraph separator, not a bidirectional override or isolate, not a byte-order mark. */
+int hasel_utf8_printable(unsigned long c);
 
 /* dir of path (without the trailing slash) into out; "." when path has no folder. */
 void hasel_ini_dirname(const char *path, char *out, size_t size);

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #define SCENE_KEYS_MAX 128
 #define CAPACITANCE_NAMES_MAX 16
@@ -252,6 +253,27 @@ void hasel_scene_defaults(hasel_scene *s)
     hasel_optimize_config_defaults(&s->optimize);
 }
 
+int hasel_scene_name_check(const char *name, hasel_error *err)
+{
+    const size_t n = strlen(name);
+    if (n == 0) return hasel_error_set(err, HASEL_EINVAL, "is empty");
+    if (n > HASEL_SCENE_NAME_MAX)
+        return hasel_error_set(err, HASEL_EINVAL, "'%.20s...' is longer than %d bytes", name, HASEL_SCENE_NAME_MAX);
+    /* It becomes a folder name (out/<name>) and a title: one plain name, nothing a path or a
+     * terminal would read as more. */
+    if (name[0] == '.' || strchr(name, '/') != NULL || strstr(name, "..") != NULL)
+        return hasel_error_set(err, HASEL_EINVAL, "'%s' is not a plain name (no '/', no '..', no leading '.')", name);
+    for (size_t i = 0; i < n;) {
+        unsigned long c;
+        const size_t len = hasel_utf8_char((const unsigned char *)name + i, n - i, &c);
+        if (len == 0 || !hasel_utf8_printable(c))
+            return hasel_error_set(err, HASEL_EINVAL, "has a byte 0x%02x that is not printable UTF-8 at byte %zu",
+                                   (unsigned char)name[i], i + 1);
+        i += len;
+    }
+    return HASEL_OK;
+}
+
 /* The file name without its folder and a trailing ".ini". */
 static int default_name(const char *path, char *out, size_t size, hasel_error *err)
 {
@@ -319,6 +341,24 @@ static int build_design(scene_file *f, const char *path, hasel_error *err)
     return s;
 }
 
+/* Each name of "name=value ..." once (ngspice, case-blind, would keep the last). */
+static int params_once(const char *params, hasel_error *err)
+{
+    const char *name[64];
+    size_t len[64], n = 0;
+    for (const char *p = params + strspn(params, " \t"); *p != '\0'; p += strspn(p, " \t")) {
+        const size_t tok = strcspn(p, " \t"), l = strcspn(p, "=");
+        for (size_t i = 0; i < n; ++i)
+            if (len[i] == l && strncasecmp(name[i], p, l) == 0)
+                return hasel_error_set(err, HASEL_EINVAL, "'%.*s' is given twice", (int)l, p);
+        if (n == sizeof name / sizeof name[0]) return hasel_error_set(err, HASEL_EINVAL, "more than %zu parameters", n);
+        name[n] = p;
+        len[n++] = l < tok ? l : tok;
+        p += tok;
+    }
+    return HASEL_OK;
+}
+
 static int check_drive(const scene_file *f, const char *path, hasel_error *err)
 {
     const hasel_scene *s = &f->s;
@@ -337,6 +377,7 @@ static int check_drive(const scene_file *f, const char *path, hasel_error *err)
             return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] parameters is for kind = netlist",
                                    at(f, path, "drive", "parameters", NULL, NULL).text);
         int st = hasel_netlist_params_check(s->netlist_params, err);
+        if (st == HASEL_OK) st = params_once(s->netlist_params, err);
         if (st != HASEL_OK) {
             hasel_error_prefix(err, "%s: [drive] parameters", at(f, path, "drive", "parameters", NULL, NULL).text);
             return st;
@@ -513,8 +554,13 @@ static int load(scene_file *f, const char *path, hasel_error *err)
 
     if (!given(f, "scene", "name")) {
         if ((st = default_name(path, s->name, sizeof s->name, err))) return st;
-    } else if (s->name[0] == '\0') {
-        return hasel_error_set(err, HASEL_EINVAL, "%s: [scene] name is empty", path);
+        if ((st = hasel_scene_name_check(s->name, err))) {
+            hasel_error_prefix(err, "%s: the file name makes the scene's name: give [scene] name; the file name", path);
+            return st;
+        }
+    } else if ((st = hasel_scene_name_check(s->name, err))) {
+        hasel_error_prefix(err, "%s: [scene] name", at(f, path, "scene", "name", NULL, NULL).text);
+        return st;
     }
     if ((st = build_design(f, path, err))) return st;
     if (!given(f, "drive", "voltage")) s->voltage = s->design.fibre.voltage;

@@ -51,9 +51,13 @@ enum hasel_sweep_record {
     HASEL_RECORD_ACCURACY             /* error against a tight reference run, wall time and steps */
 };
 
+/* The longest [scene] name, in bytes. */
+#define HASEL_SCENE_NAME_MAX 63
+
 typedef struct hasel_scene {
     char path[HASEL_PATH_MAX]; /* the scene file as given */
-    char name[64];             /* [scene] name (default: the file name without .ini) */
+    char name[HASEL_SCENE_NAME_MAX + 1]; /* [scene] name (default: the file name without .ini);
+                                          * a plain name (hasel_scene_name_check) */
     int analysis;              /* enum hasel_analysis */
 
     /* [fibre] */
@@ -137,6 +141,11 @@ typedef struct hasel_scene {
 } hasel_scene;
 
 /* Reads and checks a scene. On error, err names file:line (or the file and the keys in conflict). */
+/* Whether name can name a scene: 1 to HASEL_SCENE_NAME_MAX bytes of printable UTF-8
+ * (hasel_utf8_printable), no '/', no "..", not starting with '.'. It names the default output
+ * folder and the figures' titles. The message says what is wrong, for the caller to prefix. */
+int hasel_scene_name_check(const char *name, hasel_error *err);
+
 int hasel_scene_load(const char *path, hasel_scene *scene, hasel_error *err);
 
 /* The defaults of every key, with the paper's optimum as the design; analysis = transient (so
