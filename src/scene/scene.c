@@ -558,6 +558,8 @@ static int load(scene_file *f, const char *path, hasel_error *err)
             hasel_error_prefix(err, "%s: the file name makes the scene's name: give [scene] name; the file name", path);
             return st;
         }
+    } else if (s->name[0] == '\0') {
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [scene] name is empty", at(f, path, "scene", "name", NULL, NULL).text);
     } else if ((st = hasel_scene_name_check(s->name, err))) {
         hasel_error_prefix(err, "%s: [scene] name", at(f, path, "scene", "name", NULL, NULL).text);
         return st;

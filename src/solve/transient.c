@@ -225,7 +225,8 @@ void hasel_transient_free(hasel_transient_result *r)
 typedef struct {
     SUNContext ctx;
     void *mem;
-    N_Vector y, q, atol;
+    N_Vector y, q, atol, w; /* w: the state interpolated inside a step (track_step) */
+    N_Vector root_y, root_q; /* an event found past the target (hasel_transient_advance) */
     SUNMatrix A;
     SUNLinearSolver LS;
 } integrator;
@@ -238,6 +239,9 @@ static void integrator_free(integrator *in)
     if (in->y) N_VDestroy(in->y);
     if (in->q) N_VDestroy(in->q);
     if (in->atol) N_VDestroy(in->atol);
+    if (in->w) N_VDestroy(in->w);
+    if (in->root_y) N_VDestroy(in->root_y);
+    if (in->root_q) N_VDestroy(in->root_q);
     if (in->ctx) SUNContext_Free(&in->ctx);
 }
 
@@ -251,6 +255,30 @@ static void accumulate_stats(integrator *in, hasel_solver_stats *st)
     st->steps += n;
     st->rhs_evals += f;
     st->rejected += e + cf;
+}
+
+/* The run's extremes (largest strain and current, smallest margins) with the state e at t. */
+static void track(const run_ctx *c, double t, const eval_t *e, hasel_transient_result *r, double h0)
+{
+    if (!(isfinite(e->x) && isfinite(e->current) && isfinite(e->vc))) return;
+    if (e->x / h0 > r->max_strain) r->max_strain = e->x / h0;
+    if (fabs(e->current) > r->peak_current) r->peak_current = fabs(e->current);
+    if (c->m->monitor_breakdown && e->vc > 0.0) {
+        hasel_breakdown b;
+        hasel_breakdown_eval(&c->m->pouch, fabs(e->vc), &b);
+        double lowest = 0.0;
+        if (b.film_margin > 0.0 && (r->min_film_margin == 0.0 || b.film_margin < r->min_film_margin)) {
+            r->min_film_margin = b.film_margin;
+            lowest = 1.0;
+        }
+        if (b.liquid_margin > 0.0 && (r->min_liquid_margin == 0.0 || b.liquid_margin < r->min_liquid_margin)) {
+            r->min_liquid_margin = b.liquid_margin;
+            lowest = 1.0;
+        }
+        if (b.air_margin > 0.0 && (r->min_air_margin == 0.0 || b.air_margin < r->min_air_margin))
+            r->min_air_margin = b.air_margin;
+        if (lowest > 0.0) r->min_margin_time = t;
+    }
 }
 
 static int record(run_ctx *c, double t, const double *y, const double *q, hasel_transient_result *r, double h0)
@@ -280,24 +308,7 @@ static int record(run_ctx *c, double t, const double *y, const double *q, hasel_
     for (size_t i = 0; i < sizeof vals / sizeof vals[0]; ++i)
         if (!isfinite(vals[i]))
             return hasel_error_set(c->err, HASEL_ESOLVER, "non-finite state at t = %.9g s", t);
-    if (s.strain > r->max_strain) r->max_strain = s.strain;
-    if (fabs(s.current) > r->peak_current) r->peak_current = fabs(s.current);
-    if (c->m->monitor_breakdown && e.vc > 0.0) {
-        hasel_breakdown b;
-        hasel_breakdown_eval(&c->m->pouch, fabs(e.vc), &b);
-        double lowest = 0.0;
-        if (b.film_margin > 0.0 && (r->min_film_margin == 0.0 || b.film_margin < r->min_film_margin)) {
-            r->min_film_margin = b.film_margin;
-            lowest = 1.0;
-        }
-        if (b.liquid_margin > 0.0 && (r->min_liquid_margin == 0.0 || b.liquid_margin < r->min_liquid_margin)) {
-            r->min_liquid_margin = b.liquid_margin;
-            lowest = 1.0;
-        }
-        if (b.air_margin > 0.0 && (r->min_air_margin == 0.0 || b.air_margin < r->min_air_margin))
-            r->min_air_margin = b.air_margin;
-        if (lowest > 0.0) r->min_margin_time = t;
-    }
+    track(c, t, &e, r, h0);
     return push_sample(r, &s, c->err);
 }
 
@@ -388,7 +399,47 @@ struct hasel_transient_stepper {
     double t, h0, x_init, elastic_init, contact_loss, t0_wall;
     double bp[3];
     int nbp, ibp;
+    double last_t, last_v; /* the last point track_step saw: time and load velocity */
+    int pending;           /* an event at root_t (state root_y, root_q) beyond the last target */
+    double root_t;
 };
+
+/* After a (re)start of the integrator at st->t: the point the next step's tracking starts from. */
+static void mark(hasel_transient_stepper *st)
+{
+    eval_t e;
+    run_ctx c = st->c;
+    st->last_t = st->t;
+    st->last_v = evaluate(&c, st->t, N_VGetArrayPointer(st->in.y), &e) == 0 ? e.v : 0.0;
+}
+
+/* The extremes over the integrator's last step, from st->last_t to t (<= the step's end; y the
+ * state at t): at t itself, and, where the load velocity turns from lengthening the contraction
+ * to shortening it inside the step, at the strain peak, located on the integrator's own
+ * interpolating polynomial (CVodeGetDky) by bisection on the velocity. docs/dynamics.md. */
+static void track_step(hasel_transient_stepper *st, double t, N_Vector yv)
+{
+    run_ctx c = st->c; /* evaluations here only read: failures stay out of the run's messages */
+    eval_t e;
+    if (evaluate(&c, t, N_VGetArrayPointer(yv), &e) != 0) return;
+    track(&c, t, &e, st->r, st->h0);
+    if (st->last_v > 0.0 && e.v < 0.0 && t > st->last_t) {
+        double lo = st->last_t, hi = t;
+        eval_t ei = e;
+        for (int k = 0; k < 60 && hi - lo > 4.0 * DBL_EPSILON * hi; ++k) {
+            const double mid = 0.5 * (lo + hi);
+            if (CVodeGetDky(st->in.mem, mid, 0, st->in.w) != CV_SUCCESS ||
+                evaluate(&c, mid, N_VGetArrayPointer(st->in.w), &ei) != 0)
+                break;
+            if (ei.v > 0.0) lo = mid;
+            else hi = mid;
+        }
+        if (CVodeGetDky(st->in.mem, lo, 0, st->in.w) == CV_SUCCESS && evaluate(&c, lo, N_VGetArrayPointer(st->in.w), &ei) == 0)
+            track(&c, lo, &ei, st->r, st->h0);
+    }
+    st->last_t = t;
+    st->last_v = e.v;
+}
 
 void hasel_transient_stepper_free(hasel_transient_stepper *st)
 {
@@ -435,10 +486,13 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     in->y = N_VNew_Serial(c->n, in->ctx);
     in->atol = N_VNew_Serial(c->n, in->ctx);
     in->q = N_VNew_Serial((sunindextype)c->nq, in->ctx);
+    in->w = N_VNew_Serial(c->n, in->ctx);
+    in->root_y = N_VNew_Serial(c->n, in->ctx);
+    in->root_q = N_VNew_Serial((sunindextype)c->nq, in->ctx);
     in->A = in->y ? SUNDenseMatrix(c->n, c->n, in->ctx) : NULL;
     in->LS = in->A ? SUNLinSol_Dense(in->y, in->A, in->ctx) : NULL;
     in->mem = CVodeCreate(CV_BDF, in->ctx);
-    if (!in->y || !in->atol || !in->q || !in->A || !in->LS || !in->mem) {
+    if (!in->y || !in->atol || !in->q || !in->w || !in->root_y || !in->root_q || !in->A || !in->LS || !in->mem) {
         hasel_transient_stepper_free(st);
         return hasel_error_set(err, HASEL_ENOMEM, "cannot allocate the integrator");
     }
@@ -495,6 +549,7 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     st->nbp = m->input != NULL ? 0 : hasel_drive_breakpoints(&m->drive, st->bp);
     if (status == HASEL_OK) status = start_integrator(in, c, o, 0.0, 1);
     if (status == HASEL_OK) status = record(c, 0.0, y, q, r, st->h0);
+    if (status == HASEL_OK) mark(st);
     if (status != HASEL_OK) {
         hasel_transient_stepper_free(st);
         return status;
@@ -529,14 +584,54 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
          * drive breakpoint, nor past t_target when the input is external: beyond it the
          * circuit's voltage is not known yet. */
         CVodeSetStopTime(in->mem, m->input != NULL ? t_target : t_next_bp);
-        double tret = st->t;
-        int flag = CVode(in->mem, t_bp, in->y, &tret, CV_NORMAL);
+        /* One internal step at a time (what CV_NORMAL does inside, with the steps seen): the
+         * extremes come from every step, not from the output samples. A step that has already
+         * gone past t_bp is interpolated back, as CV_NORMAL would. */
+        double tret = st->t, tcur = st->t;
+        int flag = CV_SUCCESS, interpolated = 0;
+        CVodeGetCurrentTime(in->mem, &tcur);
+        for (;;) {
+            if (st->pending && t_bp >= st->root_t) { /* the event found beyond an earlier target */
+                N_VScale(1.0, st->in.root_y, in->y);
+                N_VScale(1.0, st->in.root_q, in->q);
+                tret = st->root_t;
+                st->pending = 0;
+                flag = CV_ROOT_RETURN;
+                break;
+            }
+            if (tcur > st->t && tcur >= t_bp) { /* in->y may hold an earlier interpolated point */
+                flag = CVodeGetDky(in->mem, t_bp, 0, in->y);
+                interpolated = 1;
+                tret = t_bp;
+                break;
+            }
+            flag = CVode(in->mem, t_bp, in->y, &tret, CV_ONE_STEP);
+            if (flag < 0) break;
+            if (flag == CV_ROOT_RETURN) {
+                track_step(st, tret, in->y);
+                if (tret <= t_bp) {
+                    CVodeGetQuad(in->mem, &tret, in->q);
+                    break;
+                }
+                /* In one-step mode an event inside the step is reported even past t_bp: keep it
+                 * for the advance that reaches it, and interpolate to t_bp now. */
+                N_VScale(1.0, in->y, st->in.root_y);
+                CVodeGetQuad(in->mem, &st->root_t, st->in.root_q);
+                st->pending = 1;
+                flag = CV_SUCCESS;
+                tcur = tret;
+                continue;
+            }
+            track_step(st, tret, in->y);
+            tcur = tret;
+        }
         if (flag < 0)
             return hasel_error_set(err, HASEL_ESOLVER, "the integrator failed at t = %.9g s: %s%s%s", tret,
                                    c->cvode_failure.message[0] ? c->cvode_failure.message : "CVODES error",
                                    c->model_failure.message[0] ? "; last model failure " : "",
                                    c->model_failure.message);
-        CVodeGetQuad(in->mem, &tret, in->q);
+        if (interpolated) CVodeGetQuadDky(in->mem, tret, 0, in->q);
+        else if (flag != CV_ROOT_RETURN) CVodeGetQuad(in->mem, &tret, in->q);
         st->t = tret;
         if (flag == CV_ROOT_RETURN) {
             if (++r->stats.events > MAX_EVENTS)
@@ -546,6 +641,7 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
             if (status == HASEL_OK) status = record(c, st->t, y, q, r, st->h0);
             accumulate_stats(in, &r->stats);
             if (status == HASEL_OK) status = start_integrator(in, c, &st->o, st->t, 0);
+            if (status == HASEL_OK) mark(st);
             r->stats.restarts++;
             continue;
         }
@@ -560,6 +656,7 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
             source_jump(m, e.C, vb, va, q);
             accumulate_stats(in, &r->stats);
             status = start_integrator(in, c, &st->o, st->t, 0);
+            if (status == HASEL_OK) mark(st);
             r->stats.restarts++;
             ++st->ibp;
             if (status == HASEL_OK && !(record_end && st->t >= t_target)) status = record(c, st->t, y, q, r, st->h0);

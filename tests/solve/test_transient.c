@@ -9,6 +9,9 @@
  *    conservation (GSL quadrature), and the impact books 1/2 M v^2;
  *  - an effect switched off is identical, bit for bit, to one never switched on;
  *  - a load above the blocked force holds the fibre at rest: the source charges a fixed capacitor;
+ *  - the reported extremes (largest strain, peak current) come from the integrator's steps: a run
+ *    sampled once a second reports the peaks of a run sampled every 4 us (the maximum over its
+ *    samples, a separate estimate);
  *  - invalid options and unintegrable scenes are refused. */
 #include "testutil.h"
 
@@ -691,6 +694,39 @@ static void test_held_at_rest(void **state)
 /* ---------------------------------------------------------------------------------------------- */
 /* 7. Bad options and unintegrable scenes */
 
+/* max_strain and peak_current of a 4 s run with 5 output samples (1 s apart: the activation's
+ * peak lies between two of them) against the largest of 50001 samples over the first 200 ms of
+ * the same activation (4 us apart: the sampling error of a smooth peak is below 1e-8 there). */
+static void test_extremes_between_samples(void **state)
+{
+    (void)state;
+    hasel_scene s;
+    paper_scene(&s);
+    s.rtol = 1e-8;
+    hasel_model m;
+    assemble_ok(&m, &s);
+    hasel_transient_result *ref = hasel_transient_alloc(), *coarse = hasel_transient_alloc();
+    assert_non_null(ref);
+    assert_non_null(coarse);
+    s.t_end = 0.2;
+    run_ok(&m, &s, 50001, ref);
+    double smax = -INFINITY, imax = 0.0;
+    for (size_t i = 0; i < ref->n; ++i) {
+        smax = fmax(smax, ref->samples[i].strain);
+        imax = fmax(imax, fabs(ref->samples[i].current));
+    }
+    s.t_end = 4.0;
+    run_ok(&m, &s, 5, coarse);
+    print_message("  max strain %.10f (50001 samples: %.10f), peak current %.6e A (%.6e A)\n", coarse->max_strain, smax,
+                  coarse->peak_current, imax);
+    assert_true(smax > 0.05);
+    assert_true(fabs(coarse->max_strain - smax) <= 1e-6 * smax);
+    /* The current's peak is taken at the steps' ends (and the drive's breakpoints, where it lies). */
+    assert_true(fabs(coarse->peak_current - imax) <= 1e-3 * imax);
+    hasel_transient_free(ref);
+    hasel_transient_free(coarse);
+}
+
 static void test_bad_options(void **state)
 {
     (void)state;
@@ -734,7 +770,7 @@ int main(void)
         cmocka_unit_test(test_energy_balance),     cmocka_unit_test(test_quasi_static_limit),
         cmocka_unit_test(test_small_oscillations), cmocka_unit_test(test_stop_hit_exactly),
         cmocka_unit_test(test_effect_off_is_absent), cmocka_unit_test(test_held_at_rest),
-        cmocka_unit_test(test_bad_options),
+        cmocka_unit_test(test_extremes_between_samples), cmocka_unit_test(test_bad_options),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
