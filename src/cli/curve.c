@@ -40,7 +40,8 @@ static const char curve_usage[] =
     "\n"
     "CSV columns (one header line): alpha_rad,zipped_length_m,strain,force_N,capacitance_F,\n"
     "force_kellaris_N,actuator_length_m,dcapacitance_dalpha_F_rad\n"
-    "Exit status: 0 success, 1 the run failed, 2 bad input.\n";
+    "Exit status: 0 success, 1 the run failed, 2 bad input;\n"
+    "130, 143, 153 stopped by SIGINT, SIGTERM, SIGXFSZ (the unfinished output file removed).\n";
 
 enum {
     OPT_DESIGN = 256, OPT_WIDTH, OPT_ALPHA0, OPT_THICKNESS, OPT_VOLTAGE, OPT_LP, OPT_LE, OPT_EPSF, OPT_EPSL,

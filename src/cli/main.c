@@ -6,6 +6,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "../optimize/distribute.h"
+#include "../sys/cleanup.h"
 #include "cli.h"
 
 static const char usage[] =
@@ -22,7 +23,8 @@ static const char usage[] =
     "  --version      print the version\n"
     "\n"
     "Numbers accept SPICE engineering notation: 20u, 7.6k, 80m, 1meg (docs/cli.md).\n"
-    "Exit status: 0 success, 1 the run failed, 2 bad input.\n";
+    "Exit status: 0 success, 1 the run failed, 2 bad input; 130, 143, 153 stopped by SIGINT,\n"
+    "SIGTERM, SIGXFSZ (unfinished files removed).\n";
 
 int hasel_cli_fail(const hasel_error *err)
 {
@@ -34,6 +36,10 @@ int main(int argc, char **argv)
 {
     /* gnuplot runs behind a pipe: if it dies, a write must fail with an error, not kill us. */
     signal(SIGPIPE, SIG_IGN);
+    /* SIGINT, SIGTERM, SIGXFSZ: remove this run's unfinished files, one line, status 128 + signal
+     * (sys/cleanup.h, docs/cli.md). */
+    hasel_error err = {0};
+    if (hasel_cleanup_install(&err) != HASEL_OK) return hasel_cli_fail(&err);
     /* GSL's default handler aborts; haselsim checks every status itself. */
     gsl_set_error_handler_off();
     if (argc < 2) {

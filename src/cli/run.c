@@ -54,7 +54,8 @@ static const char run_usage[] =
     "              outside the scene's folder and netlists/ (netlists are code: docs/netlists.md)\n"
     "  -q, --quiet no summary text and no progress bar\n"
     "  -h, --help  this text\n"
-    "Exit status: 0 success, 1 the run failed, 2 bad input.\n";
+    "Exit status: 0 success, 1 the run failed, 2 bad input (also: the output folder is in use);\n"
+    "130, 143, 153 stopped by SIGINT, SIGTERM, SIGXFSZ (unfinished files removed, docs/cli.md).\n";
 
 typedef struct {
     const char *scene, *out;
@@ -244,8 +245,10 @@ static int cosim_outputs(const hasel_scene *sc, hasel_outdir *dir, const hasel_c
     const csv_job circuit = {circuit_csv, r, NULL};
     int s = write_csv(dir, "circuit.csv", &circuit, err);
     for (size_t i = 0; s == HASEL_OK && per_fibre && i < r->nfibres; ++i) {
-        char name[64];
-        snprintf(name, sizeof name, "fibre-%s.csv", r->fibre_name[i]);
+        char name[HASEL_OUTDIR_NAME_MAX];
+        const int n = snprintf(name, sizeof name, "fibre-%s.csv", r->fibre_name[i]);
+        if (n < 0 || (size_t)n >= sizeof name)
+            return hasel_error_set(err, HASEL_EINVAL, "fibre instance '%s': name too long for a file name", r->fibre_name[i]);
         const csv_job job = {timeseries_csv, r->fibre[i], NULL};
         s = write_csv(dir, name, &job, err);
     }
@@ -460,7 +463,7 @@ static int run_optimize(const hasel_scene *sc, hasel_outdir *dir, const run_args
     const int root = hasel_mpi_rank() == 0, show = root && !a->quiet && isatty(STDERR_FILENO);
     int s = hasel_optimize_run(sc, r, show ? progress_bar : NULL, "generation", err);
     if (s == HASEL_OK && root && (s = list_optimize_files(dir, sc, err)) == HASEL_OK)
-        s = hasel_report_optimize_write(dir->dir, sc->plots == HASEL_PLOTS_NONE ? NULL : plot_ext(sc), sc, r, err);
+        s = hasel_report_optimize_write(dir->stage, sc->plots == HASEL_PLOTS_NONE ? NULL : plot_ext(sc), sc, r, err);
     if (s == HASEL_OK && root) {
         cJSON *root_json = cJSON_CreateObject();
         hasel_report_optimize_json_fill(root_json, sc, r);
@@ -475,13 +478,15 @@ static int run_optimize(const hasel_scene *sc, hasel_outdir *dir, const run_args
         hasel_scene *best = malloc(sizeof *best);
         hasel_outdir *subdir = malloc(sizeof *subdir);
         const run_args quiet = {a->scene, NULL, 0, 1, a->trust_netlist, 0};
-        s = best && subdir ? join(sub, sizeof sub, dir, "best-circuit", NULL, err)
+        s = best && subdir ? hasel_outdir_subdir(dir, "best-circuit", sub, sizeof sub, err)
                            : hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-        if (s == HASEL_OK) s = hasel_outdir_open(subdir, sub, 0, err);
-        if (s == HASEL_OK && (s = hasel_circuit_scene(sc, &r->best_fibre, best, err)) == HASEL_OK) {
-            s = run_cosim(best, subdir, &quiet, err);
-            hasel_circuit_scene_done(sc, best);
-            if (s != HASEL_OK) hasel_outdir_discard(subdir);
+        if (s == HASEL_OK && (s = hasel_outdir_open(subdir, sub, 0, err)) == HASEL_OK) {
+            if ((s = hasel_circuit_scene(sc, &r->best_fibre, best, err)) == HASEL_OK) {
+                s = run_cosim(best, subdir, &quiet, err);
+                hasel_circuit_scene_done(sc, best);
+            }
+            if (s == HASEL_OK) s = hasel_outdir_commit(subdir, err);
+            hasel_outdir_discard(subdir); /* after a failure; nothing after the commit */
         }
         free(subdir);
         free(best);
@@ -539,7 +544,16 @@ int hasel_cli_run(int argc, char **argv)
         default: s = run_sweep(sc, dir, &a, &err); break;
         }
     }
-    if (opened && s != HASEL_OK && !keep) hasel_outdir_discard(dir); /* no partial set of results */
+    /* The new set goes into place whole, or the previous one stays (report/outdir.h). */
+    if (opened && (s == HASEL_OK || keep)) {
+        hasel_error cerr = {0};
+        const int c = hasel_outdir_commit(dir, &cerr);
+        if (c != HASEL_OK && s == HASEL_OK) {
+            s = c;
+            err = cerr;
+        }
+    }
+    if (opened) hasel_outdir_discard(dir);
     free(dir);
     free(sc);
     if (s != HASEL_OK && hasel_mpi_rank() != 0) return hasel_status_is_input_error(err.status) ? HASEL_EXIT_USAGE : HASEL_EXIT_FAILURE;
