@@ -1,7 +1,9 @@
 /* Scene files: the defaults, every key arriving in SI, paths resolving against the scene's folder,
  * the derived defaults (voltage, t_end, output dir, the transient's effects), lists and linear
  * sweeps, switches, and each class of bad file with its status and a message naming the file, the
- * line where there is one, the key and the value. */
+ * line where there is one, the key and the value; text that is not UTF-8 with LF or CRLF line ends
+ * (NUL, invalid bytes, controls, a lone CR), text after a section's ']' and names that are not
+ * plain names are refused with file:line. */
 #include "testutil.h"
 
 #include <stdio.h>
@@ -697,6 +699,67 @@ static void test_severity_and_muscle(void **state)
                  "give [muscle] fibres", NULL);
 }
 
+/* Writes n bytes (NULs included) as bad-scene.ini and checks status and message fragments. */
+static void expect_bytes(const char *text, size_t n, int status, const char *where, const char *what)
+{
+    const char *path = "bad-scene.ini";
+    FILE *fp = fopen(path, "wb");
+    assert_non_null(fp);
+    assert_int_equal(fwrite(text, 1, n, fp), n);
+    fclose(fp);
+    hasel_scene *s = malloc(sizeof *s);
+    assert_non_null(s);
+    hasel_error err = {0};
+    int st = hasel_scene_load(path, s, &err);
+    free(s);
+    if (st != status || strstr(err.message, where) == NULL || strstr(err.message, what) == NULL)
+        print_error("status %d (want %d): '%s' (want '%s' and '%s')\n", st, status, err.message, where, what);
+    assert_int_equal(st, status);
+    assert_non_null(strstr(err.message, where));
+    assert_non_null(strstr(err.message, what));
+    remove(path);
+}
+
+#define BYTES(lit) lit, sizeof lit - 1
+
+static void test_text_refused(void **state)
+{
+    (void)state;
+    expect_bytes(BYTES("[scene]\nname = x\xe9y\n"), HASEL_EPARSE, "bad-scene.ini:2:", "byte 0xe9 is not UTF-8");
+    expect_bytes(BYTES("[scene]\nanalysis = curve\nname = \xc0\xaf\n"), HASEL_EPARSE, "bad-scene.ini:3:", "not UTF-8");
+    expect_bytes(BYTES("[scene]\nname = \xed\xa0\x80\n"), HASEL_EPARSE, "bad-scene.ini:2:", "not UTF-8"); /* a surrogate */
+    expect_bytes(BYTES("[scene]\nname = ab\n\xf0\x9f\x98"), HASEL_EPARSE, "bad-scene.ini:3:", "not UTF-8"); /* cut short */
+    expect_bytes(BYTES("[scene]\nname = a\0b\n[drive]\nkind = netlist\n"), HASEL_EPARSE, "bad-scene.ini:2:", "NUL byte");
+    expect_bytes(BYTES("[scene]\nname = a\x1b[31mb\n"), HASEL_EPARSE, "bad-scene.ini:2:", "control character U+001B");
+    expect_bytes(BYTES("[scene]\nname = a\xc2\x9b" "b\n"), HASEL_EPARSE, "bad-scene.ini:2:", "control character U+009B");
+    expect_bytes(BYTES("[scene]\rname = cr\ranalysis = curve\r"), HASEL_EPARSE, "bad-scene.ini:1:", "carriage return without a line feed");
+    expect_bytes(BYTES("[scene]\r\nname = a\rb\r\n"), HASEL_EPARSE, "bad-scene.ini:2:", "carriage return");
+    expect_bytes(BYTES("[scene]\n[drive] x\nramp = 1m\n"), HASEL_EPARSE, "bad-scene.ini:2:", "text after the section's ']'");
+    expect_bytes(BYTES("[scene]]\nname = a\n"), HASEL_EPARSE, "bad-scene.ini:1:", "text after the section's ']'");
+    /* Names that would leave out/ or are not a plain name. */
+    expect_bytes(BYTES("[scene]\nname = ../../escape\n"), HASEL_EINVAL, "bad-scene.ini:2:", "is not a plain name");
+    expect_bytes(BYTES("[scene]\nanalysis = curve\nname = a/b\n"), HASEL_EINVAL, "bad-scene.ini:3:", "is not a plain name");
+    expect_bytes(BYTES("[scene]\nname = .hidden\n"), HASEL_EINVAL, "bad-scene.ini:2:", "is not a plain name");
+    expect_bytes(BYTES("[scene]\nname = a..b\n"), HASEL_EINVAL, "bad-scene.ini:2:", "is not a plain name");
+    expect_bytes(BYTES("[scene]\nname = a\xe2\x80\xae" "b\n"), HASEL_EPARSE, "bad-scene.ini:2:", "U+202E"); /* bidi override */
+    expect_bytes(BYTES("[drive]\nkind = netlist\nnetlist = driver.cir\nparameters = rs=1k vmax=2 RS=2k\n"), HASEL_EINVAL,
+                 "bad-scene.ini:4:", "'RS' is given twice");
+
+    /* What is still read: CRLF, a comment after a section, a BOM, quotes and UTF-8 in a name. */
+    hasel_scene s;
+    load_text("crlf.ini", "[scene]\r\nname = crlf\r\nanalysis = curve\r\n", &s);
+    assert_string_equal(s.name, "crlf");
+    assert_int_equal(s.analysis, HASEL_ANALYSIS_CURVE);
+    load_text("comment.ini", "[scene] ; the scene\nname = c\n[drive]   # drive\nramp = 1m\n", &s);
+    assert_string_equal(s.name, "c");
+    assert_close(s.ramp, 1e-3, 0, 0);
+    load_text("bom.ini", "\xef\xbb\xbf[scene]\nname = it's \xc3\xa9t\xc3\xa9 \"x\"\n", &s);
+    assert_string_equal(s.name, "it's \xc3\xa9t\xc3\xa9 \"x\"");
+    assert_string_equal(s.output_dir, "out/it's \xc3\xa9t\xc3\xa9 \"x\"");
+    load_text("params.ini", "[drive]\nkind = netlist\nnetlist = driver.cir\nparameters = rs=1k rsx=2k\n", &s);
+    assert_string_equal(s.netlist_params, "rs=1k rsx=2k");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -713,6 +776,7 @@ int main(void)
         cmocka_unit_test(test_shipped_scenes),
         cmocka_unit_test(test_line_errors),
         cmocka_unit_test(test_consistency_errors),
+        cmocka_unit_test(test_text_refused),
         cmocka_unit_test(test_severity_and_muscle),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
