@@ -20,14 +20,8 @@
 static int plain_name(const char *name)
 {
     const size_t n = strlen(name);
-    if (n == 0 || n >= HASEL_OUTDIR_NAME_MAX || name[0] == '.' || strchr(name, '/') != NULL) return 0;
-    for (size_t i = 0; i < n;) {
-        unsigned long c;
-        const size_t len = hasel_utf8_char((const unsigned char *)name + i, n - i, &c);
-        if (len == 0 || !hasel_utf8_printable(c)) return 0;
-        i += len;
-    }
-    return 1;
+    return n > 0 && n < HASEL_OUTDIR_NAME_MAX && name[0] != '.' && strchr(name, '/') == NULL &&
+           hasel_utf8_first_unprintable(name, n) == n;
 }
 
 /* Is name a temporary file of base that an interrupted write of an earlier version left

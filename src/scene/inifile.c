@@ -59,6 +59,17 @@ int hasel_utf8_printable(unsigned long c)
            !(c >= 0x202A && c <= 0x202E) && !(c >= 0x2066 && c <= 0x2069) && c != 0xFEFF;
 }
 
+size_t hasel_utf8_first_unprintable(const char *s, size_t n)
+{
+    for (size_t i = 0; i < n;) {
+        unsigned long c;
+        const size_t len = hasel_utf8_char((const unsigned char *)s + i, n - i, &c);
+        if (len == 0 || !hasel_utf8_printable(c)) return i;
+        i += len;
+    }
+    return n;
+}
+
 /* The whole file is text haselsim can read as written: no NUL (libinih would stop the line there
  * and read on), UTF-8 only, no control characters but tabs, and LF or CRLF line ends (a lone CR,
  * the old Mac line end, would make the file one line). Names the line at fault. */

@@ -59,6 +59,10 @@ size_t hasel_utf8_char(const unsigned char *s, size_t n, unsigned long *cp);
  * paragraph separator, not a bidirectional override or isolate, not a byte-order mark. */
 int hasel_utf8_printable(unsigned long c);
 
+/* The offset of the first byte of s (n bytes) that does not start a printable UTF-8 character,
+ * n when there is none. */
+size_t hasel_utf8_first_unprintable(const char *s, size_t n);
+
 /* dir of path (without the trailing slash) into out; "." when path has no folder. */
 void hasel_ini_dirname(const char *path, char *out, size_t size);
 

@@ -263,14 +263,10 @@ int hasel_scene_name_check(const char *name, hasel_error *err)
      * terminal would read as more. */
     if (name[0] == '.' || strchr(name, '/') != NULL || strstr(name, "..") != NULL)
         return hasel_error_set(err, HASEL_EINVAL, "'%s' is not a plain name (no '/', no '..', no leading '.')", name);
-    for (size_t i = 0; i < n;) {
-        unsigned long c;
-        const size_t len = hasel_utf8_char((const unsigned char *)name + i, n - i, &c);
-        if (len == 0 || !hasel_utf8_printable(c))
-            return hasel_error_set(err, HASEL_EINVAL, "has a byte 0x%02x that is not printable UTF-8 at byte %zu",
-                                   (unsigned char)name[i], i + 1);
-        i += len;
-    }
+    const size_t bad = hasel_utf8_first_unprintable(name, n);
+    if (bad < n)
+        return hasel_error_set(err, HASEL_EINVAL, "has a byte 0x%02x that is not printable UTF-8 at byte %zu",
+                               (unsigned char)name[bad], bad + 1);
     return HASEL_OK;
 }
 
