@@ -19,6 +19,7 @@ hasel_add_test(test_muscle muscle/test_muscle.c)
 hasel_add_test(test_frechet muscle/test_frechet.c)
 hasel_add_test(test_modelfile scene/test_modelfile.c)
 hasel_add_test(test_scene scene/test_scene.c)
+hasel_add_test(test_plot report/test_plot.c)
 hasel_add_test(test_curve analysis/test_curve.c)
 hasel_add_test(test_spice_export analysis/test_spice_export.c)
 hasel_add_test(test_ringdown analysis/test_ringdown.c)
@@ -79,6 +80,9 @@ target_link_libraries(answers PRIVATE PkgConfig::CJSON m hasel_warnings)
 if(NOT HASEL_SANITIZE)
   add_test(NAME examples_answers COMMAND answers $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR})
 endif()
+
+add_test(NAME cli_outdir COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_outdir.sh $<TARGET_FILE:haselsim_cli>
+  ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 # Fuzz harnesses: replayed on their seeds and saved crashes in every build, fuzzed with HASEL_FUZZ.
 add_subdirectory(fuzz)
