@@ -168,6 +168,16 @@ static int index_vectors(cosim_ctx *c, hasel_error *err)
         s = node_index(names, n, c->nl->fibres[i].node_p, &f->ip, err);
         if (s == HASEL_OK) s = node_index(names, n, c->nl->fibres[i].node_n, &f->in, err);
         if (s != HASEL_OK) break;
+        /* A hasel_fibre defined in an included file (an exported table fibre, docs/spice-export.md)
+         * would stand in for haselsim's own: its control source would be missing. */
+        char vname[80];
+        snprintf(vname, sizeof vname, "%s#branch", c->nl->fibres[i].source);
+        if (find_vector(names, n, vname) < 0)
+            return hasel_error_set(err, HASEL_EINVAL,
+                                   "%s: fibre %s is not haselsim's hasel_fibre (an included file defines a subcircuit "
+                                   "of that name, e.g. an exported table fibre: include it only in netlists for "
+                                   "plain ngspice)",
+                                   c->nl->path, c->nl->fibres[i].instance);
         /* ngspice builds `Cf ... Q=` from a G, an L and a B; the L's current is the charge. */
         char qname[80];
         snprintf(qname, sizeof qname, "l.%s.lcf#branch", c->nl->fibres[i].instance);

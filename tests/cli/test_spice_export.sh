@@ -127,5 +127,32 @@ EOF
   done
 done
 
+# The exported fibre is for plain ngspice: a netlist that includes it under haselsim would put the
+# table in place of haselsim's own fibre, so the co-simulation refuses it (trusted or not).
+cat >withlib.cir <<'EOF'
+* a netlist that includes the exported table fibre
+.include fib.lib
+Vdrv drv 0 PWL(0 0 10m 1k)
+Rs drv fp 100k
+X1 fp 0 hasel_fibre
+.tran 10u 20m
+.end
+EOF
+cat >withlib.ini <<EOF
+[scene]
+name = withlib
+[fibre]
+design = $design
+[drive]
+kind = netlist
+netlist = withlib.cir
+[solver]
+t_end = 20m
+[output]
+plots = none
+EOF
+expect 2 "fibre X1 is not haselsim's hasel_fibre \(an included file defines" -- run withlib.ini --out o-withlib --quiet
+expect 2 "fibre X1 is not haselsim's hasel_fibre" -- run withlib.ini --out o-withlib --quiet --trust-netlist
+
 echo "test_spice_export: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
