@@ -1,6 +1,6 @@
 # libhaselsim (all physics, files and reports) and the thin haselsim CLI.
 set(HASEL_LIB_SOURCES
-  circuit/ngspice_bridge.c circuit/netlist.c circuit/audit.c circuit/netlist_policy.c
+  circuit/ngspice_bridge.c circuit/netlist.c circuit/netlist_cards.c circuit/audit.c circuit/netlist_policy.c
   status.c units.c sys/cleanup.c
   fibre/fibre.c fibre/geometry.c fibre/capacitance.c fibre/force.c fibre/breakdown.c fibre/energy.c
   muscle/muscle.c muscle/frechet.c

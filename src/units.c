@@ -112,3 +112,36 @@ int hasel_units_parse_range(const char *text, const char *name, double lo, int l
     *value = x;
     return HASEL_OK;
 }
+
+/* SPICE's prefixes from 1e-15 to 1e12, the SI symbol for micro spelled 'u' as in SPICE. */
+static const struct { double factor; const char *prefix; } prefixes[] = {
+    {1e12, "T"}, {1e9, "G"}, {1e6, "M"}, {1e3, "k"}, {1.0, ""}, {1e-3, "m"}, {1e-6, "u"}, {1e-9, "n"}, {1e-12, "p"},
+    {1e-15, "f"}};
+
+const char *hasel_units_prefix(double largest, double *scale)
+{
+    const double a = fabs(largest);
+    size_t k = 4; /* no prefix for 0 and non-finite values */
+    if (isfinite(a) && a > 0.0) {
+        k = sizeof prefixes / sizeof prefixes[0] - 1;
+        for (size_t i = 0; i < sizeof prefixes / sizeof prefixes[0]; ++i)
+            if (a >= prefixes[i].factor * (1.0 - 1e-12)) {
+                k = i;
+                break;
+            }
+    }
+    *scale = 1.0 / prefixes[k].factor;
+    return prefixes[k].prefix;
+}
+
+void hasel_units_format(double x, char *buf, size_t size)
+{
+    if (fabs(x) < 1e-15) { /* below femto: no prefix (and rounding noise around 0 reads as such) */
+        snprintf(buf, size, "%.6g", x);
+        return;
+    }
+    double scale;
+    const char *p = hasel_units_prefix(x, &scale);
+    /* Text is read back by SPICE readers: mega is "meg" there, not "M" (milli). */
+    snprintf(buf, size, "%.6g%s", x * scale, strcmp(p, "M") == 0 ? "meg" : p);
+}

@@ -3,10 +3,13 @@
 #include "sweep.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "../fibre/force.h"
+#include "../report/cosim_report.h"
+#include "../solve/model.h"
 #include "../solve/transient.h"
 
 int hasel_sweep_apply(hasel_scene *s, int parameter, double value, hasel_error *err)
@@ -190,4 +193,73 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
     free(grid);
     free(copy);
     return status;
+}
+
+/* The numbers of one netlist run (sweep.h): stroke, books, margins, charge time. */
+static void record_netlist(const hasel_cosim_result *r, hasel_sweep_point *pt)
+{
+    hasel_cosim_books b;
+    hasel_cosim_books_get(r, &b);
+    pt->supply_J = b.supply;
+    pt->driver_losses_J = b.driver_losses;
+    pt->fibre_losses_J = b.fibre_losses;
+    pt->closure_rel = b.closure_rel;
+    double *m[3] = {&pt->margin_film, &pt->margin_liquid, &pt->margin_air};
+    const hasel_cosim_series *sr = &r->series;
+    for (size_t i = 0; i < r->nfibres; ++i) {
+        if (r->fibre[i] != NULL && r->fibre[i]->max_strain > pt->stroke) pt->stroke = r->fibre[i]->max_strain;
+        const double x[3] = {r->margins[i].film, r->margins[i].liquid, r->margins[i].air};
+        for (int k = 0; k < 3; ++k)
+            if (x[k] > 0.0 && (*m[k] == 0.0 || x[k] < *m[k])) *m[k] = x[k];
+        double peak = 0.0;
+        for (size_t k = 0; k < sr->n; ++k) peak = fmax(peak, fabs(sr->v[k * sr->nfibres + i]));
+        for (size_t k = 0; peak > 0.0 && k < sr->n; ++k)
+            if (fabs(sr->v[k * sr->nfibres + i]) >= 0.9 * peak) {
+                /* Linear between the two points either side of the crossing. */
+                double t = sr->t[k];
+                if (k > 0) {
+                    const double a = fabs(sr->v[(k - 1) * sr->nfibres + i]), c = fabs(sr->v[k * sr->nfibres + i]);
+                    if (c > a) t = sr->t[k - 1] + (0.9 * peak - a) / (c - a) * (sr->t[k] - sr->t[k - 1]);
+                }
+                if (t > pt->charge_time) pt->charge_time = t;
+                break;
+            }
+    }
+}
+
+int hasel_sweep_netlist_run(const hasel_scene *s, const hasel_cosim_options *base, hasel_sweep_result *out,
+                            hasel_progress_fn progress, void *user, hasel_error *err)
+{
+    out->n = 0;
+    hasel_model m;
+    int st = hasel_model_assemble(&m, s, err);
+    for (size_t i = 0; st == HASEL_OK && i < s->sweep_count; ++i) {
+        hasel_cosim_options o;
+        hasel_cosim_options_from_scene(&o, s);
+        o.trust_netlist = base->trust_netlist;
+        o.policy_roots = base->policy_roots;
+        o.progress = base->progress;
+        o.progress_user = base->progress_user;
+        char params[sizeof s->netlist_params + 96];
+        snprintf(params, sizeof params, "%s%s%s=%.17g", s->netlist_params, s->netlist_params[0] ? " " : "",
+                 s->sweep_netlist_param, s->sweep_values[i]);
+        o.params = params;
+        hasel_cosim_result *r = hasel_cosim_alloc();
+        st = r != NULL ? hasel_cosim_run(&m, s->netlist, &o, r, err)
+                       : hasel_error_set(err, HASEL_ENOMEM, "out of memory for the sweep");
+        if (st == HASEL_OK) {
+            hasel_sweep_point *pt = &out->points[out->n++];
+            memset(pt, 0, sizeof *pt);
+            pt->value = s->sweep_values[i];
+            pt->load_force = s->load_force;
+            pt->wall_s = r->wall_s;
+            pt->steps = (long)r->npoints;
+            record_netlist(r, pt);
+        } else {
+            hasel_error_prefix(err, "sweep value %s=%g", s->sweep_netlist_param, s->sweep_values[i]);
+        }
+        hasel_cosim_free(r);
+        if (st == HASEL_OK && progress != NULL) progress(i + 1, s->sweep_count, user);
+    }
+    return st;
 }

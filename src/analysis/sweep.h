@@ -9,6 +9,7 @@
 #include <stddef.h>
 
 #include "../scene/scene.h"
+#include "../solve/cosim.h"
 #include "../solve/transient.h"
 #include "ringdown.h"
 
@@ -25,6 +26,12 @@ typedef struct hasel_sweep_point {
     double wall_s;
     double error_l2;     /* record = accuracy: relative L2 of the strain against the reference run */
     double error_force;  /* relative L2 of the electrostatic force, same grid */
+    /* parameter = netlist:NAME: one co-simulation per value */
+    double stroke;       /* largest strain of any fibre over the run */
+    double supply_J, driver_losses_J, fibre_losses_J; /* the run's books (report/cosim_report.h) */
+    double closure_rel;  /* how well those books close */
+    double margin_film, margin_liquid, margin_air;    /* smallest over the run and the fibres (0 = unknown) */
+    double charge_time;  /* s: when the slowest fibre's |voltage| first reached 90 % of its peak */
 } hasel_sweep_point;
 
 typedef struct hasel_sweep_result {
@@ -40,6 +47,12 @@ typedef void (*hasel_progress_fn)(size_t done, size_t total, void *user);
 
 int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progress_fn progress, void *user,
                     hasel_error *err);
+
+/* parameter = netlist:NAME: one co-simulation per value with NAME=value added to the scene's
+ * [drive] parameters (range-checked against the netlist's *@range). base holds what the caller
+ * decides (trust_netlist, policy_roots, progress); the rest comes from the scene. */
+int hasel_sweep_netlist_run(const hasel_scene *s, const hasel_cosim_options *base, hasel_sweep_result *out,
+                            hasel_progress_fn progress, void *user, hasel_error *err);
 
 /* The equilibrium strain at the end of the hold: the mean strain over its last quarter. */
 double hasel_sweep_static_strain(const hasel_scene *s, const hasel_transient_result *r);

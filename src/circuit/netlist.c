@@ -12,7 +12,6 @@
 #include <strings.h>
 #include <unistd.h>
 
-#include "../units.h"
 
 #define NETLIST_MAX_BYTES (16u << 20)
 
@@ -469,109 +468,4 @@ long hasel_netlist_fibre_index(const hasel_netlist *nl, const char *source, size
         }
     }
     return -1;
-}
-
-/* Splits "name=value" tokens; calls each(name, value) with both NUL-terminated in buf. */
-static int params_walk(const char *params, int (*each)(void *user, const char *name, double value, hasel_error *err),
-                       void *user, hasel_error *err)
-{
-    const char *p = params;
-    while (*p != '\0') {
-        while (isspace((unsigned char)*p)) ++p;
-        if (*p == '\0') break;
-        char tok[128];
-        size_t n = strcspn(p, " \t");
-        if (n >= sizeof tok) return hasel_error_set(err, HASEL_EINVAL, "'%.40s...': too long", p);
-        memcpy(tok, p, n);
-        tok[n] = '\0';
-        p += n;
-        char *eq = strchr(tok, '=');
-        if (eq == NULL || eq == tok || eq[1] == '\0')
-            return hasel_error_set(err, HASEL_EPARSE, "'%s': expected name=value", tok);
-        *eq = '\0';
-        const char *name = tok, *value = eq + 1;
-        if (!(isalpha((unsigned char)name[0]) || name[0] == '_'))
-            return hasel_error_set(err, HASEL_EPARSE, "'%s': a parameter name starts with a letter", name);
-        for (const char *c = name; *c; ++c)
-            if (!(isalnum((unsigned char)*c) || *c == '_'))
-                return hasel_error_set(err, HASEL_EPARSE, "'%s': a parameter name is letters, digits and _", name);
-        double v;
-        int s = hasel_units_parse(value, name, &v, err);
-        if (s != HASEL_OK) return s;
-        if ((s = each(user, name, v, err)) != HASEL_OK) return s;
-    }
-    return HASEL_OK;
-}
-
-static int params_count(void *user, const char *name, double value, hasel_error *err)
-{
-    (void)name;
-    (void)value;
-    (void)err;
-    ++*(size_t *)user;
-    return HASEL_OK;
-}
-
-int hasel_netlist_params_check(const char *params, hasel_error *err)
-{
-    size_t n = 0;
-    return params_walk(params, params_count, &n, err);
-}
-
-typedef struct {
-    char **lines;
-    size_t n;
-    const hasel_netlist *nl; /* when set: each name must be a .param of it */
-} params_out;
-
-/* Whether a .param line of the netlist (outside subcircuits or not) defines name. */
-static int defines_param(const hasel_netlist *nl, const char *name)
-{
-    const size_t len = strlen(name);
-    for (size_t i = 1; i < nl->n_lines; ++i) {
-        const char *p = nl->lines[i];
-        while (isspace((unsigned char)*p)) ++p;
-        if (strncasecmp(p, ".param", 6) != 0 || !isspace((unsigned char)p[6])) continue;
-        for (p += 6; *p != '\0'; ++p) {
-            if (strncasecmp(p, name, len) != 0 || (p > nl->lines[i] && (isalnum((unsigned char)p[-1]) || p[-1] == '_')))
-                continue;
-            const char *q = p + len;
-            while (*q == ' ' || *q == '\t') ++q;
-            if (*q == '=') return 1;
-        }
-    }
-    return 0;
-}
-
-static int params_line(void *user, const char *name, double value, hasel_error *err)
-{
-    params_out *o = user;
-    if (o->nl != NULL && !defines_param(o->nl, name))
-        return hasel_error_set(err, HASEL_EINVAL, "%s: no .param %s to override", o->nl->path, name);
-    char buf[160];
-    snprintf(buf, sizeof buf, ".param %s=%.17g", name, value); /* the parsed number, not the text */
-    o->lines[o->n] = strdup(buf);
-    if (o->lines[o->n] == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-    o->n++;
-    return HASEL_OK;
-}
-
-int hasel_netlist_params_lines(const hasel_netlist *nl, const char *params, char ***lines, size_t *n, hasel_error *err)
-{
-    *lines = NULL;
-    *n = 0;
-    size_t count = 0;
-    int s = params_walk(params, params_count, &count, err);
-    if (s != HASEL_OK) return s;
-    params_out o = {calloc(count + 1, sizeof(char *)), 0, nl};
-    if (o.lines == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-    s = params_walk(params, params_line, &o, err);
-    if (s != HASEL_OK) {
-        for (size_t i = 0; i < o.n; ++i) free(o.lines[i]);
-        free(o.lines);
-        return s;
-    }
-    *lines = o.lines;
-    *n = o.n;
-    return HASEL_OK;
 }

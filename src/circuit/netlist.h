@@ -53,15 +53,42 @@ int hasel_netlist_parse(const char *text, const char *name, const char *dir, has
 
 void hasel_netlist_free(hasel_netlist *nl);
 
-/* Checks parameter overrides "name=value ...": names are SPICE identifiers, values plain numbers
- * with engineering suffixes (no expressions: a scene must not smuggle code into a netlist). */
+/* The cards below are read from the netlist and, recursively, what it includes (`.include` and
+ * its spellings, `.lib file section`: only that section), as ngspice would (netlist_cards.c). */
+
+/* Checks parameter overrides "name=value ...": names are SPICE identifiers, values plain finite
+ * numbers with engineering suffixes (no expressions: a scene must not smuggle code into a
+ * netlist), each name once (HASEL_EINVAL for a name given twice). */
 int hasel_netlist_params_check(const char *params, hasel_error *err);
 
 /* The `.param name=value` lines of the overrides, one per pair, malloc'ed (free each and the
- * array). With nl, each name must be defined by a .param line of nl (HASEL_EINVAL naming the
- * netlist and the parameter otherwise: a typo must not pass silently). */
+ * array). With nl, each name must be defined by a top-level .param of nl or of a file it includes
+ * (HASEL_EINVAL naming the netlist and the parameter otherwise: a typo must not pass silently), and
+ * where the deck declares a range with a comment card `*@range NAME LO HI` (SPICE numbers), the
+ * value must lie in [LO, HI] (HASEL_ERANGE naming the file and line of the range). */
 int hasel_netlist_params_lines(const hasel_netlist *nl, const char *params, char ***lines, size_t *n,
                                hasel_error *err);
+
+/* The netlist's `.tran tstep tstop [tstart [tmax]] [uic]` (top level; present = 0 if none).
+ * HASEL_EPARSE / HASEL_ERANGE for values that are not plain non-negative numbers (an expression
+ * cannot be read without ngspice), a second .tran, or tstart > 0 (the mechanics start at 0). */
+typedef struct hasel_netlist_tran {
+    int present, has_tmax;
+    double tstep, tstop, tstart, tmax; /* s */
+    char file[256];
+    unsigned line;
+} hasel_netlist_tran;
+int hasel_netlist_tran_find(const hasel_netlist *nl, hasel_netlist_tran *tran, hasel_error *err);
+
+/* The netlist's `.meas` / `.measure` cards in deck order: name (lower case, as ngspice prints it),
+ * whether it measures the transient (`.meas tran`: the only analysis haselsim runs), its line.
+ * *out is malloc'ed (NULL when n = 0). */
+typedef struct hasel_netlist_measure {
+    char name[64];
+    int transient;
+    unsigned line;
+} hasel_netlist_measure;
+int hasel_netlist_measures(const hasel_netlist *nl, hasel_netlist_measure **out, size_t *n, hasel_error *err);
 
 /* Index of the fibre whose external source ngspice calls `source` (as passed to the bridge's
  * source callback), or -1 if it is not a fibre's. hint (may be NULL) is where to look first

@@ -1,6 +1,7 @@
 /* `haselsim run SCENE`: loads a scene and runs its analysis (curve, transient or sweep) into the
  * output folder. Only what the scene's analysis needs runs: a curve never starts an integrator. */
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,6 +29,7 @@
 #include "../report/sweep_report.h"
 #include "../scene/scene.h"
 #include "../solve/cosim.h"
+#include "../units.h"
 #include "cli.h"
 
 static const char run_usage[] =
@@ -233,21 +235,67 @@ static int check_netlist(const hasel_scene *sc, hasel_error *err)
 /* A netlist drive: the circuit in ngspice, each fibre's mechanics in lock-step (solve/cosim.c). */
 static int circuit_csv(FILE *fp, const void *a, const void *b, hasel_error *err)
 {
-    (void)b;
-    return hasel_report_cosim_csv(fp, a, err);
+    return hasel_report_cosim_csv(fp, a, *(const double *)b, err);
+}
+
+/* A fibre's samples at least interval apart (the first and the last always), for its CSV: the
+ * rows are solved points, not interpolated ones. thin->samples is malloc'ed (NULL: r itself). */
+static int thin_samples(const hasel_transient_result *r, double interval, hasel_transient_result *thin, hasel_error *err)
+{
+    *thin = *r;
+    thin->samples = NULL;
+    if (!(interval > 0.0) || r->n < 3) return HASEL_OK;
+    thin->samples = malloc(r->n * sizeof *thin->samples);
+    if (thin->samples == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    size_t n = 0;
+    double next = -HUGE_VAL;
+    for (size_t k = 0; k < r->n; ++k)
+        if (r->samples[k].time >= next || k + 1 == r->n) {
+            thin->samples[n++] = r->samples[k];
+            next = r->samples[k].time + interval;
+        }
+    thin->n = n;
+    return HASEL_OK;
+}
+
+/* The CLI's display of a long co-simulation: simulated time over the run's end on one line. */
+static void cosim_progress(void *user, double t, double t_end, int done)
+{
+    (void)user;
+    if (done) {
+        fputs("\r\033[K", stderr);
+    } else {
+        double ts;
+        const char *p = hasel_units_prefix(t_end, &ts);
+        fprintf(stderr, "\r  circuit %.4g / %.4g %ss (%3.0f %%)", ts * t, ts * t_end, p, t_end > 0.0 ? 100 * t / t_end : 0.0);
+    }
+    fflush(stderr);
+}
+
+/* Every .meas that gave no value: one warning line each (summary.json has null). */
+static void measurement_warnings(const hasel_scene *sc, const hasel_cosim_result *r)
+{
+    for (size_t k = 0; k < r->nmeasurements; ++k)
+        if (!r->measurements[k].ok)
+            fprintf(stderr, "haselsim: warning: %s: .meas %s gave no value (ngspice could not measure it in this run, "
+                            "or it measures another analysis than tran); null in summary.json\n",
+                    sc->netlist, r->measurements[k].name);
 }
 
 static int cosim_outputs(const hasel_scene *sc, hasel_outdir *dir, const hasel_cosim_result *r, int per_fibre,
                          hasel_error *err)
 {
     char path[HASEL_PATH_MAX];
-    const csv_job circuit = {circuit_csv, r, NULL};
+    const csv_job circuit = {circuit_csv, r, &sc->csv_interval};
     int s = write_csv(dir, "circuit.csv", &circuit, err);
     for (size_t i = 0; s == HASEL_OK && per_fibre && i < r->nfibres; ++i) {
         char name[64];
         snprintf(name, sizeof name, "fibre-%s.csv", r->fibre_name[i]);
-        const csv_job job = {timeseries_csv, r->fibre[i], NULL};
-        s = write_csv(dir, name, &job, err);
+        hasel_transient_result thin;
+        s = thin_samples(r->fibre[i], sc->csv_interval, &thin, err);
+        const csv_job job = {timeseries_csv, thin.samples != NULL ? &thin : r->fibre[i], NULL};
+        if (s == HASEL_OK) s = write_csv(dir, name, &job, err);
+        free(thin.samples);
     }
     if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE) {
         char title[160];
@@ -268,11 +316,13 @@ static int run_cosim(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
     hasel_cosim_result *r = hasel_cosim_alloc();
     if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     char raw[HASEL_PATH_MAX];
-    s = join(raw, sizeof raw, dir, "circuit.raw", NULL, err);
+    if (sc->raw) s = join(raw, sizeof raw, dir, "circuit.raw", NULL, err);
     hasel_cosim_options o;
     hasel_cosim_options_from_scene(&o, sc);
-    o.raw_path = raw;
+    o.raw_path = sc->raw ? raw : NULL;
     o.trust_netlist = a->trust_netlist;
+    /* The terminal decides; the co-simulation only calls back (it may run in a child process). */
+    if (!a->quiet && isatty(STDERR_FILENO)) o.progress = cosim_progress;
     /* Checked again on the very netlist object that runs (the check before the output folder was
      * opened read the file once already). */
     char scene_dir[HASEL_PATH_MAX];
@@ -280,6 +330,7 @@ static int run_cosim(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
     netlist_roots(sc, scene_dir, sizeof scene_dir, roots);
     o.policy_roots = roots;
     if (s == HASEL_OK) s = hasel_cosim_run(&m, sc->netlist, &o, r, err);
+    if (s == HASEL_OK) measurement_warnings(sc, r);
     if (s == HASEL_OK) s = cosim_outputs(sc, dir, r, 1, err);
     if (s == HASEL_OK) {
         cJSON *root = cJSON_CreateObject();
@@ -307,7 +358,18 @@ static int run_sweep(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
     hasel_sweep_result *r = malloc(sizeof *r);
     if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     const int show = !a->quiet && isatty(STDERR_FILENO);
-    int s = hasel_sweep_run(sc, r, show ? progress_bar : NULL, NULL, err);
+    int s;
+    if (sc->sweep_parameter == HASEL_SWEEP_NETLIST) {
+        hasel_cosim_options base = {0};
+        char scene_dir[HASEL_PATH_MAX];
+        const char *roots[4];
+        netlist_roots(sc, scene_dir, sizeof scene_dir, roots);
+        base.trust_netlist = a->trust_netlist;
+        base.policy_roots = roots;
+        s = hasel_sweep_netlist_run(sc, &base, r, show ? progress_bar : NULL, NULL, err);
+    } else {
+        s = hasel_sweep_run(sc, r, show ? progress_bar : NULL, NULL, err);
+    }
     char path[HASEL_PATH_MAX];
     if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE && (s = join(path, sizeof path, dir, "sweep", plot_ext(sc), err)) == HASEL_OK) {
         hasel_muscle mu = hasel_muscle_default();
@@ -327,7 +389,12 @@ static int run_sweep(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
         printf("scene %s: sweep of %zu values written to %s/sweep.csv\n", sc->name, r->n, dir->dir);
         for (size_t i = 0; i < r->n; ++i) {
             const hasel_sweep_point *p = &r->points[i];
-            if (sc->sweep_record == HASEL_RECORD_ACCURACY)
+            if (sc->sweep_parameter == HASEL_SWEEP_NETLIST)
+                printf("  %s = %-10.4g stroke %.3f %%, supply %.4g mJ, driver losses %.4g mJ, fibre losses %.4g mJ, "
+                       "margins film %.3g liquid %.3g air %.3g, charge time %.4g ms\n",
+                       sc->sweep_netlist_param, p->value, 100 * p->stroke, 1e3 * p->supply_J, 1e3 * p->driver_losses_J,
+                       1e3 * p->fibre_losses_J, p->margin_film, p->margin_liquid, p->margin_air, 1e3 * p->charge_time);
+            else if (sc->sweep_record == HASEL_RECORD_ACCURACY)
                 printf("  %10.4g: strain error %.3g, force error %.3g (relative L2 against rtol 1e-11), %ld steps, %.4g s\n",
                        p->value, p->error_l2, p->error_force, p->steps, p->wall_s);
             else if (sc->sweep_record == HASEL_RECORD_RINGDOWN)

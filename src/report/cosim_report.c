@@ -7,6 +7,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "../units.h"
 #include "plot.h"
 #include "run_report.h"
 
@@ -197,6 +198,10 @@ void hasel_report_cosim_json_fill(void *object, const hasel_scene *s, const hase
     num(ng, "rejected", (double)r->rejected);
     num(ng, "source_calls", (double)r->source_calls);
     num(ng, "wall_s", r->wall_s);
+    /* The netlist's .meas results, SI; null where ngspice could not measure. */
+    cJSON *me = cJSON_AddObjectToObject(root, "measurements");
+    for (size_t k = 0; k < r->nmeasurements; ++k)
+        num(me, r->measurements[k].name, r->measurements[k].ok ? r->measurements[k].value : NAN);
     cJSON *fa = cJSON_AddArrayToObject(root, "fibres");
     for (size_t i = 0; i < r->nfibres; ++i) {
         cJSON *fo = cJSON_CreateObject();
@@ -267,15 +272,24 @@ void hasel_report_cosim_text(FILE *fp, const hasel_scene *s, const hasel_cosim_r
                     100 * tidy(r->fibre[i]->final_strain, 1e-3));
     fprintf(fp, "coupling: largest predicted-angle error %.3g rad (tolerance %.3g rad per step)\n", r->coupling_error,
             s->coupling_tol);
+    for (size_t k = 0; k < r->nmeasurements; ++k) {
+        char v[32] = "failed (null in summary.json)";
+        if (r->measurements[k].ok) hasel_units_format(r->measurements[k].value, v, sizeof v);
+        fprintf(fp, "%s .meas %-12s %s\n", k == 0 ? "netlist:" : "        ", r->measurements[k].name, v);
+    }
 }
 
-int hasel_report_cosim_csv(FILE *fp, const hasel_cosim_result *r, hasel_error *err)
+int hasel_report_cosim_csv(FILE *fp, const hasel_cosim_result *r, double interval, hasel_error *err)
 {
     const hasel_cosim_series *sr = &r->series;
     fprintf(fp, "time_s,supply_power_W");
     for (size_t i = 0; i < sr->nfibres; ++i) fprintf(fp, ",v_%s_V,i_%s_A", r->fibre_name[i], r->fibre_name[i]);
     fputc('\n', fp);
+    double next = -HUGE_VAL;
     for (size_t k = 0; k < sr->n; ++k) {
+        /* Solved points at least interval apart (the first and the last always), not interpolated ones. */
+        if (interval > 0.0 && sr->t[k] < next && k + 1 < sr->n) continue;
+        next = sr->t[k] + interval;
         fprintf(fp, "%.12g,%.10g", sr->t[k], sr->supply[k]);
         for (size_t i = 0; i < sr->nfibres; ++i)
             fprintf(fp, ",%.10g,%.10g", sr->v[k * sr->nfibres + i], sr->i[k * sr->nfibres + i]);
@@ -297,6 +311,19 @@ int hasel_report_cosim_plot(const hasel_cosim_result *r, const char *title, cons
      * first point and the extremes of the first fibre's voltage and of the total current, so a
      * converter's ripple envelope survives the thinning. */
     const size_t stride = sr->n / 4000 + 1;
+    /* Each axis in the SI prefix its data calls for (no "250000 uA", no "0.00002 kV"). */
+    double tmax = 0.0, vpeak = 0.0, imax_all = 0.0, pmax = 0.0;
+    for (size_t k = 0; k < sr->n; ++k) {
+        double itot = 0.0;
+        for (size_t i = 0; i < sr->nfibres; ++i) itot += sr->i[k * sr->nfibres + i];
+        for (size_t i = 0; i < shown; ++i) vpeak = fmax(vpeak, fabs(sr->v[k * sr->nfibres + i]));
+        tmax = fmax(tmax, fabs(sr->t[k]));
+        imax_all = fmax(imax_all, fabs(itot));
+        pmax = fmax(pmax, fabs(sr->supply[k]));
+    }
+    double ts, vs, is, ps;
+    const char *tp = hasel_units_prefix(tmax, &ts), *vp = hasel_units_prefix(vpeak, &vs),
+               *ip = hasel_units_prefix(imax_all, &is), *pp = hasel_units_prefix(pmax, &ps);
     fprintf(g, "$c << EOD\n");
     for (size_t b0 = 0; b0 < sr->n; b0 += stride) {
         const size_t b1 = b0 + stride < sr->n ? b0 + stride : sr->n;
@@ -317,8 +344,8 @@ int hasel_report_cosim_plot(const hasel_cosim_result *r, const char *title, cons
             if (!wanted) continue;
             double itot = 0.0;
             for (size_t i = 0; i < sr->nfibres; ++i) itot += sr->i[k * sr->nfibres + i];
-            fprintf(g, "%.9g %.9g %.9g", 1e3 * sr->t[k], 1e6 * itot, 1e3 * sr->supply[k]);
-            for (size_t i = 0; i < shown; ++i) fprintf(g, " %.9g", 1e-3 * sr->v[k * sr->nfibres + i]);
+            fprintf(g, "%.9g %.9g %.9g", ts * sr->t[k], is * itot, ps * sr->supply[k]);
+            for (size_t i = 0; i < shown; ++i) fprintf(g, " %.9g", vs * sr->v[k * sr->nfibres + i]);
             fputc('\n', g);
         }
     }
@@ -328,16 +355,17 @@ int hasel_report_cosim_plot(const hasel_cosim_result *r, const char *title, cons
         const size_t fs = f != NULL ? f->n / 4000 + 1 : 1;
         fprintf(g, "$m%zu << EOD\n", i);
         for (size_t k = 0; f != NULL && k < f->n; k += fs)
-            fprintf(g, "%.9g %.9g\n", 1e3 * f->samples[k].time, 100 * f->samples[k].strain);
+            fprintf(g, "%.9g %.9g\n", ts * f->samples[k].time, 100 * f->samples[k].strain);
         fprintf(g, "EOD\n");
     }
     fprintf(g, "set multiplot layout 3,1 title '%s' noenhanced\nset grid\nset key outside right\n", title);
-    fprintf(g, "set ylabel 'fibre voltage (kV)'\nplot ");
+    fprintf(g, "set ylabel 'fibre voltage (%sV)'\nplot ", vp);
     for (size_t i = 0; i < shown; ++i)
         fprintf(g, "%s$c u 1:%zu w l lw 2 t '%s'", i ? ", " : "", 4 + i, r->fibre_name[i]);
-    fprintf(g, "\nset ylabel 'current (uA)'\nset y2label 'source power (mW)'\nset ytics nomirror\nset y2tics\n"
-               "plot $c u 1:2 w l lw 2 t 'into the fibres', $c u 1:3 axes x1y2 w l t 'sources'\n");
-    fprintf(g, "unset y2tics\nunset y2label\nset ytics mirror\nset xlabel 'time (ms)'\nset ylabel 'strain (%%)'\nplot ");
+    fprintf(g, "\nset ylabel 'current (%sA)'\nset y2label 'source power (%sW)'\nset ytics nomirror\nset y2tics\n"
+               "plot $c u 1:2 w l lw 2 t 'into the fibres', $c u 1:3 axes x1y2 w l t 'sources'\n",
+            ip, pp);
+    fprintf(g, "unset y2tics\nunset y2label\nset ytics mirror\nset xlabel 'time (%ss)'\nset ylabel 'strain (%%)'\nplot ", tp);
     for (size_t i = 0; i < shown; ++i) fprintf(g, "%s$m%zu u 1:2 w l lw 2 t '%s'", i ? ", " : "", i, r->fibre_name[i]);
     fprintf(g, "\nunset multiplot\n");
     return hasel_plot_close(pl, err);
@@ -354,6 +382,8 @@ int hasel_report_cosim_energy_plot(const hasel_cosim_result *r, const char *titl
     FILE *g = hasel_plot_stream(pl);
     /* Two stacked bars in mJ: the sources (one segment per delivering element) and where it went. */
     const hasel_audit *a = r->audit;
+    double es;
+    const char *ep = hasel_units_prefix(b.supply, &es);
     fprintf(g, "$d << EOD\nbar");
     size_t nsrc = 0;
     for (size_t k = 0; k < hasel_audit_count(a); ++k) {
@@ -374,18 +404,18 @@ int hasel_report_cosim_energy_plot(const hasel_cosim_result *r, const char *titl
         const hasel_audit_element *e = hasel_audit_get(a, k);
         if (e->fibre < 0 && (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED) &&
             e->delivered - e->absorbed > 1e-6 * b.supply)
-            fprintf(g, " %.9g", 1e3 * (e->delivered - e->absorbed));
+            fprintf(g, " %.9g", es * (e->delivered - e->absorbed));
     }
     for (size_t j = 0; j < 8; ++j) fprintf(g, " 0");
     fprintf(g, "\n\"where it went\"");
     for (size_t k = 0; k < nsrc; ++k) fprintf(g, " 0");
-    for (size_t j = 0; j < 8; ++j) fprintf(g, " %.9g", 1e3 * fmax(sv[j], 0.0));
+    for (size_t j = 0; j < 8; ++j) fprintf(g, " %.9g", es * fmax(sv[j], 0.0));
     fprintf(g, "\nEOD\nset title '%s: where the energy went (closure %.1e)' noenhanced\n", title, b.closure_rel);
     fprintf(g, "set style data histograms\nset style histogram rowstacked\nset style fill solid 0.8 border -1\n"
-               "set boxwidth 0.5\nset grid ytics\nset ylabel 'energy (mJ)'\nset key outside right noenhanced\n"
+               "set boxwidth 0.5\nset grid ytics\nset ylabel 'energy (%sJ)'\nset key outside right noenhanced\n"
                "colors = '#7a1fa2 #1f77b4 #ff7f0e #2ca02c #d62728 #9467bd #8c564b #e377c2 #17becf #bcbd22 "
                "#393b79 #637939 #8c6d31 #843c39 #7b4173 #3182bd #e6550d #31a354'\n"
                "plot for [c=2:%zu] $d using c:xtic(1) title columnheader(c) lc rgb word(colors, (c - 2) %% 18 + 1)\n",
-            nsrc + 9);
+            ep, nsrc + 9);
     return hasel_plot_close(pl, err);
 }

@@ -31,8 +31,9 @@ void hasel_report_cosim_json_fill(void *object, const hasel_scene *s, const hase
                                   const hasel_cosim_result *r);
 void hasel_report_cosim_text(FILE *fp, const hasel_scene *s, const hasel_cosim_result *r);
 
-/* Accepted circuit points: time, each fibre's voltage and current, the sources' power. */
-int hasel_report_cosim_csv(FILE *fp, const hasel_cosim_result *r, hasel_error *err);
+/* Accepted circuit points: time, each fibre's voltage and current, the sources' power; with
+ * interval > 0 only points at least that far apart (s; the first and the last always). */
+int hasel_report_cosim_csv(FILE *fp, const hasel_cosim_result *r, double interval, hasel_error *err);
 
 /* Voltage, current and stroke of each fibre against time. */
 int hasel_report_cosim_plot(const hasel_cosim_result *r, const char *title, const char *path, hasel_error *err);

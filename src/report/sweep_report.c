@@ -8,13 +8,94 @@
 
 #include <cjson/cJSON.h>
 
+#include "../units.h"
 #include "plot.h"
 
-static const char *const parameter_names[] = {"load_force_N", "voltage_V", "mass_kg", "scale", "rtol", "max_step_s"};
+/* parameter = netlist:NAME: one row per value of the netlist's .param NAME (SI, as the netlist
+ * reads it; its unit is the netlist's business). */
+static const char *const netlist_columns[] = {"stroke", "supply_J", "driver_losses_J", "fibre_losses_J",
+                                              "min_margin_film", "min_margin_liquid", "min_margin_air",
+                                              "charge_time_s", "closure_rel", "accepted_points", "wall_s"};
+#define NETLIST_COLUMNS (sizeof netlist_columns / sizeof netlist_columns[0])
+
+static void netlist_values(const hasel_sweep_point *p, double v[NETLIST_COLUMNS])
+{
+    const double x[NETLIST_COLUMNS] = {p->stroke,      p->supply_J,    p->driver_losses_J, p->fibre_losses_J,
+                                       p->margin_film, p->margin_liquid, p->margin_air,    p->charge_time,
+                                       p->closure_rel, (double)p->steps, p->wall_s};
+    memcpy(v, x, sizeof x);
+}
+
+static int netlist_csv(FILE *fp, const hasel_scene *s, const hasel_sweep_result *r, hasel_error *err)
+{
+    fprintf(fp, "netlist_%s", s->sweep_netlist_param);
+    for (size_t j = 0; j < NETLIST_COLUMNS; ++j) fprintf(fp, ",%s", netlist_columns[j]);
+    fputc('\n', fp);
+    for (size_t i = 0; i < r->n; ++i) {
+        double v[NETLIST_COLUMNS];
+        netlist_values(&r->points[i], v);
+        fprintf(fp, "%.10g", r->points[i].value);
+        for (size_t j = 0; j < NETLIST_COLUMNS; ++j) fprintf(fp, ",%.10g", v[j] + 0.0);
+        fputc('\n', fp);
+    }
+    if (ferror(fp)) return hasel_error_set(err, HASEL_EIO, "writing sweep.csv failed");
+    return HASEL_OK;
+}
+
+/* Stroke and charge time over the value on top; energies below; the margins at the bottom. */
+static int netlist_plot(const hasel_scene *s, const hasel_sweep_result *r, const char *path, hasel_error *err)
+{
+    hasel_plot *pl = NULL;
+    int st = hasel_plot_open(&pl, path, err);
+    if (st != HASEL_OK) return st;
+    FILE *g = hasel_plot_stream(pl);
+    double xmax = 0.0, tmax = 0.0, emax = 0.0;
+    for (size_t i = 0; i < r->n; ++i) {
+        const hasel_sweep_point *p = &r->points[i];
+        xmax = fmax(xmax, fabs(p->value));
+        tmax = fmax(tmax, p->charge_time);
+        emax = fmax(emax, fmax(p->supply_J, fmax(p->driver_losses_J, p->fibre_losses_J)));
+    }
+    double xs, ts, es;
+    const char *xp = hasel_units_prefix(xmax, &xs), *tp = hasel_units_prefix(tmax, &ts), *ep = hasel_units_prefix(emax, &es);
+    fprintf(g, "$d << EOD\n");
+    for (size_t i = 0; i < r->n; ++i) {
+        const hasel_sweep_point *p = &r->points[i];
+        /* A margin that is unknown (0) is left out of its curve. */
+        fprintf(g, "%.9g %.9g %.9g %.9g %.9g %.9g", xs * p->value, 100 * p->stroke, ts * p->charge_time,
+                es * p->supply_J, es * p->driver_losses_J, es * p->fibre_losses_J);
+        const double mg[3] = {p->margin_film, p->margin_liquid, p->margin_air};
+        for (int k = 0; k < 3; ++k) {
+            if (mg[k] > 0.0) fprintf(g, " %.9g", mg[k]);
+            else fprintf(g, " NaN");
+        }
+        fputc('\n', g);
+    }
+    fprintf(g, "EOD\nset multiplot layout 3,1 title 'Sweep of the netlist parameter %s (%s)' noenhanced\n"
+               "set grid\nset key outside right\nset datafile missing 'NaN'\n",
+            s->sweep_netlist_param, s->name);
+    fprintf(g, "set ylabel 'stroke (%%)'\nset y2label 'charge time (%ss)'\nset ytics nomirror\nset y2tics\n"
+               "plot $d u 1:2 w lp lw 2 pt 7 t 'stroke', $d u 1:3 axes x1y2 w lp lw 2 pt 5 t 'charge time (90 %%)'\n"
+               "unset y2tics\nunset y2label\nset ytics mirror\n",
+            tp);
+    fprintf(g, "set ylabel 'energy (%sJ)'\nplot $d u 1:4 w lp lw 2 pt 7 t 'supply', $d u 1:5 w lp lw 2 pt 5 t 'driver losses', "
+               "$d u 1:6 w lp lw 2 pt 9 t 'fibre losses'\n",
+            ep);
+    char xunit[32] = "";
+    if (xp[0] != '\0') snprintf(xunit, sizeof xunit, " / 1e%+d", (int)lround(-log10(xs)));
+    fprintf(g, "set xlabel '%s%s' noenhanced\nset ylabel 'smallest margin'\nset logscale y\n"
+               "plot $d u 1:7 w lp lw 2 pt 7 t 'film', $d u 1:8 w lp lw 2 pt 5 t 'liquid', $d u 1:9 w lp lw 2 pt 9 t 'air', "
+               "1 w l dt 2 lc rgb 'black' t 'breakdown'\nunset multiplot\n",
+            s->sweep_netlist_param, xunit);
+    return hasel_plot_close(pl, err);
+}
+
+static const char *const parameter_names[] = {"load_force_N", "voltage_V", "mass_kg", "scale", "rtol", "max_step_s", "netlist"};
 static const char *const record_names[] = {"static_strain", "shortening_velocity", "ringdown", "accuracy"};
 
 int hasel_report_sweep_csv(FILE *fp, const hasel_scene *s, const hasel_sweep_result *r, hasel_error *err)
 {
+    if (s->sweep_parameter == HASEL_SWEEP_NETLIST) return netlist_csv(fp, s, r, err);
     fprintf(fp, "sweep_%s,load_force_N,static_strain,shortening_velocity_m_s,reference_reached,damping_ratio,"
                 "frequency_fft_Hz,frequency_peaks_Hz,ringdown_ok,balance_error_rel,steps,wall_s,rhs_evals,"
                 "strain_error_l2,force_error_l2\n",
@@ -35,6 +116,26 @@ void hasel_report_sweep_json_fill(void *object, const hasel_scene *s, const hase
 {
     cJSON *root = object;
     cJSON *sw = cJSON_AddObjectToObject(root, "sweep");
+    if (s->sweep_parameter == HASEL_SWEEP_NETLIST) {
+        char name[80];
+        snprintf(name, sizeof name, "netlist:%s", s->sweep_netlist_param);
+        cJSON_AddStringToObject(sw, "parameter", name);
+        cJSON_AddNumberToObject(sw, "points", (double)r->n);
+        cJSON *arr = cJSON_AddArrayToObject(sw, "values");
+        for (size_t i = 0; i < r->n; ++i) {
+            cJSON *o = cJSON_CreateObject();
+            double v[NETLIST_COLUMNS];
+            netlist_values(&r->points[i], v);
+            cJSON_AddNumberToObject(o, "value", r->points[i].value);
+            for (size_t j = 0; j < NETLIST_COLUMNS; ++j) {
+                const int margin = strncmp(netlist_columns[j], "min_margin", 10) == 0;
+                if (isfinite(v[j]) && !(margin && v[j] == 0.0)) cJSON_AddNumberToObject(o, netlist_columns[j], v[j]);
+                else cJSON_AddNullToObject(o, netlist_columns[j]);
+            }
+            cJSON_AddItemToArray(arr, o);
+        }
+        return;
+    }
     cJSON_AddStringToObject(sw, "parameter", parameter_names[s->sweep_parameter]);
     cJSON_AddStringToObject(sw, "record", record_names[s->sweep_record]);
     cJSON_AddNumberToObject(sw, "points", (double)r->n);
@@ -83,6 +184,7 @@ void hasel_report_sweep_json_fill(void *object, const hasel_scene *s, const hase
 int hasel_report_sweep_plot(const hasel_scene *s, const hasel_sweep_result *r, const hasel_muscle *mu,
                             const char *path, hasel_error *err)
 {
+    if (s->sweep_parameter == HASEL_SWEEP_NETLIST) return netlist_plot(s, r, path, err);
     hasel_plot *pl = NULL;
     int st = hasel_plot_open(&pl, path, err);
     if (st != HASEL_OK) return st;

@@ -5,11 +5,14 @@
 #include "../circuit/netlist.h"
 #include "../solve/cosim.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
 
 #define SCENE_KEYS_MAX 128
 #define CAPACITANCE_NAMES_MAX 16
@@ -33,6 +36,7 @@ typedef struct scene_file {
     int capacitance;
     double from, to;
     int points;
+    char sweep_parameter[80]; /* [sweep] parameter as written: a name of parameter_names or netlist:NAME */
     hasel_ini_key keys[SCENE_KEYS_MAX]; /* scene_keys, then the [optimize] keys */
     size_t nkeys;
     unsigned seen[SCENE_KEYS_MAX]; /* line of each key given, 0 if absent */
@@ -102,7 +106,7 @@ static const hasel_ini_key scene_keys[] = {
     NUM("effects", "leakage_resistance", s.leakage_resistance, 1.0, 0, R_MAX, 0),
     NUM("effects", "breakdown_threshold", s.breakdown_threshold, 0.0, 1, 1e3, 0),
 
-    CHOICE("sweep", "parameter", s.sweep_parameter, parameter_names),
+    TEXT("sweep", "parameter", HASEL_INI_STRING, sweep_parameter),
     {FIELD("sweep", "values", HASEL_INI_LIST, s.sweep_values), .size = sizeof(((hasel_scene *)0)->sweep_values),
      .count_offset = offsetof(scene_file, s.sweep_count), .lo = 0.0, .hi = HUGE_VAL},
     NONNEG("sweep", "from", from),
@@ -135,6 +139,8 @@ static const hasel_ini_key scene_keys[] = {
 
     TEXT("output", "dir", HASEL_INI_PATH, s.output_dir),
     CHOICE("output", "plots", s.plots, plots_names),
+    SWITCH("output", "raw", s.raw),
+    NUM("output", "csv_interval", s.csv_interval, 0.0, 0, 1e6, 0),
 };
 #define NKEYS (sizeof scene_keys / sizeof scene_keys[0])
 _Static_assert(NKEYS <= SCENE_KEYS_MAX, "raise SCENE_KEYS_MAX");
@@ -249,6 +255,7 @@ void hasel_scene_defaults(hasel_scene *s)
     s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
     snprintf(s->output_dir, sizeof s->output_dir, "out/%s", s->name);
     s->plots = HASEL_PLOTS_PNG;
+    s->raw = 1;
     hasel_optimize_config_defaults(&s->optimize);
 }
 
@@ -319,6 +326,39 @@ static int build_design(scene_file *f, const char *path, hasel_error *err)
     return s;
 }
 
+/* Keys of one drive kind have no effect with the other: refused, saying where the value belongs. */
+static int drive_keys_used(const scene_file *f, const char *path, hasel_error *err)
+{
+    const hasel_scene *s = &f->s;
+    const int netlist = s->drive_kind == HASEL_DRIVE_NETLIST;
+    static const struct {
+        const char *section, *name;
+        int netlist;  /* the key belongs to this drive: 1 netlist, 0 ideal */
+        int analyses; /* bit per enum hasel_analysis where the key is used with the OTHER drive too */
+        const char *instead;
+    } keys[] = {
+        {"drive", "ramp", 0, 1 << HASEL_ANALYSIS_SEVERITY, "the netlist's sources set the timing (a PWL or PULSE source)"},
+        {"drive", "hold", 0, 1 << HASEL_ANALYSIS_SEVERITY, "the netlist's sources set the timing (a PWL or PULSE source)"},
+        {"drive", "fall", 0, 0, "the netlist's sources set the timing (a PWL or PULSE source)"},
+        {"drive", "voltage", 0, ~((1 << HASEL_ANALYSIS_TRANSIENT) | (1 << HASEL_ANALYSIS_SWEEP)),
+         "the netlist's sources set the voltage (or a .param of the netlist: [drive] parameters)"},
+        {"fibre", "stray_capacitance", 0, 0,
+         "put a capacitor across the fibre's nodes in the netlist (C_stray fp 0 1p)"},
+        {"solver", "coupling_tol", 1, 0, "the ideal drive has no circuit to couple"},
+        {"solver", "voltage_step", 1, 0, "the ideal drive has no circuit steps"},
+        {"output", "raw", 1, 0, "the ideal drive has no circuit waveforms"},
+        {"output", "csv_interval", 1, 0, "the ideal drive writes timeseries.csv on its fixed grid"},
+    };
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; ++i) {
+        if (keys[i].netlist == netlist || !given(f, keys[i].section, keys[i].name)) continue;
+        if (keys[i].analyses & (1 << s->analysis)) continue;
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [%s] %s has no effect with [drive] kind = %s: %s",
+                               at(f, path, keys[i].section, keys[i].name, NULL, NULL).text, keys[i].section,
+                               keys[i].name, netlist ? "netlist" : "ideal", keys[i].instead);
+    }
+    return HASEL_OK;
+}
+
 static int check_drive(const scene_file *f, const char *path, hasel_error *err)
 {
     const hasel_scene *s = &f->s;
@@ -328,15 +368,31 @@ static int check_drive(const scene_file *f, const char *path, hasel_error *err)
     if (s->drive_kind == HASEL_DRIVE_NETLIST && !given(f, "drive", "netlist"))
         return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] kind = netlist needs [drive] netlist",
                                at(f, path, "drive", "kind", NULL, NULL).text);
-    if (s->drive_kind == HASEL_DRIVE_NETLIST && s->analysis == HASEL_ANALYSIS_SWEEP)
+    if (s->drive_kind == HASEL_DRIVE_NETLIST && s->analysis == HASEL_ANALYSIS_SWEEP &&
+        s->sweep_parameter != HASEL_SWEEP_NETLIST)
         return hasel_error_set(err, HASEL_EINVAL,
-                               "%s: [drive] kind = netlist runs as analysis = transient (sweeps over a netlist: not yet)",
-                               at(f, path, "drive", "kind", NULL, NULL).text);
+                               "%s: [sweep] parameter = %s with [drive] kind = netlist: a netlist drive sweeps its own "
+                               "parameters (parameter = netlist:NAME, a .param of the netlist)",
+                               at(f, path, "sweep", "parameter", "drive", "kind").text, f->sweep_parameter);
+    if (s->drive_kind != HASEL_DRIVE_NETLIST && s->analysis == HASEL_ANALYSIS_SWEEP &&
+        s->sweep_parameter == HASEL_SWEEP_NETLIST)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [sweep] parameter = %s needs [drive] kind = netlist",
+                               at(f, path, "sweep", "parameter", NULL, NULL).text, f->sweep_parameter);
+    int st = drive_keys_used(f, path, err);
+    if (st != HASEL_OK) return st;
+    if (given(f, "output", "raw") && s->analysis != HASEL_ANALYSIS_TRANSIENT)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [output] raw has no effect with analysis = %s (only a transient "
+                               "writes circuit.raw)",
+                               at(f, path, "output", "raw", NULL, NULL).text, analysis_names[s->analysis]);
+    if (given(f, "output", "csv_interval") && s->analysis != HASEL_ANALYSIS_TRANSIENT && s->analysis != HASEL_ANALYSIS_MUSCLE)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [output] csv_interval has no effect with analysis = %s (it thins "
+                               "circuit.csv and fibre-*.csv of a transient or a muscle)",
+                               at(f, path, "output", "csv_interval", NULL, NULL).text, analysis_names[s->analysis]);
     if (given(f, "drive", "parameters")) {
         if (s->drive_kind != HASEL_DRIVE_NETLIST)
             return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] parameters is for kind = netlist",
                                    at(f, path, "drive", "parameters", NULL, NULL).text);
-        int st = hasel_netlist_params_check(s->netlist_params, err);
+        st = hasel_netlist_params_check(s->netlist_params, err);
         if (st != HASEL_OK) {
             hasel_error_prefix(err, "%s: [drive] parameters", at(f, path, "drive", "parameters", NULL, NULL).text);
             return st;
@@ -346,7 +402,7 @@ static int check_drive(const scene_file *f, const char *path, hasel_error *err)
         if (s->drive_kind != HASEL_DRIVE_NETLIST)
             return hasel_error_set(err, HASEL_EINVAL, "%s: [solver] spice_options is for [drive] kind = netlist",
                                    at(f, path, "solver", "spice_options", NULL, NULL).text);
-        int st = hasel_cosim_spice_options_check(s->spice_options, err);
+        st = hasel_cosim_spice_options_check(s->spice_options, err);
         if (st != HASEL_OK) {
             hasel_error_prefix(err, "%s: [solver] spice_options", at(f, path, "solver", "spice_options", NULL, NULL).text);
             return st;
@@ -451,6 +507,23 @@ static int check_sweep(scene_file *f, const char *path, hasel_error *err)
             return hasel_error_set(err, HASEL_ERANGE, "%s: [sweep] value %zu = %g: parameter = voltage needs values <= 1e+06",
                                    at(f, path, "sweep", "values", "sweep", "from").text, k + 1, x);
     }
+    if (s->sweep_parameter == HASEL_SWEEP_NETLIST) {
+        static const char *const fixed[] = {"record", "reference_strain"};
+        for (size_t i = 0; i < 2; ++i)
+            if (given(f, "sweep", fixed[i]))
+                return hasel_error_set(err, HASEL_EINVAL,
+                                       "%s: [sweep] %s has no effect with parameter = netlist:%s (a netlist sweep records "
+                                       "stroke, energies, margins and charge time for every value)",
+                                       at(f, path, "sweep", fixed[i], NULL, NULL).text, fixed[i], s->sweep_netlist_param);
+        /* The same name in [drive] parameters would be overridden twice. */
+        const size_t len = strlen(s->sweep_netlist_param);
+        for (const char *q = s->netlist_params; *q != '\0'; ++q)
+            if ((q == s->netlist_params || isspace((unsigned char)q[-1])) && strncasecmp(q, s->sweep_netlist_param, len) == 0 &&
+                q[len] == '=')
+                return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] parameters sets %s, which [sweep] parameter sweeps",
+                                       at(f, path, "drive", "parameters", NULL, NULL).text, s->sweep_netlist_param);
+        return HASEL_OK;
+    }
     const int knob = s->sweep_parameter == HASEL_SWEEP_RTOL || s->sweep_parameter == HASEL_SWEEP_MAX_STEP;
     if (s->sweep_record == HASEL_RECORD_ACCURACY && !knob)
         return hasel_error_set(err, HASEL_EINVAL, "%s: [sweep] record = accuracy needs parameter = rtol or max_step",
@@ -487,6 +560,65 @@ static int check_analysis_sections(scene_file *f, const char *path, hasel_error 
     return st;
 }
 
+/* [sweep] parameter: one of parameter_names, or netlist:NAME for a .param of the driver netlist. */
+static int sweep_parameter(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    if (!given(f, "sweep", "parameter")) return HASEL_OK;
+    const char *v = f->sweep_parameter;
+    for (int i = 0; parameter_names[i] != NULL; ++i)
+        if (strcmp(v, parameter_names[i]) == 0) {
+            s->sweep_parameter = i;
+            return HASEL_OK;
+        }
+    if (strncmp(v, "netlist:", 8) == 0) {
+        const char *name = v + 8;
+        int ok = (isalpha((unsigned char)name[0]) || name[0] == '_') && strlen(name) < sizeof s->sweep_netlist_param;
+        for (const char *c = name; ok && *c; ++c) ok = isalnum((unsigned char)*c) || *c == '_';
+        if (!ok)
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [sweep] parameter = '%s': NAME in netlist:NAME is a .param name "
+                                   "(letters, digits and _, starting with a letter)",
+                                   at(f, path, "sweep", "parameter", NULL, NULL).text, v);
+        s->sweep_parameter = HASEL_SWEEP_NETLIST;
+        snprintf(s->sweep_netlist_param, sizeof s->sweep_netlist_param, "%s", name);
+        return HASEL_OK;
+    }
+    char list[160] = "";
+    for (int i = 0; parameter_names[i] != NULL; ++i)
+        snprintf(list + strlen(list), sizeof list - strlen(list), "%s, ", parameter_names[i]);
+    return hasel_error_set(err, HASEL_EINVAL, "%s: [sweep] parameter = '%s': must be one of %snetlist:NAME",
+                           at(f, path, "sweep", "parameter", NULL, NULL).text, v, list);
+}
+
+/* A netlist drive's length and step cap come from its `.tran tstep tstop [tstart [tmax]]` unless the
+ * scene gives [solver] t_end / max_step (SPICE's convention: the analysis card sets the run). */
+static int netlist_timing(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    const int t_end = given(f, "solver", "t_end") != 0, max_step = given(f, "solver", "max_step") != 0;
+    if (s->drive_kind != HASEL_DRIVE_NETLIST || (t_end && max_step)) return HASEL_OK;
+    struct stat st;
+    if (stat(s->netlist, &st) == 0 && !S_ISREG(st.st_mode))
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] netlist = '%s': not a regular file",
+                               at(f, path, "drive", "netlist", NULL, NULL).text, s->netlist);
+    hasel_netlist *nl = NULL;
+    hasel_netlist_tran tr;
+    int rc = hasel_netlist_read(s->netlist, &nl, err);
+    if (rc == HASEL_OK) rc = hasel_netlist_tran_find(nl, &tr, err);
+    hasel_netlist_free(nl);
+    if (rc != HASEL_OK) {
+        hasel_error_prefix(err, "%s: [drive] netlist", at(f, path, "drive", "netlist", NULL, NULL).text);
+        return rc;
+    }
+    if (!t_end && !tr.present)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [drive] netlist %s has no .tran: give [solver] t_end (or a `.tran tstep tstop` card)",
+                               at(f, path, "drive", "netlist", NULL, NULL).text, s->netlist);
+    if (!t_end) s->t_end = tr.tstop;
+    if (!max_step && tr.present && tr.has_tmax) s->max_step = tr.tmax;
+    return HASEL_OK;
+}
+
 static int load(scene_file *f, const char *path, hasel_error *err)
 {
     hasel_scene *s = &f->s;
@@ -509,6 +641,7 @@ static int load(scene_file *f, const char *path, hasel_error *err)
             f->keys[i].names = f->capacitance_names;
 
     int st = hasel_ini_load(path, f->keys, f->nkeys, f, f->seen, err);
+    if (st == HASEL_OK) st = sweep_parameter(f, path, err);
     if (st != HASEL_OK) return st;
 
     if (!given(f, "scene", "name")) {
@@ -541,7 +674,9 @@ static int load(scene_file *f, const char *path, hasel_error *err)
                                            s->drive_kind == HASEL_DRIVE_NETLIST, err)))
         return st;
 
-    if (!given(f, "solver", "t_end")) s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
+    if (!given(f, "solver", "t_end") && s->drive_kind != HASEL_DRIVE_NETLIST)
+        s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
+    if ((st = netlist_timing(f, path, err))) return st;
     if (!given(f, "output", "dir")) snprintf(s->output_dir, sizeof s->output_dir, "out/%s", s->name);
     return HASEL_OK;
 }

@@ -40,7 +40,8 @@ enum hasel_sweep_parameter {
     HASEL_SWEEP_MASS,           /* [load] mass, kg */
     HASEL_SWEEP_SCALE,          /* all lengths of the design times the value (size sweep), 1 */
     HASEL_SWEEP_RTOL,           /* [solver] rtol, 1 (an accuracy sweep) */
-    HASEL_SWEEP_MAX_STEP        /* [solver] max_step, s (an accuracy sweep) */
+    HASEL_SWEEP_MAX_STEP,       /* [solver] max_step, s (an accuracy sweep) */
+    HASEL_SWEEP_NETLIST         /* a .param of the driver netlist (parameter = netlist:NAME) */
 };
 
 /* What a sweep records per value. */
@@ -96,6 +97,7 @@ typedef struct hasel_scene {
 
     /* [sweep] (analysis = sweep) */
     int sweep_parameter;       /* enum hasel_sweep_parameter */
+    char sweep_netlist_param[64]; /* parameter = netlist:NAME: NAME (a .param of the driver netlist) */
     double sweep_values[HASEL_SWEEP_MAX];
     size_t sweep_count;
     int sweep_record;          /* enum hasel_sweep_record */
@@ -124,16 +126,20 @@ typedef struct hasel_scene {
     /* [solver] */
     double rtol;               /* default 1e-6 */
     double atol;               /* default 1e-9, scaled per state by solve/ */
-    double max_step;           /* s, 0 = no limit (default 0) */
+    double max_step;           /* s, 0 = no limit (default 0; netlist drive: the .tran tmax if it has one) */
     double coupling_tol;       /* rad, netlist drives: largest predicted change of alpha per circuit step (1e-3) */
     double voltage_step;       /* V, netlist drives: largest predicted change of a fibre's voltage per step
                                   (0, the default: 0.5 % of the design's voltage) */
-    double t_end;              /* s (default ramp + hold + fall + 40 ms) */
+    double t_end;              /* s (default: ideal drive ramp + hold + fall + 40 ms; netlist drive the
+                                  netlist's .tran tstop) */
     char spice_options[128];   /* netlist drives: ngspice options, "reltol=1e-4 ..." (default "": ngspice's own) */
 
     /* [output] */
     char output_dir[HASEL_PATH_MAX]; /* default "out/<name>" relative to the working directory */
     int plots;                 /* enum hasel_plots (default png) */
+    int raw;                   /* netlist drives: write circuit.raw (on | off, default on) */
+    double csv_interval;       /* s, netlist drives: circuit.csv and fibre-*.csv rows at least this far
+                                  apart (0, the default: every accepted circuit point) */
 } hasel_scene;
 
 /* Reads and checks a scene. On error, err names file:line (or the file and the keys in conflict). */

@@ -64,7 +64,27 @@ typedef struct {
     double t_last;   /* last accepted time */
     double i_last;   /* the fibres' total current at t_last, A */
     double i2;       /* integral of its square, A^2 s */
+    double wall0;    /* s, monotonic clock at the start (progress) */
+    double progress_next; /* s, wall clock of the next progress report */
+    int progress_shown;
 } cosim_ctx;
+
+static double now_s(void);
+
+/* At most four reports a second, none in the first second: short runs stay quiet. */
+static void report_progress(cosim_ctx *c, double t)
+{
+    if (c->o->progress == NULL) return;
+    const double w = now_s();
+    if (w < c->progress_next) return;
+    if (c->progress_next == 0.0) {
+        c->progress_next = c->wall0 + 1.0;
+        if (w < c->progress_next) return;
+    }
+    c->progress_next = w + 0.25;
+    c->progress_shown = 1;
+    c->o->progress(c->o->progress_user, t, c->o->mech.t_end, 0);
+}
 
 /* The angle the circuit uses at t: the prescribed path, or the committed state's linear predictor. */
 static int circuit_alpha(const cosim_ctx *c, size_t i, double t, double *alpha, hasel_error *err)
@@ -326,6 +346,7 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
     sr->n++;
     c->t_last = t;
     r->npoints++;
+    report_progress(c, t);
     return HASEL_OK;
 }
 
@@ -501,6 +522,66 @@ static int load_circuit(cosim_ctx *c, hasel_error *err)
     return s;
 }
 
+/* The netlist's .meas results, from what ngspice printed after the transient ("Measurements for
+ * Transient Analysis", then "name = value ..." per measurement that succeeded; a failed one prints
+ * an error line instead). The shared library keeps no vector of them, so the printed line is the
+ * interface (docs/netlists.md). */
+static int collect_measurements(cosim_ctx *c, hasel_error *err)
+{
+    hasel_netlist_measure *cards = NULL;
+    size_t n = 0;
+    int s = hasel_netlist_measures(c->nl, &cards, &n, err);
+    if (s != HASEL_OK || n == 0) {
+        free(cards);
+        return s;
+    }
+    hasel_cosim_result *r = c->r;
+    r->measurements = calloc(n, sizeof *r->measurements);
+    if (r->measurements == NULL) {
+        free(cards);
+        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for %zu measurements", n);
+    }
+    r->nmeasurements = n;
+    for (size_t k = 0; k < n; ++k) {
+        snprintf(r->measurements[k].name, sizeof r->measurements[k].name, "%s", cards[k].name);
+        r->measurements[k].value = NAN;
+    }
+    const char *out = hasel_spice_output(c->spice);
+    const char *p = out != NULL ? strstr(out, "Measurements for") : NULL;
+    while (p != NULL && *p != '\0') {
+        const char *eol = strchr(p, '\n');
+        char line[256];
+        const size_t len = eol != NULL ? (size_t)(eol - p) : strlen(p);
+        snprintf(line, sizeof line, "%.*s", (int)(len < sizeof line ? len : sizeof line - 1), p);
+        p = eol != NULL ? eol + 1 : p + len;
+        char name[64];
+        double v;
+        if (strncmp(line, "stderr:", 7) == 0 || sscanf(line, "%63s = %lf", name, &v) != 2 || !isfinite(v)) continue;
+        for (size_t k = 0; k < n; ++k)
+            if (cards[k].transient && !r->measurements[k].ok && strcasecmp(r->measurements[k].name, name) == 0) {
+                r->measurements[k].value = v;
+                r->measurements[k].ok = 1;
+                break;
+            }
+    }
+    free(cards);
+    return HASEL_OK;
+}
+
+/* Without a t_end of its own the run takes the netlist's .tran (tstop, and tmax as the step cap). */
+static int netlist_timing(const hasel_netlist *nl, hasel_cosim_options *oo, hasel_error *err)
+{
+    if (oo->mech.t_end > 0.0) return HASEL_OK;
+    hasel_netlist_tran tr;
+    int s = hasel_netlist_tran_find(nl, &tr, err);
+    if (s != HASEL_OK) return s;
+    if (!tr.present)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: no .tran and no t_end: the run's length is unknown", nl->path);
+    oo->mech.t_end = tr.tstop;
+    if (!(oo->max_step > 0.0) && tr.has_tmax) oo->max_step = tr.tmax;
+    return HASEL_OK;
+}
+
 int hasel_cosim_run(const hasel_model *m, const char *netlist_path, const hasel_cosim_options *o,
                     hasel_cosim_result *r, hasel_error *err)
 {
@@ -508,11 +589,13 @@ int hasel_cosim_run(const hasel_model *m, const char *netlist_path, const hasel_
     cosim_ctx *c = calloc(1, sizeof *c);
     if (c == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the co-simulation");
     hasel_cosim_options oo = *o;
-    /* The default step cap: the audit's trapezoids and the coupling both want a fine grid. */
-    if (!(oo.max_step > 0.0)) oo.max_step = o->mech.t_end / 10000.0;
     c->o = &oo;
     c->r = r;
+    c->wall0 = t0;
     int s = hasel_netlist_read(netlist_path, &c->nl, err);
+    if (s == HASEL_OK) s = netlist_timing(c->nl, &oo, err);
+    /* The default step cap: the audit's trapezoids and the coupling both want a fine grid. */
+    if (!(oo.max_step > 0.0)) oo.max_step = oo.mech.t_end / 10000.0;
     if (s == HASEL_OK && o->policy_roots != NULL && !o->trust_netlist)
         s = hasel_netlist_policy_check(c->nl, NULL, o->policy_roots, err);
     if (s == HASEL_OK && c->nl->has_control && !o->trust_netlist)
@@ -525,10 +608,12 @@ int hasel_cosim_run(const hasel_model *m, const char *netlist_path, const hasel_
     if (s == HASEL_OK) s = load_circuit(c, err);
     if (s == HASEL_OK) {
         char analysis[96];
-        snprintf(analysis, sizeof analysis, "tran %.6g %.9g 0 %.6g", o->mech.t_end / 2000.0, o->mech.t_end,
+        snprintf(analysis, sizeof analysis, "tran %.6g %.9g 0 %.6g", oo.mech.t_end / 2000.0, oo.mech.t_end,
                  oo.max_step);
         const hasel_spice_callbacks cb = {cb_source, cb_sync, cb_accepted};
         s = hasel_spice_run(c->spice, analysis, &cb, c, err);
+        if (c->progress_shown) oo.progress(oo.progress_user, c->t_last, oo.mech.t_end, 1);
+        if (s == HASEL_OK) s = collect_measurements(c, err);
         hasel_spice_stats stats;
         hasel_spice_get_stats(c->spice, &stats);
         r->source_calls = stats.source_calls;

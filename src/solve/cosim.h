@@ -17,8 +17,16 @@
  * fibre i. Returns 0, or non-zero to stop the run. */
 typedef int (*hasel_cosim_path)(void *user, size_t fibre, double t, double *alpha, double *rate);
 
+/* Progress of a long co-simulation: simulated time t of t_end (s); done = 1 once, at the end (only
+ * if it was called before). Called from the accepted-point callback, once the run has taken more
+ * than a second of wall time and then at most four times a second, so that a terminal display
+ * costs nothing measurable. The caller decides whether to show anything (e.g. only on a terminal);
+ * the co-simulation itself never prints. */
+typedef void (*hasel_cosim_progress)(void *user, double t, double t_end, int done);
+
 typedef struct hasel_cosim_options {
-    hasel_transient_options mech; /* tolerances and t_end of the mechanics (samples unused) */
+    hasel_transient_options mech; /* tolerances and t_end of the mechanics (samples unused); t_end = 0:
+                                     the netlist's .tran tstop (its tmax then caps the step if max_step = 0) */
     double coupling_tol;          /* rad: largest predicted change of alpha over one circuit step */
     double max_step;              /* s: cap on the circuit step (0: t_end / 10000) */
     double voltage_step;          /* V: largest predicted change of a fibre's voltage per step (0: no cap) */
@@ -36,6 +44,8 @@ typedef struct hasel_cosim_options {
     const char *const *policy_roots; /* if set (and not trusted): the netlist object that is run is
                                         checked against these allowed folders first, so that no file
                                         swapped in after an earlier check can run (NULL-terminated) */
+    hasel_cosim_progress progress; /* if set: see hasel_cosim_progress */
+    void *progress_user;
 } hasel_cosim_options;
 
 /* A fibre's breakdown margins over the run (strength / field, > 1 is safe; 0 = unknown). */
@@ -85,7 +95,8 @@ typedef struct hasel_cosim_result {
     double rms_fibre_current;   /* A, RMS of the total current into the fibres */
     unsigned long source_calls, rejected;
     double wall_s;
-    size_t nmeasurements;             /* the netlist's .meas results, in netlist order */
+    size_t nmeasurements;             /* the netlist's .meas results, in netlist order (a .meas of another
+                                         analysis than tran is listed with ok = 0: haselsim runs a transient) */
     hasel_cosim_measure *measurements; /* malloc'ed, freed by hasel_cosim_free */
 } hasel_cosim_result;
 
