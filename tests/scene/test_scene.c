@@ -277,7 +277,7 @@ static void test_overrides_and_voltage(void **state)
     load_text("ov.ini", "[drive]\nramp = 0\nhold = 0\nfall = 0\n", &s);
     assert_close(s.t_end, 0.04, 1e-15, 0.0);
     /* The netlist drive's [solver] keys reach the scene as written. */
-    load_text("ov.ini", "[drive]\nkind = netlist\nnetlist = driver.cir\n[solver]\nvoltage_step = 20\nspice_options = reltol=1e-4\n",
+    load_text("ov.ini", "[drive]\nkind = netlist\nnetlist = driver.cir\n[solver]\nt_end = 1\nvoltage_step = 20\nspice_options = reltol=1e-4\n",
               &s);
     assert_true(s.voltage_step == 20.0);
     assert_string_equal(s.spice_options, "reltol=1e-4");
@@ -475,7 +475,7 @@ static void test_line_errors(void **state)
     expect_error("[effects]\nelliptic_precision = quad\n", HASEL_EINVAL, ":2:", "[effects] elliptic_precision = 'quad'",
                  "expected double, single or approx", NULL);
     expect_error("[scene]\nanalysis = sweep\n[sweep]\nparameter = width\n", HASEL_EINVAL, ":4:",
-                 "[sweep] parameter = 'width'", "load_force, voltage, mass, scale, rtol or max_step", NULL);
+                 "[sweep] parameter = 'width'", "load_force, voltage, mass, scale, rtol, max_step, netlist:NAME", NULL);
     expect_error("[scene]\nanalysis = sweep\n[sweep]\nrecord = peak\n", HASEL_EINVAL, ":4:", "[sweep] record = 'peak'",
                  NULL);
     expect_error("[output]\nplots = jpg\n", HASEL_EINVAL, ":2:", "[output] plots = 'jpg'", "expected none, png or svg",
@@ -567,7 +567,7 @@ static void test_consistency_errors(void **state)
     expect_error("[drive]\nkind = netlist\n", HASEL_EINVAL, "[drive] kind = netlist needs [drive] netlist", NULL);
     expect_error("[scene]\nanalysis = sweep\n[drive]\nkind = netlist\nnetlist = driver.cir\n[sweep]\nparameter = "
                  "load_force\nvalues = 0, 1\n",
-                 HASEL_EINVAL, "[drive] kind = netlist runs as analysis = transient", NULL);
+                 HASEL_EINVAL, "a netlist drive sweeps its own parameters (parameter = netlist:NAME", NULL);
     expect_error("[drive]\nkind = netlist\nnetlist = driver.cir\nseries_resistance = 1k\n", HASEL_EINVAL,
                  "series_resistance is for kind = ideal", NULL);
     /* ngspice options: netlist drives only, option assignments only (solve/cosim.h). */
@@ -689,7 +689,7 @@ static void test_severity_and_muscle(void **state)
     expect_error("[scene]\nanalysis = muscle\n[muscle]\nreference = nowhere.ini\n", HASEL_ENOENT, "bad-scene.ini:4:",
                  "[muscle] reference", NULL);
     hasel_scene *sn = malloc(sizeof *sn);
-    load_text("muscle-net.ini", "[scene]\nanalysis = muscle\n[drive]\nkind = netlist\nnetlist = x.cir\n[muscle]\ncircuit_time = 50m\n",
+    load_text("muscle-net.ini", "[scene]\nanalysis = muscle\n[drive]\nkind = netlist\nnetlist = x.cir\n[solver]\nt_end = 60m\n[muscle]\ncircuit_time = 50m\n",
               sn);
     assert_true(sn->drive_kind == HASEL_DRIVE_NETLIST && sn->circuit_time == 50e-3);
     free(sn);

@@ -1,0 +1,162 @@
+#!/usr/bin/env bash
+# SPICE conventions of a netlist drive through the CLI (docs/netlists.md, "What haselsim reads"):
+# `.tran` sets the run's length and step cap, `.meas` results reach summary.json (checked against
+# the closed form of an RC charge), `[drive] parameters` finds .param cards in includes and .lib
+# sections and honours `*@range`, keys that have no effect with the drive are refused, `[output]
+# raw` and `csv_interval`, a sweep over a netlist parameter (charge time and energies against the
+# closed forms of a capacitor charged through a resistor), and the progress line on a terminal.
+# Usage: test_conventions.sh HASELSIM_BINARY SOURCE_DIR
+set -u
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+bin=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work" || exit 1
+# shellcheck source=tests/cli/lib.sh
+. "$here/lib.sh"
+
+# check DESCRIPTION COMMAND...: passes when the command succeeds.
+check() {
+  local what=$1
+  shift
+  if "$@"; then ok; else bad "$what"; fi
+}
+# The number of a key in summary.json (cJSON prints "key": value, one per line).
+json_num() { sed -n "s/^[[:space:]]*\"$1\":[[:space:]]*\\([^,]*\\),\\{0,1\\}$/\\1/p" "$2" | head -1; }
+# near GOT WANT REL: |got - want| <= rel |want|
+near() { awk -v g="$1" -v w="$2" -v r="$3" 'BEGIN { d = g - w; if (d < 0) d = -d; a = w < 0 ? -w : w; exit !(g != "" && d <= r * a) }'; }
+
+mkdir -p lib
+# An RC branch (the closed form) beside a fibre on its own source. Parameters sit in an include and
+# in a .lib section, as in a vendor library.
+cat >rc.cir <<'EOF'
+* RC charge beside a fibre
+.include hasel_fibre_standin.lib
+.include lib/params.lib
+.lib lib/models.lib typ
+V1 a 0 PWL(0 0 1n 10)
+R1 a b {rch}
+C1 b 0 {cch}
+Vf fs 0 PWL(0 0 1n 100)
+Rf fs fp {rdis}
+X1 fp 0 hasel_fibre
+.tran 1u 5m 0 2u
+.meas tran vb FIND v(b) AT=1m
+.meas tran tau WHEN v(b)=6.321205588 CROSS=1
+.measure tran late FIND v(b) AT=10m
+.end
+EOF
+cat >lib/params.lib <<'EOF'
+* parameters of the charge stage
+*@range rch 1k 10meg
+.param rch=1k
+EOF
+cat >lib/models.lib <<'EOF'
+.lib typ
+.param cch=1u rdis=1meg
+.endl typ
+.lib slow
+.param cslow=2u
+.endl slow
+EOF
+scene() { # scene NAME [DRIVE_LINES [TAIL_LINES]]: a netlist scene of rc.cir (lines with \n escapes)
+  printf '[drive]\nkind = netlist\nnetlist = rc.cir\n%b[load]\nforce = 1\nmass = 10m\n[output]\nplots = none\n%b' \
+    "${2:-}" "${3:-}" >"$1.ini"
+}
+
+# .meas: v(b) at 1 ms is 10 (1 - 1/e) for R C = 1 ms; it crosses that value at t = R C; the third
+# is out of the run (5 ms) and gives null with one warning line.
+scene meas
+expect 0 "\.meas late gave no value" -- run meas.ini --out meas --quiet
+vb=$(json_num vb meas/summary.json)
+check "meas: vb = $vb, want 6.3212056 (10 (1 - 1/e))" near "$vb" 6.32120559 1e-5
+check "meas: tau = $(json_num tau meas/summary.json), want 1e-3 (R C)" near "$(json_num tau meas/summary.json)" 1e-3 1e-4
+check "meas: late is not null" grep -q '"late":[[:space:]]*null' meas/summary.json
+expect 0 "\.meas late gave no value" -- run meas.ini --out meas
+check "meas in the text summary" grep -q '\.meas vb *6\.3212' out.txt
+
+# .tran: the run ends at tstop (5 ms) with steps no longer than tmax (2 us); the scene's t_end wins.
+last=$(tail -1 meas/circuit.csv | cut -d, -f1)
+check ".tran: the run ends at $last, want 0.005" near "$last" 0.005 1e-9
+check ".tran: a step longer than tmax" awk -F, 'NR > 2 && $1 - t > 2e-6 * (1 + 1e-6) { exit 1 } { t = $1 }' meas/circuit.csv
+scene tend '' '[solver]\nt_end = 2m\n'
+expect 0 "\.meas late" -- run tend.ini --out tend --quiet
+check "t_end wins over .tran" near "$(tail -1 tend/circuit.csv | cut -d, -f1)" 0.002 1e-9
+grep -v '^\.tran' rc.cir >notran.cir
+printf '[drive]\nkind = netlist\nnetlist = notran.cir\n' >notran.ini
+expect 2 "notran.ini:3: \[drive\] netlist (\./)?notran.cir has no \.tran: give \[solver\] t_end" -- run notran.ini --out x
+sed 's/^\.tran .*/.tran 1u 5m 1m/' rc.cir >tstart.cir
+printf '[drive]\nkind = netlist\nnetlist = tstart.cir\n' >tstart.ini
+expect 2 "tstart.cir:11: \.tran tstart = 0.001 s: haselsim needs every point from t = 0" -- run tstart.ini --out x
+sed 's/^\.tran .*/.tran 1u {tend}/' rc.cir >texpr.cir
+printf '[drive]\nkind = netlist\nnetlist = texpr.cir\n' >texpr.ini
+expect 2 "texpr.cir:11: \.tran tstop .*give \[solver\] t_end" -- run texpr.ini --out x
+
+# Parameters: found in the include (rch) and the selected .lib section; the override takes effect
+# (v(b) at 1 ms = 10 (1 - exp(-1/2)) for R = 2k), within the declared range, once, and only for a
+# .param the deck defines (cslow sits in a section the netlist does not select).
+scene p2k 'parameters = rch=2k\n'
+expect 0 "\.meas late" -- run p2k.ini --out p2k --quiet
+check "override: vb = $(json_num vb p2k/summary.json), want 3.9346934" near "$(json_num vb p2k/summary.json)" 3.93469340 1e-5
+for bad in 'rch=-100k' 'rch=1e9'; do
+  sed "s/rch=2k/$bad/" p2k.ini >pbad.ini
+  expect 2 "outside the range \[1000, 1e\+07\] the netlist declares \(.*lib/params.lib:2\)" -- run pbad.ini --out x
+done
+sed "s/rch=2k/rch=2k rch=3k/" p2k.ini >pbad.ini
+expect 2 "\[drive\] parameters: 'rch' is given twice" -- run pbad.ini --out x
+sed "s/rch=2k/cslow=1u/" p2k.ini >pbad.ini
+expect 2 "no \.param cslow to override" -- run pbad.ini --out x
+
+# Keys that have no effect with the drive are refused, naming where the value belongs.
+scene k1 'ramp = 10m\n'
+expect 2 "k1.ini:[0-9]+: \[drive\] ramp has no effect with \[drive\] kind = netlist: the netlist's sources set the timing" -- run k1.ini --out x
+printf '[fibre]\nstray_capacitance = 1p\n[drive]\nkind = netlist\nnetlist = rc.cir\n' >k2.ini
+expect 2 "k2.ini:2: \[fibre\] stray_capacitance has no effect with \[drive\] kind = netlist: put a capacitor" -- run k2.ini --out x
+printf '[solver]\ncoupling_tol = 1m\n' >k3.ini
+expect 2 "k3.ini:2: \[solver\] coupling_tol has no effect with \[drive\] kind = ideal" -- run k3.ini --out x
+printf '[output]\nraw = off\n' >k4.ini
+expect 2 "k4.ini:2: \[output\] raw has no effect with \[drive\] kind = ideal" -- run k4.ini --out x
+
+# [output] raw and csv_interval.
+check "raw by default" test -s meas/circuit.raw
+scene raw '' 'raw = off\ncsv_interval = 100u\n'
+expect 0 "\.meas late" -- run raw.ini --out raw --quiet
+check "raw = off wrote circuit.raw" test ! -e raw/circuit.raw
+check "csv_interval: rows closer than 100 us" awk -F, 'NR > 2 && $1 - t < 1e-4 * (1 - 1e-9) && $1 < 0.005 { exit 1 } NR > 1 { t = $1 }' raw/circuit.csv
+rows=$(($(wc -l <raw/circuit.csv) - 1))
+check "csv_interval: $rows rows, want 51 or 52" test "$rows" -ge 51 -a "$rows" -le 52
+check "csv_interval: fibre CSV not thinned" test "$(($(wc -l <raw/fibre-X1.csv) - 1))" -le 52
+
+# A sweep of the fibre's charge resistor: the fibre stays at rest under its 1 N load at 100 V, so it
+# is a capacitor C0 (the quasi-static model's capacitance at rest) charged from a step through R:
+# 90 % at R C0 ln 10, supply C0 V^2, half of it lost in R.
+c0=$("$bin" curve --points 2 | awk -F, 'NR == 2 { print $5 }')
+printf '* a fibre charged from a step\n.include hasel_fibre_standin.lib\n.param rdis=1meg\nVf fs 0 PWL(0 0 1n 100)\nRf fs fp {rdis}\nX1 fp 0 hasel_fibre\n.tran 1u 1m\n.end\n' >fibre.cir
+printf '[scene]\nanalysis = sweep\n[drive]\nkind = netlist\nnetlist = fibre.cir\n[sweep]\nparameter = netlist:rdis\nvalues = 1meg, 2meg\n[load]\nforce = 1\nmass = 10m\n[solver]\nt_end = 1m\n[output]\nplots = png\n' >sweep.ini
+expect 0 "" -- run sweep.ini --out sweep --quiet
+check "sweep: header" grep -q '^netlist_rdis,stroke,supply_J,driver_losses_J,fibre_losses_J,min_margin_film,min_margin_liquid,min_margin_air,charge_time_s' sweep/sweep.csv
+check "sweep: figure" test -s sweep/sweep.png
+for k in 2 3; do
+  row=$(sed -n "${k}p" sweep/sweep.csv)
+  r=$(echo "$row" | cut -d, -f1)
+  t90=$(awk -v r="$r" -v c="$c0" 'BEGIN { print r * c * log(10) }')
+  check "sweep: charge time $(echo "$row" | cut -d, -f9) at R = $r, want $t90" near "$(echo "$row" | cut -d, -f9)" "$t90" 0.01
+  check "sweep: supply at R = $r" near "$(echo "$row" | cut -d, -f3)" "$(awk -v c="$c0" 'BEGIN { print c * 100 * 100 }')" 0.01
+  check "sweep: driver losses at R = $r" near "$(echo "$row" | cut -d, -f4)" "$(awk -v c="$c0" 'BEGIN { print c * 100 * 100 / 2 }')" 0.01
+done
+sed 's/netlist:rdis/load_force/' sweep.ini >sbad.ini
+expect 2 "\[sweep\] parameter = load_force with \[drive\] kind = netlist" -- run sbad.ini --out x
+sed 's/netlist:rdis/netlist:r-dis/' sweep.ini >sbad.ini
+expect 2 "NAME in netlist:NAME is a \.param name" -- run sbad.ini --out x
+
+# Progress: on a terminal for a run of more than a second, never when piped or with --quiet.
+scene slow '' '[solver]\nmax_step = 0.25u\n'
+script -qec "$bin run slow.ini --out slow" /dev/null >tty.txt 2>&1
+check "no progress line on a terminal" grep -q 'circuit [0-9.]* / 5 ms' tty.txt
+script -qec "$bin run slow.ini --out slow --quiet" /dev/null >tty.txt 2>&1
+check "a progress line with --quiet" bash -c '! grep -q "circuit [0-9.]* / 5 ms" tty.txt'
+"$bin" run slow.ini --out slow >/dev/null 2>piped.txt
+check "a progress line when piped" bash -c '! grep -q "circuit [0-9.]* /" piped.txt'
+
+echo "conventions: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
