@@ -12,7 +12,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "../units.h"
 
@@ -86,10 +88,16 @@ static char *read_lines(const char *path, char ***lines, size_t *n)
 {
     *lines = NULL;
     *n = 0;
+    /* Opened without blocking and checked on the descriptor: a FIFO swapped in after a check by
+     * name must not hang the read. */
+    const int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) return NULL;
     struct stat st;
-    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size > (off_t)DECK_FILE_MAX) return NULL;
-    FILE *f = fopen(path, "rb");
-    if (f == NULL) return NULL;
+    FILE *f = NULL;
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size > (off_t)DECK_FILE_MAX || (f = fdopen(fd, "rb")) == NULL) {
+        close(fd);
+        return NULL;
+    }
     char *text = malloc((size_t)st.st_size + 1);
     size_t len = text != NULL ? fread(text, 1, (size_t)st.st_size, f) : 0;
     fclose(f);
