@@ -94,7 +94,7 @@ awk -F, 'NR > 1 { if ($3 < 0.68 || $3 > 0.72) out++; if (NR == 2 || $4 < lo) lo 
 # to the candidate's voltage). A peak-current limit only the circuit shows makes the final best,
 # run through the circuit too, infeasible.
 circuit() {
-  printf '[scene]\nname = %s\nanalysis = optimize\n[fibre]\ndesign = %s/models/designs/paper-optimum.ini\n[drive]\nkind = netlist\nnetlist = %s/netlists/ideal-ramp.cir\n[load]\nforce = 1\nmass = 10m\n[solver]\nt_end = 120m\n[output]\nplots = none\n[optimize]\nmu = 3\nlambda = 2\ngenerations = 1\ncircuit_top_k = 1\n%b' \
+  printf '[scene]\nname = %s\nanalysis = optimize\n[fibre]\ndesign = %s/models/designs/paper-optimum.ini\n[drive]\nkind = netlist\nnetlist = %s/netlists/ideal-ramp.cir\n[load]\nforce = 1\nmass = 10m\n[output]\nplots = none\n[optimize]\nmu = 3\nlambda = 2\ngenerations = 1\ncircuit_top_k = 1\n%b' \
     "$1" "$src" "$src" "$2" >"$1.ini"
 }
 circuit circ 'circuit_voltage_param = vmax\n'
