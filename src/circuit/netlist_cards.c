@@ -263,7 +263,7 @@ static int deck_walk(const hasel_netlist *nl, card_fn fn, void *user, hasel_erro
     return s;
 }
 
-/* The n-th whitespace-separated word of text into out (0-based); 0 if there is none. */
+/* The n-th whitespace-separated word of text into out (0-based, cut to size - 1); 0 if there is none. */
 static int word_at(const char *text, size_t n, char *out, size_t size)
 {
     const char *p = text;
@@ -272,9 +272,9 @@ static int word_at(const char *text, size_t n, char *out, size_t size)
         if (*p == '\0') return 0;
         const char *e = p;
         while (*e != '\0' && !isspace((unsigned char)*e)) ++e;
-        if (k == n) {
-            const size_t len = (size_t)(e - p);
-            if (len >= size) return 0;
+        if (k == n) { /* a word longer than out is cut: callers compare short words */
+            size_t len = (size_t)(e - p);
+            if (len >= size) len = size - 1;
             memcpy(out, p, len);
             out[len] = '\0';
             return 1;
@@ -314,9 +314,12 @@ static int tran_card(void *user, const card *c, hasel_error *err)
     double *dest[] = {&t->tstep, &t->tstop, &t->tstart, &t->tmax};
     size_t k = 0;
     for (; k < 4; ++k) {
-        char tok[64];
+        char tok[256];
         if (!word_at(c->text, k + 1, tok, sizeof tok)) break;
         if (strcasecmp(tok, "uic") == 0) break;
+        if (strlen(tok) >= sizeof tok - 1)
+            return hasel_error_set(err, HASEL_EPARSE, "%s:%u: .tran %s: longer than %zu characters", c->file, c->line,
+                                   what[k], sizeof tok - 2);
         int s = tran_value(c, what[k], tok, dest[k], err);
         if (s != HASEL_OK) return s;
     }
@@ -356,6 +359,25 @@ static int meas_card(void *user, const card *c, hasel_error *err)
     if (strcasecmp(word, ".meas") != 0 && strcasecmp(word, ".measure") != 0) return HASEL_OK;
     if (!word_at(c->text, 1, kind, sizeof kind) || !word_at(c->text, 2, name, sizeof name))
         return hasel_error_set(err, HASEL_EPARSE, "%s:%u: %s needs an analysis and a name", c->file, c->line, word);
+    /* Truncated cards that crash ngspice 39 inside the measurement (SIGSEGV, checked): no function
+     * after the name, FIND with neither AT nor WHEN, WHEN with no condition. */
+    char tok[64], fn[64] = "";
+    size_t ntok = 0;
+    int at = 0, when_last = 0;
+    while (word_at(c->text, ntok, tok, sizeof tok)) {
+        if (ntok == 3) snprintf(fn, sizeof fn, "%s", tok);
+        if (ntok > 3 && strncasecmp(tok, "at", 2) == 0 && (tok[2] == '\0' || tok[2] == '=')) at = 1;
+        when_last = strcasecmp(tok, "when") == 0;
+        if (ntok > 3 && when_last) at = 1;
+        ++ntok;
+    }
+    const char *bad = ntok < 4                             ? "nothing to measure after the name"
+                      : when_last                           ? "WHEN without a condition"
+                      : strcasecmp(fn, "find") == 0 && !at ? "FIND without AT= or WHEN"
+                                                            : NULL;
+    if (bad != NULL)
+        return hasel_error_set(err, HASEL_EPARSE, "%s:%u: %s %s: %s (ngspice 39 crashes on such a card)", c->file, c->line,
+                               word, name, bad);
     if (l->n == l->cap) {
         const size_t cap = l->cap ? 2 * l->cap : 16;
         hasel_netlist_measure *g = realloc(l->m, cap * sizeof *g);

@@ -607,7 +607,10 @@ static int netlist_timing(scene_file *f, const char *path, hasel_error *err)
     if (rc == HASEL_OK) rc = hasel_netlist_tran_find(nl, &tr, err);
     hasel_netlist_free(nl);
     /* With t_end given only a tmax is looked for: a netlist that cannot be read is the run's error. */
-    if (rc == HASEL_ENOENT && t_end) return HASEL_OK;
+    if (rc == HASEL_ENOENT && t_end) {
+        hasel_error_clear(err);
+        return HASEL_OK;
+    }
     if (rc != HASEL_OK) {
         hasel_error_prefix(err, "%s: [drive] netlist", at(f, path, "drive", "netlist", NULL, NULL).text);
         return rc;

@@ -498,6 +498,11 @@ static int load_circuit(cosim_ctx *c, hasel_error *err)
     size_t np = 0;
     char options[SPICE_OPTIONS_LINE] = "";
     int s = c->o->spice_options != NULL ? spice_options_line(c->o->spice_options, options, sizeof options, err) : HASEL_OK;
+    /* The .meas cards are checked before ngspice sees them: some truncated ones crash it. */
+    hasel_netlist_measure *cards = NULL;
+    size_t ncards = 0;
+    if (s == HASEL_OK) s = hasel_netlist_measures(c->nl, &cards, &ncards, err);
+    free(cards);
     if (s == HASEL_OK && c->o->params != NULL) s = hasel_netlist_params_lines(c->nl, c->o->params, &params, &np, err);
     if (s != HASEL_OK) return s;
     /* Later .param and .options lines win in ngspice: the overrides go last, before .end. */

@@ -95,12 +95,14 @@ static void test_tran(void **state)
 
     write_file("two.cir", "* t\nX1 a 0 hasel_fibre\n.tran 1u 1m\n.tran 1u 2m\n.end\n");
     nl = read_netlist("two.cir");
+    hasel_error_clear(&err);
     assert_int_equal(hasel_netlist_tran_find(nl, &t, &err), HASEL_EINVAL);
     assert_non_null(strstr(err.message, "two.cir:4: a second .tran"));
     hasel_netlist_free(nl);
 
     write_file("expr.cir", "* t\nX1 a 0 hasel_fibre\n.tran 1u {tend}\n.end\n");
     nl = read_netlist("expr.cir");
+    hasel_error_clear(&err);
     assert_int_not_equal(hasel_netlist_tran_find(nl, &t, &err), HASEL_OK);
     assert_non_null(strstr(err.message, "expr.cir:3: .tran tstop"));
     hasel_netlist_free(nl);
@@ -119,6 +121,30 @@ static void test_measures(void **state)
     assert_true(m[0].transient);
     assert_string_equal(m[1].name, "gain");
     assert_false(m[1].transient);
+    free(m);
+    hasel_netlist_free(nl);
+
+    /* Truncated cards that crash ngspice 39 are refused with their line. */
+    static const char *const bad[][2] = {{".meas tran vx", "nothing to measure"},
+                                         {".meas tran vx FIND v(a)", "FIND without AT= or WHEN"},
+                                         {".meas tran vx FIND v(a) WHEN", "WHEN without a condition"}};
+    for (size_t k = 0; k < 3; ++k) {
+        char text[256];
+        snprintf(text, sizeof text, "* t\nX1 a 0 hasel_fibre\n%s\n.end\n", bad[k][0]);
+        write_file("expr.cir", text);
+        nl = read_netlist("expr.cir");
+        hasel_error_clear(&err);
+        assert_int_equal(hasel_netlist_measures(nl, &m, &n, &err), HASEL_EPARSE);
+        assert_null(m);
+        assert_non_null(strstr(err.message, "expr.cir:3: .meas vx"));
+        if (strstr(err.message, bad[k][1]) == NULL) print_error("%s\n", err.message);
+        assert_non_null(strstr(err.message, bad[k][1]));
+        hasel_netlist_free(nl);
+    }
+    write_file("expr.cir", "* t\nX1 a 0 hasel_fibre\n.meas tran vx FIND v(a) WHEN v(a) = 1\n.end\n");
+    nl = read_netlist("expr.cir");
+    hasel_error_clear(&err);
+    assert_int_equal(hasel_netlist_measures(nl, &m, &n, &err), HASEL_OK);
     free(m);
     hasel_netlist_free(nl);
 }

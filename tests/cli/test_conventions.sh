@@ -75,6 +75,11 @@ check "meas: late is not null" grep -q '"late":[[:space:]]*null' meas/summary.js
 expect 0 "\.meas late gave no value" -- run meas.ini --out meas
 check "meas in the text summary" grep -q '\.meas vb *6\.3212' out.txt
 
+# A truncated .meas card (it would crash ngspice 39) is refused before ngspice sees it.
+sed 's/^\.measure tran late.*/.meas tran late FIND v(b)/' rc.cir >trunc.cir
+sed 's/rc.cir/trunc.cir/' meas.ini >trunc.ini
+expect 2 "trunc.cir:14: \.meas late: FIND without AT= or WHEN" -- run trunc.ini --out x
+
 # .tran: the run ends at tstop (5 ms) with steps no longer than tmax (2 us); the scene's t_end wins.
 last=$(tail -1 meas/circuit.csv | cut -d, -f1)
 check ".tran: the run ends at $last, want 0.005" near "$last" 0.005 1e-9
