@@ -74,6 +74,7 @@ int hasel_netlist_params_lines(const hasel_netlist *nl, const char *params, char
  * cannot be read without ngspice), a second .tran, or tstart > 0 (the mechanics start at 0). */
 typedef struct hasel_netlist_tran {
     int present, has_tmax;
+    int uic;                           /* `uic`: start from the initial conditions, no operating point */
     double tstep, tstop, tstart, tmax; /* s */
     char file[256];
     unsigned line;

@@ -325,6 +325,8 @@ static int tran_card(void *user, const card *c, hasel_error *err)
     }
     if (k < 2) return hasel_error_set(err, HASEL_EPARSE, "%s:%u: .tran needs tstep and tstop", c->file, c->line);
     t->has_tmax = k == 4;
+    char tok[16];
+    t->uic = word_at(c->text, k + 1, tok, sizeof tok) && strcasecmp(tok, "uic") == 0;
     if (!(t->tstop > 0.0) || !(t->tstep > 0.0))
         return hasel_error_set(err, HASEL_ERANGE, "%s:%u: .tran tstep and tstop must be > 0", c->file, c->line);
     if (t->tstart > 0.0)

@@ -573,13 +573,22 @@ static int collect_measurements(cosim_ctx *c, hasel_error *err)
     return HASEL_OK;
 }
 
-/* Without a t_end of its own the run takes the netlist's .tran (tstop, and tmax as the step cap). */
-static int netlist_timing(const hasel_netlist *nl, hasel_cosim_options *oo, hasel_error *err)
+/* Without a t_end of its own the run takes the netlist's .tran (tstop, and tmax as the step cap);
+ * its `uic` always carries over. A .tran haselsim cannot read matters only where it is needed. */
+static int netlist_timing(const hasel_netlist *nl, hasel_cosim_options *oo, int *uic, hasel_error *err)
 {
-    if (oo->mech.t_end > 0.0) return HASEL_OK;
     hasel_netlist_tran tr;
     int s = hasel_netlist_tran_find(nl, &tr, err);
+    *uic = s == HASEL_OK && tr.present && tr.uic;
+    if (s != HASEL_OK && oo->mech.t_end > 0.0 && oo->max_step > 0.0) {
+        hasel_error_clear(err);
+        return HASEL_OK;
+    }
     if (s != HASEL_OK) return s;
+    if (oo->mech.t_end > 0.0) {
+        if (!(oo->max_step > 0.0) && tr.present && tr.has_tmax) oo->max_step = tr.tmax;
+        return HASEL_OK;
+    }
     if (!tr.present)
         return hasel_error_set(err, HASEL_EINVAL, "%s: no .tran and no t_end: the run's length is unknown", nl->path);
     oo->mech.t_end = tr.tstop;
@@ -598,7 +607,8 @@ int hasel_cosim_run(const hasel_model *m, const char *netlist_path, const hasel_
     c->r = r;
     c->wall0 = t0;
     int s = hasel_netlist_read(netlist_path, &c->nl, err);
-    if (s == HASEL_OK) s = netlist_timing(c->nl, &oo, err);
+    int uic = 0;
+    if (s == HASEL_OK) s = netlist_timing(c->nl, &oo, &uic, err);
     /* The default step cap: the audit's trapezoids and the coupling both want a fine grid. */
     if (!(oo.max_step > 0.0)) oo.max_step = oo.mech.t_end / 10000.0;
     if (s == HASEL_OK && o->policy_roots != NULL && !o->trust_netlist)
@@ -613,8 +623,8 @@ int hasel_cosim_run(const hasel_model *m, const char *netlist_path, const hasel_
     if (s == HASEL_OK) s = load_circuit(c, err);
     if (s == HASEL_OK) {
         char analysis[96];
-        snprintf(analysis, sizeof analysis, "tran %.6g %.9g 0 %.6g", oo.mech.t_end / 2000.0, oo.mech.t_end,
-                 oo.max_step);
+        snprintf(analysis, sizeof analysis, "tran %.6g %.9g 0 %.6g%s", oo.mech.t_end / 2000.0, oo.mech.t_end,
+                 oo.max_step, uic ? " uic" : "");
         const hasel_spice_callbacks cb = {cb_source, cb_sync, cb_accepted};
         s = hasel_spice_run(c->spice, analysis, &cb, c, err);
         if (c->progress_shown) oo.progress(oo.progress_user, c->t_last, oo.mech.t_end, 1);

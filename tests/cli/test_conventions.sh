@@ -97,6 +97,13 @@ sed 's/^\.tran .*/.tran 1u {tend}/' rc.cir >texpr.cir
 printf '[drive]\nkind = netlist\nnetlist = texpr.cir\n' >texpr.ini
 expect 2 "texpr.cir:11: \.tran tstop .*give \[solver\] t_end" -- run texpr.ini --out x
 
+# .tran uic carries over: C1 starts from its ic = 5 V instead of the operating point (0 V), so
+# v(b) at 1 ms is 10 - 5/e.
+sed -e 's/^\.tran .*/.tran 1u 5m 0 2u uic/' -e 's/^C1 b 0 {cch}/C1 b 0 {cch} ic=5/' rc.cir >uic.cir
+sed 's/rc.cir/uic.cir/' meas.ini >uic.ini
+expect 0 "\.meas late" -- run uic.ini --out uic --quiet
+check "uic: vb = $(json_num vb uic/summary.json), want 8.1606028 (10 - 5/e)" near "$(json_num vb uic/summary.json)" 8.16060279 1e-5
+
 # Parameters: found in the include (rch) and the selected .lib section; the override takes effect
 # (v(b) at 1 ms = 10 (1 - exp(-1/2)) for R = 2k), within the declared range, once, and only for a
 # .param the deck defines (cslow sits in a section the netlist does not select).
