@@ -82,6 +82,33 @@ static void test_range(void **state)
     assert_int_equal(hasel_units_parse_range("2", "t", 0.0, 0, 1.0, &x, &err), HASEL_ERANGE);
 }
 
+/* Figures pick the prefix that puts the largest value in [1, 1000): 0.25 A is 250 mA, never
+ * "250000 uA"; text reads back through the parser to the same number. */
+static void test_prefix_and_format(void **state)
+{
+    (void)state;
+    static const struct { double x; const char *prefix; double scale; } cases[] = {
+        {0.25, "m", 1e3}, {86.0, "", 1.0}, {1e-4, "u", 1e6}, {7600.0, "k", 1e-3}, {999.0, "", 1.0},
+        {1000.0, "k", 1e-3}, {-2.5e-12, "p", 1e12}, {0.0, "", 1.0}, {NAN, "", 1.0}, {1e-18, "f", 1e15}};
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        double scale = 0.0;
+        assert_string_equal(hasel_units_prefix(cases[i].x, &scale), cases[i].prefix);
+        assert_close(scale, cases[i].scale, 1e-15, 0.0);
+    }
+    static const double back[] = {7.99211e3, 2.165e-6, 1.2e6, 48.338e-3, -8.12196e3, 6.321204};
+    for (size_t i = 0; i < sizeof back / sizeof back[0]; ++i) {
+        char text[32];
+        hasel_units_format(back[i], text, sizeof text);
+        double v = 0.0;
+        hasel_error err = {0};
+        assert_int_equal(hasel_units_parse(text, "x", &v, &err), HASEL_OK);
+        assert_close(v, back[i], 1e-6, 0.0);
+    }
+    char text[32];
+    hasel_units_format(1.2e6, text, sizeof text);
+    assert_string_equal(text, "1.2meg"); /* SPICE's mega, not its milli */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -89,6 +116,7 @@ int main(void)
         cmocka_unit_test(test_units_ignored),
         cmocka_unit_test(test_refused),
         cmocka_unit_test(test_range),
+        cmocka_unit_test(test_prefix_and_format),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
