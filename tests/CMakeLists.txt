@@ -37,6 +37,7 @@ set_tests_properties(test_ngspice_bridge PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 hasel_add_test(test_netlist circuit/test_netlist.c)
 hasel_add_test(test_netlist_policy circuit/test_netlist_policy.c)
+hasel_add_test(test_netlist_cards circuit/test_netlist_cards.c)
 hasel_add_test(test_transient solve/test_transient.c)
 hasel_add_test(test_cosim_circuit solve/test_cosim_circuit.c)
 set_tests_properties(test_cosim_circuit PROPERTIES
@@ -83,6 +84,12 @@ endif()
 
 add_test(NAME cli_outdir COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_outdir.sh $<TARGET_FILE:haselsim_cli>
   ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# SPICE conventions of netlist drives through the CLI (.tran, .meas, parameters, refused keys, sweeps).
+add_test(NAME cli_conventions COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_conventions.sh $<TARGET_FILE:haselsim_cli>
+  ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_conventions PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 
 # Fuzz harnesses: replayed on their seeds and saved crashes in every build, fuzzed with HASEL_FUZZ.
 add_subdirectory(fuzz)

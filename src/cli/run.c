@@ -2,6 +2,7 @@
  * output folder. Only what the scene's analysis needs runs: a curve never starts an integrator. */
 #include <errno.h>
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,6 +31,7 @@
 #include "../report/sweep_report.h"
 #include "../scene/scene.h"
 #include "../solve/cosim.h"
+#include "../units.h"
 #include "cli.h"
 #include "../units.h"
 
@@ -41,9 +43,11 @@ static const char run_usage[] =
     "(default: the scene's [output] dir):\n"
     "  curve      curve.csv, summary.json, curve.png\n"
     "  transient  timeseries.csv, summary.json, waveforms.png, energy.png\n"
-    "             with [drive] kind = netlist also circuit.csv, circuit.raw (ngspice raw),\n"
-    "             fibre-<instance>.csv and the electrical audit in summary.json\n"
-    "  sweep      sweep.csv, summary.json, sweep.png (progress on a terminal)\n"
+    "             with [drive] kind = netlist also circuit.csv, circuit.raw (ngspice raw;\n"
+    "             none with [output] raw = off), fibre-<instance>.csv, the electrical audit and\n"
+    "             the netlist's .meas results in summary.json (progress on a terminal)\n"
+    "  sweep      sweep.csv, summary.json, sweep.png (progress on a terminal); with a netlist\n"
+    "             drive over one of its parameters ([sweep] parameter = netlist:NAME)\n"
     "  severity   severity.json, severity.md, stiffness.png (exit 0 whatever the verdicts)\n"
     "  muscle     force_length.csv, fibres.csv, summary.json, force-length.png, spread.png\n"
     "  optimize   best-design.ini, history.csv, population-{initial,final}.csv, summary.json,\n"
@@ -270,23 +274,69 @@ static void netlist_roots(const hasel_scene *sc, const run_args *a, char *scene_
 /* A netlist drive: the circuit in ngspice, each fibre's mechanics in lock-step (solve/cosim.c). */
 static int circuit_csv(FILE *fp, const void *a, const void *b, hasel_error *err)
 {
-    (void)b;
-    return hasel_report_cosim_csv(fp, a, err);
+    return hasel_report_cosim_csv(fp, a, *(const double *)b, err);
+}
+
+/* A fibre's samples at least interval apart (the first and the last always), for its CSV: the
+ * rows are solved points, not interpolated ones. thin->samples is malloc'ed (NULL: r itself). */
+static int thin_samples(const hasel_transient_result *r, double interval, hasel_transient_result *thin, hasel_error *err)
+{
+    *thin = *r;
+    thin->samples = NULL;
+    if (!(interval > 0.0) || r->n < 3) return HASEL_OK;
+    thin->samples = malloc(r->n * sizeof *thin->samples);
+    if (thin->samples == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    size_t n = 0;
+    double next = -HUGE_VAL;
+    for (size_t k = 0; k < r->n; ++k)
+        if (r->samples[k].time >= next || k + 1 == r->n) {
+            thin->samples[n++] = r->samples[k];
+            next = r->samples[k].time + interval;
+        }
+    thin->n = n;
+    return HASEL_OK;
+}
+
+/* The CLI's display of a long co-simulation: simulated time over the run's end on one line. */
+static void cosim_progress(void *user, double t, double t_end, int done)
+{
+    (void)user;
+    if (done) {
+        fputs("\r\033[K", stderr);
+    } else {
+        double ts;
+        const char *p = hasel_units_prefix(t_end, &ts);
+        fprintf(stderr, "\r  circuit %.4g / %.4g %ss (%3.0f %%)", ts * t, ts * t_end, p, t_end > 0.0 ? 100 * t / t_end : 0.0);
+    }
+    fflush(stderr);
+}
+
+/* Every .meas that gave no value: one warning line each (summary.json has null). */
+static void measurement_warnings(const hasel_scene *sc, const hasel_cosim_result *r)
+{
+    for (size_t k = 0; k < r->nmeasurements; ++k)
+        if (!r->measurements[k].ok)
+            fprintf(stderr, "haselsim: warning: %s: .meas %s gave no value (ngspice could not measure it in this run, "
+                            "or it measures another analysis than tran); null in summary.json\n",
+                    sc->netlist, r->measurements[k].name);
 }
 
 static int cosim_outputs(const hasel_scene *sc, hasel_outdir *dir, const hasel_cosim_result *r, int per_fibre,
                          hasel_error *err)
 {
     char path[HASEL_PATH_MAX];
-    const csv_job circuit = {circuit_csv, r, NULL};
+    const csv_job circuit = {circuit_csv, r, &sc->csv_interval};
     int s = write_csv(dir, "circuit.csv", &circuit, err);
     for (size_t i = 0; s == HASEL_OK && per_fibre && i < r->nfibres; ++i) {
         char name[HASEL_OUTDIR_NAME_MAX];
         const int n = snprintf(name, sizeof name, "fibre-%s.csv", r->fibre_name[i]);
         if (n < 0 || (size_t)n >= sizeof name)
             return hasel_error_set(err, HASEL_EINVAL, "fibre instance '%s': name too long for a file name", r->fibre_name[i]);
-        const csv_job job = {timeseries_csv, r->fibre[i], NULL};
-        s = write_csv(dir, name, &job, err);
+        hasel_transient_result thin;
+        s = thin_samples(r->fibre[i], sc->csv_interval, &thin, err);
+        const csv_job job = {timeseries_csv, thin.samples != NULL ? &thin : r->fibre[i], NULL};
+        if (s == HASEL_OK) s = write_csv(dir, name, &job, err);
+        free(thin.samples);
     }
     if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE) {
         char title[160];
@@ -307,13 +357,16 @@ static int run_cosim(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
     hasel_cosim_result *r = hasel_cosim_alloc();
     if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     char raw[HASEL_PATH_MAX];
-    s = join(raw, sizeof raw, dir, "circuit.raw", NULL, err);
+    if (sc->raw) s = join(raw, sizeof raw, dir, "circuit.raw", NULL, err);
     hasel_cosim_options o;
     hasel_cosim_options_from_scene(&o, sc);
-    o.raw_path = raw;
+    o.raw_path = sc->raw ? raw : NULL;
+    /* The terminal decides; the co-simulation only calls back (it may run in a child process). */
+    if (!a->quiet && isatty(STDERR_FILENO)) o.progress = cosim_progress;
     /* The policy is checked again on the very netlist object that runs, against the scene's
      * netlist_roots (the check before the output folder was opened read the file once already). */
     if (s == HASEL_OK) s = hasel_cosim_run(&m, sc->netlist, &o, r, err);
+    if (s == HASEL_OK) measurement_warnings(sc, r);
     if (s == HASEL_OK) s = cosim_outputs(sc, dir, r, 1, err);
     if (s == HASEL_OK) {
         cJSON *root = cJSON_CreateObject();
@@ -341,7 +394,14 @@ static int run_sweep(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
     hasel_sweep_result *r = malloc(sizeof *r);
     if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     const int show = !a->quiet && isatty(STDERR_FILENO);
-    int s = hasel_sweep_run(sc, r, show ? progress_bar : NULL, NULL, err);
+    int s;
+    if (sc->sweep_parameter == HASEL_SWEEP_NETLIST) {
+        hasel_cosim_options base;
+        hasel_cosim_options_from_scene(&base, sc); /* the scene's allowed folders and trust */
+        s = hasel_sweep_netlist_run(sc, &base, r, show ? progress_bar : NULL, NULL, err);
+    } else {
+        s = hasel_sweep_run(sc, r, show ? progress_bar : NULL, NULL, err);
+    }
     char path[HASEL_PATH_MAX];
     if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE && (s = join(path, sizeof path, dir, "sweep", plot_ext(sc), err)) == HASEL_OK) {
         hasel_muscle mu = hasel_muscle_default();
@@ -361,7 +421,12 @@ static int run_sweep(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
         printf("scene %s: sweep of %zu values written to %s/sweep.csv\n", sc->name, r->n, dir->dir);
         for (size_t i = 0; i < r->n; ++i) {
             const hasel_sweep_point *p = &r->points[i];
-            if (sc->sweep_record == HASEL_RECORD_ACCURACY)
+            if (sc->sweep_parameter == HASEL_SWEEP_NETLIST)
+                printf("  %s = %-10.4g stroke %.3f %%, supply %.4g mJ, driver losses %.4g mJ, fibre losses %.4g mJ, "
+                       "margins film %.3g liquid %.3g air %.3g, charge time %.4g ms\n",
+                       sc->sweep_netlist_param, p->value, 100 * p->stroke, 1e3 * p->supply_J, 1e3 * p->driver_losses_J,
+                       1e3 * p->fibre_losses_J, p->margin_film, p->margin_liquid, p->margin_air, 1e3 * p->charge_time);
+            else if (sc->sweep_record == HASEL_RECORD_ACCURACY)
                 printf("  %10.4g: strain error %.3g, force error %.3g (relative L2 against rtol 1e-11), %ld steps, %.4g s\n",
                        p->value, p->error_l2, p->error_force, p->steps, p->wall_s);
             else if (sc->sweep_record == HASEL_RECORD_RINGDOWN)
