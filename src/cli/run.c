@@ -361,8 +361,6 @@ static int run_cosim(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
     hasel_cosim_options o;
     hasel_cosim_options_from_scene(&o, sc);
     o.raw_path = sc->raw ? raw : NULL;
-    /* The terminal decides; the co-simulation only calls back (it may run in a child process). */
-    if (!a->quiet && isatty(STDERR_FILENO)) o.progress = cosim_progress;
     /* The policy is checked again on the very netlist object that runs, against the scene's
      * netlist_roots (the check before the output folder was opened read the file once already). */
     if (s == HASEL_OK) s = hasel_cosim_run(&m, sc->netlist, &o, r, err);
@@ -635,6 +633,11 @@ int hasel_cli_run(int argc, char **argv)
         netlist_roots(sc, &a, scene_dir, sizeof scene_dir, roots);
         sc->netlist_roots = roots;
         sc->trust_netlist = a.trust_netlist;
+        /* The terminal decides; the co-simulations only call back (in their child processes). A
+         * sweep or an optimisation shows its own progress over many short runs instead. */
+        if (!a.quiet && !a.json && isatty(STDERR_FILENO) && sc->analysis != HASEL_ANALYSIS_SWEEP &&
+            sc->analysis != HASEL_ANALYSIS_OPTIMIZE)
+            sc->cosim_progress = cosim_progress;
     }
     if (s == HASEL_OK && sc->drive_kind == HASEL_DRIVE_NETLIST && !a.trust_netlist)
         s = hasel_netlist_policy_check_file(sc->netlist, roots, &err);

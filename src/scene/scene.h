@@ -85,6 +85,8 @@ typedef struct hasel_scene {
      * hasel_cosim_options_from_scene. */
     const char *const *netlist_roots; /* NULL-terminated folders a netlist may read (policy and confinement) */
     int trust_netlist;                 /* --trust-netlist: the policy is lifted (not the confinement) */
+    void (*cosim_progress)(void *user, double t, double t_end, int done); /* a terminal's progress line
+                                          (solve/cosim.h hasel_cosim_progress), or NULL */
 
     /* [load] (all default 0) */
     double load_force;         /* N, constant, opposing contraction */

@@ -434,6 +434,7 @@ void hasel_cosim_options_from_scene(hasel_cosim_options *o, const hasel_scene *s
     o->spice_options = s->spice_options[0] != '\0' ? s->spice_options : NULL;
     o->policy_roots = s->netlist_roots;
     o->trust_netlist = s->trust_netlist;
+    o->progress = s->cosim_progress;
     o->wall_limit = s->wall_limit;
     o->memory_limit = s->memory_limit;
     o->node_limit = s->node_limit;

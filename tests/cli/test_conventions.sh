@@ -162,7 +162,7 @@ sed 's/netlist:rdis/netlist:r-dis/' sweep.ini >sbad.ini
 expect 2 "NAME in netlist:NAME is a \.param name" -- run sbad.ini --out x
 
 # Progress: on a terminal for a run of more than a second, never when piped or with --quiet.
-scene slow '' '[solver]\nmax_step = 0.25u\n'
+scene slow '' '[solver]\nmax_step = 0.05u\n'
 script -qec "$bin run slow.ini --out slow" /dev/null >tty.txt 2>&1
 check "no progress line on a terminal" grep -q 'circuit [0-9.]* / 5 ms' tty.txt
 script -qec "$bin run slow.ini --out slow --quiet" /dev/null >tty.txt 2>&1

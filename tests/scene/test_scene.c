@@ -756,7 +756,8 @@ static void test_text_refused(void **state)
     load_text("bom.ini", "\xef\xbb\xbf[scene]\nname = it's \xc3\xa9t\xc3\xa9 \"x\"\n", &s);
     assert_string_equal(s.name, "it's \xc3\xa9t\xc3\xa9 \"x\"");
     assert_string_equal(s.output_dir, "out/it's \xc3\xa9t\xc3\xa9 \"x\"");
-    load_text("params.ini", "[drive]\nkind = netlist\nnetlist = driver.cir\nparameters = rs=1k rsx=2k\n", &s);
+    load_text("params.ini", "[drive]\nkind = netlist\nnetlist = driver.cir\nparameters = rs=1k rsx=2k\n"
+                            "[solver]\nt_end = 1m\n", &s);
     assert_string_equal(s.netlist_params, "rs=1k rsx=2k");
 }
 
