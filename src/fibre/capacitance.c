@@ -3,6 +3,7 @@
 #include "capacitance.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <gsl/gsl_errno.h>
@@ -136,6 +137,99 @@ const hasel_capacitance_type hasel_capacitance_parallel_plate = {
 const hasel_capacitance_type hasel_capacitance_elliptic = {
     "elliptic", "zipped region plus conformal-map fields in the liquid wedge and outside (paper Eq. 5-9)",
     elliptic_eval};
+
+struct hasel_capacitance_table {
+    const hasel_capacitance_type *model;
+    int precision;
+    double a0, a1, h, inv_h;
+    size_t n;     /* intervals; n + 1 nodes */
+    double *node; /* per node: C, then dC/dalpha times h (what the Hermite basis wants) */
+};
+
+int hasel_capacitance_table_alloc(const hasel_capacitance_type *model, const hasel_pouch *p, int precision,
+                                  size_t intervals, hasel_capacitance_table **out, hasel_error *err)
+{
+    *out = NULL;
+    if (model == NULL || model == &hasel_capacitance_tabulated || intervals < 2)
+        return hasel_error_set(err, HASEL_EINTERNAL, "capacitance table: needs a model and at least 2 intervals (%zu)",
+                               intervals);
+    hasel_capacitance_table *t = calloc(1, sizeof *t);
+    if (t != NULL) t->node = malloc(2 * (intervals + 1) * sizeof *t->node);
+    if (t == NULL || t->node == NULL) {
+        hasel_capacitance_table_free(t);
+        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for a capacitance table of %zu intervals", intervals);
+    }
+    t->model = model;
+    t->precision = precision;
+    t->a0 = p->fibre.alpha0;
+    t->a1 = p->alpha_end;
+    t->n = intervals;
+    t->h = (t->a1 - t->a0) / (double)intervals;
+    t->inv_h = 1.0 / t->h;
+    for (size_t k = 0; k <= intervals; ++k) {
+        hasel_capacitance_value v;
+        const double a = k == intervals ? t->a1 : t->a0 + (double)k * t->h;
+        int s = model->eval(p, a, precision, &v, err);
+        if (s != HASEL_OK) {
+            hasel_capacitance_table_free(t);
+            return s;
+        }
+        t->node[2 * k] = v.capacitance;
+        t->node[2 * k + 1] = v.dcapacitance * t->h;
+    }
+    *out = t;
+    return HASEL_OK;
+}
+
+void hasel_capacitance_table_free(hasel_capacitance_table *t)
+{
+    if (t == NULL) return;
+    free(t->node);
+    free(t);
+}
+
+static int table_eval(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
+                      hasel_error *err)
+{
+    const hasel_capacitance_table *t = p->table;
+    if (t == NULL)
+        return hasel_error_set(err, HASEL_EINTERNAL, "tabulated capacitance asked for a pouch without a table");
+    if (!(alpha >= t->a0 && alpha <= t->a1)) return t->model->eval(p, alpha, precision, out, err);
+    const double x = (alpha - t->a0) * t->inv_h;
+    size_t k = (size_t)x;
+    if (k >= t->n) k = t->n - 1;
+    const double s = x - (double)k, r = 1.0 - s;
+    const double *y = t->node + 2 * k; /* c0, h d0, c1, h d1 */
+    const double c = (1.0 + 2.0 * s) * r * r * y[0] + s * r * r * y[1] + s * s * (3.0 - 2.0 * s) * y[2] -
+                     s * s * r * y[3];
+    const double dc = 6.0 * s * r * (y[2] - y[0]) + r * (1.0 - 3.0 * s) * y[1] + s * (3.0 * s - 2.0) * y[3];
+    out->capacitance = c;
+    out->dcapacitance = dc * t->inv_h;
+    out->zipped = out->inner = out->outer = NAN; /* the table keeps the total only */
+    return HASEL_OK;
+}
+
+int hasel_capacitance_table_error(const hasel_capacitance_table *t, const hasel_pouch *p, double *c_rel,
+                                  double *dc_rel, hasel_error *err)
+{
+    double ec = 0.0, ed = 0.0, dmax = 0.0;
+    for (size_t k = 0; k <= t->n; ++k) dmax = fmax(dmax, fabs(t->node[2 * k + 1]) * t->inv_h);
+    for (size_t k = 0; k < t->n; ++k) {
+        const double a = t->a0 + ((double)k + 0.5) * t->h;
+        hasel_capacitance_value m, v;
+        int s = t->model->eval(p, a, t->precision, &m, err);
+        if (s == HASEL_OK) s = table_eval(p, a, t->precision, &v, err);
+        if (s != HASEL_OK) return s;
+        ec = fmax(ec, fabs(v.capacitance - m.capacitance) / fabs(m.capacitance));
+        ed = fmax(ed, fabs(v.dcapacitance - m.dcapacitance) / (dmax > 0.0 ? dmax : 1.0));
+    }
+    *c_rel = ec;
+    *dc_rel = ed;
+    return HASEL_OK;
+}
+
+const hasel_capacitance_type hasel_capacitance_tabulated = {
+    "tabulated", "a model's C(alpha) tabulated once per pouch, read back as a cubic Hermite interpolant", table_eval};
 
 const hasel_capacitance_type *const hasel_capacitance_types[] = {&hasel_capacitance_parallel_plate,
                                                                  &hasel_capacitance_elliptic, NULL};

@@ -27,6 +27,27 @@ typedef struct hasel_capacitance_type {
 extern const hasel_capacitance_type hasel_capacitance_parallel_plate;
 extern const hasel_capacitance_type hasel_capacitance_elliptic;
 
+/* C(alpha) and dC/dalpha of one pouch tabulated once from a model on a uniform grid over
+ * [alpha0, alpha_end] and read back as a cubic Hermite interpolant (the nodes carry the model's
+ * C and dC/dalpha): C is continuous with a continuous derivative, and the dC/dalpha read back is
+ * the exact derivative of the C read back, so the force 1/2 V^2 dC/dalpha and the circuit's
+ * charge C V describe the same capacitor and the energy books close with the table as with the
+ * model. Outside the grid the model itself answers. For many evaluations of the same pouch (a
+ * co-simulation asks each fibre's C at every circuit iteration and in every mechanics step). */
+typedef struct hasel_capacitance_table hasel_capacitance_table;
+int hasel_capacitance_table_alloc(const hasel_capacitance_type *model, const hasel_pouch *p, int precision,
+                                  size_t intervals, hasel_capacitance_table **out, hasel_error *err);
+void hasel_capacitance_table_free(hasel_capacitance_table *t);
+/* Largest relative deviation of the table from its model, in C and in dC/dalpha (relative to the
+ * largest |dC/dalpha| on the grid), at the midpoints of the intervals (where a Hermite cubic's
+ * error is largest). */
+int hasel_capacitance_table_error(const hasel_capacitance_table *t, const hasel_pouch *p, double *c_rel,
+                                  double *dc_rel, hasel_error *err);
+
+/* The model that reads p->table (p->table must be set: an error otherwise). Not among the
+ * selectable models of hasel_capacitance_types: a table belongs to one pouch and one model. */
+extern const hasel_capacitance_type hasel_capacitance_tabulated;
+
 /* NULL-terminated list of all models, for help texts and lookups. */
 extern const hasel_capacitance_type *const hasel_capacitance_types[];
 

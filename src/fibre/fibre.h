@@ -36,6 +36,9 @@ typedef struct hasel_pouch {
     double length0;     /* actuator length at rest h(alpha0), m */
     double alpha_end;   /* the first stop, rad */
     int stop;           /* enum hasel_stop flags */
+    /* C(alpha) tabulated once for this pouch (capacitance.h, hasel_capacitance_tabulated), or NULL:
+     * read only by the tabulated model; set by whoever owns the table, never by pouch_init. */
+    const struct hasel_capacitance_table *table;
 } hasel_pouch;
 
 /* The paper's optimum design (w 80 mm, alpha0 0.40 rad, t 20 um, 7.6 kV, Lp 20 mm, Le 10 mm) with

@@ -150,6 +150,7 @@ int hasel_pouch_init(hasel_pouch *p, const hasel_fibre *f, hasel_error *err)
     int status = hasel_fibre_check(f, err);
     if (status != HASEL_OK) return status;
     p->fibre = *f;
+    p->table = NULL;
     p->area = hasel_geometry_area(f->pouch_length, f->alpha0);
     p->sqrt_2area = sqrt(2.0 * p->area);
     p->f0 = f_area(f->alpha0);

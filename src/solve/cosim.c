@@ -17,7 +17,10 @@
 #include "../fibre/breakdown.h"
 #include "../scene/scene.h"
 
-#define TERMINAL_MAX 8 /* elements of a fibre's subcircuit at its + node */
+#define TERMINAL_MAX 8
+#ifndef HASEL_COSIM_PIVREL
+#define HASEL_COSIM_PIVREL "1e-6"
+#endif /* elements of a fibre's subcircuit at its + node */
 
 /* The voltage a fibre's stepper sees: linear between the last two accepted circuit points. */
 typedef struct {
@@ -47,6 +50,7 @@ typedef struct {
     double cache_t, cache_c;     /* the capacitance last answered, and for which t; valid while */
     int cache_ok;                /* the committed state has not changed (Newton asks many times) */
     double v_last, q_last, dvdt; /* at the last accepted point; dv/dt over the last step */
+    hasel_capacitance_table *table; /* its C(alpha), tabulated once (NULL: the one of the fibre before, or none) */
     long ti[TERMINAL_MAX];       /* currents into its + node, and their signs */
     double ts[TERMINAL_MAX];
     size_t nt;
@@ -466,6 +470,31 @@ static double now_s(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* Intervals of each fibre's capacitance table: the Hermite cubic's error falls as h^4 in C and h^3 in
+ * dC/dalpha; 256 gives below 1e-9 and 1e-7 of the model (docs/performance.md), for 257 model
+ * evaluations per fibre (~0.3 ms) against thousands per fibre and run asked by the circuit alone. */
+#define TABLE_INTERVALS 256
+
+/* Fibre i reads its C(alpha) from a table: its own, or the table of an earlier fibre with the same
+ * pouch and model (identical fibres on a bus share one). */
+static int tabulate(cosim_ctx *c, size_t i, hasel_error *err)
+{
+    fibre_state *f = &c->f[i];
+    const hasel_model *mi = c->o->models != NULL ? &c->o->models[i] : NULL, *mk = mi != NULL && i > 0 ? mi - 1 : NULL;
+    const int same = i > 0 && (mi == NULL || (mk->capacitance == mi->capacitance && mk->precision == mi->precision &&
+                                              memcmp(&mk->pouch.fibre, &mi->pouch.fibre, sizeof mi->pouch.fibre) == 0));
+    const hasel_capacitance_table *t = same ? c->f[i - 1].model.pouch.table : NULL;
+    if (t == NULL) {
+        int s = hasel_capacitance_table_alloc(f->model.capacitance, &f->model.pouch, f->model.precision,
+                                              TABLE_INTERVALS, &f->table, err);
+        if (s != HASEL_OK) return s;
+        t = f->table;
+    }
+    f->model.pouch.table = t;
+    f->model.capacitance = &hasel_capacitance_tabulated;
+    return HASEL_OK;
+}
+
 /* Per-fibre state and results, sized by the netlist. */
 static int setup_fibres(cosim_ctx *c, const hasel_model *m, hasel_error *err)
 {
@@ -494,6 +523,7 @@ static int setup_fibres(cosim_ctx *c, const hasel_model *m, hasel_error *err)
         f->model = c->o->models != NULL ? c->o->models[i] : *m;
         f->model.series_resistance = 0.0; /* the circuit carries the charge */
         f->model.stray_capacitance = 0.0;
+        if (!c->o->reference && (s = tabulate(c, i, err)) != HASEL_OK) return s;
         f->model.input = segment_input;
         f->model.input_user = &f->seg;
         f->alpha_c = f->model.pouch.fibre.alpha0;
@@ -551,14 +581,21 @@ static int load_circuit(cosim_ctx *c, hasel_error *err)
     if (s == HASEL_OK && c->o->params != NULL) s = hasel_netlist_params_lines(c->nl, c->o->params, &params, &np, err);
     if (s != HASEL_OK) return s;
     /* Later .param and .options lines win in ngspice: the overrides go last, before .end. */
-    const size_t extra = c->o->spice_options != NULL ? 2 : 1;
+    const size_t extra = c->o->spice_options != NULL ? 3 : 2;
     const char **lines = malloc((n + np + extra) * sizeof *lines);
     if (lines == NULL) s = hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     if (s == HASEL_OK) {
-        for (size_t i = 0; i + 1 < n; ++i) lines[i] = c->nl->lines[i];
-        for (size_t i = 0; i < np; ++i) lines[n - 1 + i] = params[i];
-        lines[n - 1 + np] = ".options savecurrents";
-        if (extra == 2) lines[n + np] = options;
+        /* Right after the title, so that the netlist's own .options and the caller's win: Sparse's
+         * default pivot threshold (pivrel 1e-3) turns down the small natural pivots of the fibres'
+         * charge branches (a capacitance in farads as a node voltage) and factors with fill-in
+         * that grows with the fibres (docs/performance.md: 2.2 of 2.5 s at 80 fibres). */
+        lines[0] = c->nl->lines[0];
+        lines[1] = c->o->reference ? "* (the reference path: ngspice's default pivot threshold)"
+                                   : ".options pivrel=" HASEL_COSIM_PIVREL;
+        for (size_t i = 1; i + 1 < n; ++i) lines[i + 1] = c->nl->lines[i];
+        for (size_t i = 0; i < np; ++i) lines[n + i] = params[i];
+        lines[n + np] = ".options savecurrents";
+        if (extra == 3) lines[n + np + 1] = options;
         lines[n - 1 + np + extra] = c->nl->lines[n - 1];
         s = hasel_spice_load(c->spice, lines, n + np + extra, err);
     }
@@ -690,6 +727,7 @@ int hasel_cosim_run_here(const hasel_model *m, const char *netlist_path, const h
     driver_totals(r);
     hasel_spice_free(c->spice);
     hasel_netlist_free(c->nl);
+    for (size_t i = 0; i < c->nf; ++i) hasel_capacitance_table_free(c->f[i].table);
     free(c->f);
     free(c->node);
     free(c);

@@ -49,6 +49,10 @@ typedef struct hasel_cosim_options {
     double wall_limit;            /* s: the child is stopped after this much wall-clock time (0: none) */
     double memory_limit;          /* bytes: ... or beyond this resident size (0: none) */
     double node_limit;            /* V: a node voltage beyond this ends the run as a runaway (0: none) */
+    int reference;                /* 1: the engine as it was before the muscle-scale work (every C(alpha)
+                                     from the model, every fibre's mechanics advanced at every accepted
+                                     point, ngspice's default pivot threshold): the reference the fast
+                                     path is tested against (docs/performance.md) */
     hasel_cosim_progress progress; /* if set: see hasel_cosim_progress */
     void *progress_user;
 } hasel_cosim_options;
