@@ -40,6 +40,9 @@ hasel_add_test(test_netlist_policy circuit/test_netlist_policy.c)
 hasel_add_test(test_netlist_cards circuit/test_netlist_cards.c)
 hasel_add_test(test_transient solve/test_transient.c)
 hasel_add_test(test_cosim_circuit solve/test_cosim_circuit.c)
+hasel_add_test(test_cosim_scale solve/test_cosim_scale.c)
+set_tests_properties(test_cosim_scale PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 set_tests_properties(test_cosim_circuit PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 # The fixed-angle test compares with the ngspice program itself, run as a separate process.

@@ -213,12 +213,14 @@ int hasel_capacitance_table_error(const hasel_capacitance_table *t, const hasel_
                                   double *dc_rel, hasel_error *err)
 {
     double ec = 0.0, ed = 0.0, dmax = 0.0;
+    hasel_pouch q = *p;
+    q.table = t;
     for (size_t k = 0; k <= t->n; ++k) dmax = fmax(dmax, fabs(t->node[2 * k + 1]) * t->inv_h);
     for (size_t k = 0; k < t->n; ++k) {
         const double a = t->a0 + ((double)k + 0.5) * t->h;
         hasel_capacitance_value m, v;
         int s = t->model->eval(p, a, t->precision, &m, err);
-        if (s == HASEL_OK) s = table_eval(p, a, t->precision, &v, err);
+        if (s == HASEL_OK) s = table_eval(&q, a, t->precision, &v, err);
         if (s != HASEL_OK) return s;
         ec = fmax(ec, fabs(v.capacitance - m.capacitance) / fabs(m.capacitance));
         ed = fmax(ed, fabs(v.dcapacitance - m.dcapacitance) / (dmax > 0.0 ? dmax : 1.0));

@@ -471,7 +471,7 @@ static double now_s(void)
 }
 
 /* Intervals of each fibre's capacitance table: the Hermite cubic's error falls as h^4 in C and h^3 in
- * dC/dalpha; 256 gives below 1e-9 and 1e-7 of the model (docs/performance.md), for 257 model
+ * dC/dalpha; 256 give 1e-8 of the model in C and 5e-10 of its largest dC/dalpha (docs/performance.md), for 257 model
  * evaluations per fibre (~0.3 ms) against thousands per fibre and run asked by the circuit alone. */
 #define TABLE_INTERVALS 256
 

@@ -2,18 +2,25 @@
  * one bus behind 10 kohm, ramped 0 -> 8 kV over 10 ms and held to 25 ms: once as a netlist in
  * ngspice with every fibre its own variable capacitor and its own mechanics (solve/cosim.c), once as
  * the ideal-source engine with one fibre of count N behind the same resistor (no ngspice). For
- * N = 1, 10, 80: the median wall time, the accepted circuit points and the agreement of the peak
- * strain. Also each shipped netlist example once. Prints a table; asserts nothing
- * (docs/performance.md records the figures). Usage: bench_cosim [repeats] */
+ * N = 1, 10, 80, 320: the median wall time, the accepted circuit points and the agreement of the peak
+ * strain; then the same bus through the reference path (hasel_cosim_options.reference: the engine
+ * before the muscle-scale work), once each, for the ratio. Then the muscle of
+ * examples/muscle-netlist.ini (spread, every fibre on its own 100 kohm channel, 60 ms, step cap
+ * 25 us) at 1, 10, 80 and 320 fibres. Also each shipped netlist example once. Prints tables; asserts
+ * nothing (docs/performance.md records the figures).
+ * Usage: bench_cosim [repeats] [all] ("all": the reference path at 320 fibres too, minutes) */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <gsl/gsl_errno.h>
 
+#include "analysis/bundle.h"
+#include "analysis/muscle_circuit.h"
 #include "scene/scene.h"
 #include "solve/cosim.h"
 
@@ -22,6 +29,15 @@ static double now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* CPU seconds of the finished children (each co-simulation runs in one): on a shared machine the
+ * wall time measures the other builds too, the CPU time the work. */
+static double cpu_children(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_CHILDREN, &ru);
+    return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -54,7 +70,7 @@ static int load_scene(const char *name, hasel_scene *s)
     return 0;
 }
 
-static int bus(int n, int repeats, const char *dir)
+static int bus(int n, int repeats, int reference, const char *dir)
 {
     hasel_scene *s = malloc(sizeof *s);
     if (s == NULL || load_scene("netlist-ideal-ramp.ini", s)) return 1;
@@ -76,19 +92,22 @@ static int bus(int n, int repeats, const char *dir)
         return 1;
     }
     double *tc = calloc((size_t)repeats, sizeof *tc), *ti = calloc((size_t)repeats, sizeof *ti);
+    double *cpu = calloc((size_t)repeats, sizeof *cpu);
     double strain_c = 0.0, strain_i = 0.0;
     size_t points = 0;
     long steps = 0;
-    int fail = tc == NULL || ti == NULL;
+    int fail = tc == NULL || ti == NULL || cpu == NULL;
     for (int k = 0; k < repeats && !fail; ++k) {
         hasel_cosim_options o;
         hasel_cosim_options_from_scene(&o, s);
         o.mech.t_end = 25e-3;
         o.max_step = 25e-6;
+        o.reference = reference;
         hasel_cosim_result *r = hasel_cosim_alloc();
-        double t0 = now();
+        double t0 = now(), c0 = cpu_children();
         fail = r == NULL || hasel_cosim_run(&m, net, &o, r, &err) != HASEL_OK;
         tc[k] = now() - t0;
+        cpu[k] = cpu_children() - c0;
         if (!fail) {
             strain_c = r->fibre[0]->max_strain;
             points = r->npoints;
@@ -109,12 +128,14 @@ static int bus(int n, int repeats, const char *dir)
     else {
         qsort(tc, (size_t)repeats, sizeof *tc, cmp_double);
         qsort(ti, (size_t)repeats, sizeof *ti, cmp_double);
-        printf("%6d %12.3f %9zu %12.1f %12.3f %8ld %10.1f %12.2e\n", n, tc[repeats / 2], points,
-               1e6 * tc[repeats / 2] / (double)points / n, 1e3 * ti[repeats / 2], steps, tc[repeats / 2] / ti[repeats / 2],
+        qsort(cpu, (size_t)repeats, sizeof *cpu, cmp_double);
+        printf("%6d%s %12.3f %9.3f %9zu %12.1f %12.3f %8ld %10.1f %12.2e\n", n, reference ? "ref" : "   ", tc[repeats / 2],
+               cpu[repeats / 2], points, 1e6 * cpu[repeats / 2] / (double)points / n, 1e3 * ti[repeats / 2], steps, tc[repeats / 2] / ti[repeats / 2],
                fabs(strain_c - strain_i) / strain_i);
     }
     free(tc);
     free(ti);
+    free(cpu);
     free(s);
     return fail;
 }
@@ -158,6 +179,40 @@ static int confinement(int repeats, const char *dir)
     return fail;
 }
 
+/* The muscle of examples/muscle-netlist.ini with n fibres, each on its own channel of its bus. */
+static int muscle(int n, const char *dir)
+{
+    char net[600];
+    snprintf(net, sizeof net, "%s/muscle%d.cir", dir, n);
+    FILE *fp = fopen(net, "w");
+    if (fp == NULL) return 1;
+    fprintf(fp, "* %d fibres, each on its own channel\n.include hasel_fibre_standin.lib\n"
+                "Vdrv drv 0 PWL(0 0 20m 7.6k)\nRbus drv bus 1k\n", n);
+    for (int k = 0; k < n; ++k) fprintf(fp, "R%03d bus f%03d 100k\nX%03d f%03d 0 hasel_fibre\n", k, k, k, k);
+    fprintf(fp, ".tran 20u 60m\n.end\n");
+    if (fclose(fp) != 0) return 1;
+    hasel_scene *s = malloc(sizeof *s);
+    if (s == NULL || load_scene("muscle-netlist.ini", s)) return 1;
+    snprintf(s->netlist, sizeof s->netlist, "%s", net);
+    s->trust_netlist = 1; /* (a folder of its own, outside the policy's roots) */
+    s->muscle_fibres = n;
+    hasel_error err = {0};
+    hasel_bundle *b = hasel_bundle_alloc((size_t)n, s->muscle_pouches, s->capacitance, s->precision);
+    hasel_cosim_result *r = hasel_cosim_alloc();
+    const double c0 = cpu_children();
+    int fail = b == NULL || r == NULL || hasel_bundle_draw(b, s, &err) != HASEL_OK ||
+               hasel_muscle_circuit(b, s, r, &err) != HASEL_OK;
+    const double cpu = cpu_children() - c0;
+    if (fail) fprintf(stderr, "bench_cosim: muscle of %d fibres: %s\n", n, err.message);
+    else
+        printf("%6d %10.3f %9.3f %9zu %12lu %12.1f\n", n, r->wall_s, cpu, r->npoints, r->source_calls,
+               1e6 * cpu / (double)r->npoints / n);
+    hasel_cosim_free(r);
+    hasel_bundle_free(b);
+    free(s);
+    return fail;
+}
+
 static int example(const char *name)
 {
     hasel_scene *s = malloc(sizeof *s);
@@ -182,6 +237,7 @@ int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
     const int repeats = argc > 1 ? atoi(argv[1]) : 3;
+    const int all = argc > 2 && strcmp(argv[2], "all") == 0;
     if (repeats < 1) {
         fprintf(stderr, "usage: bench_cosim [repeats >= 1]\n");
         return 2;
@@ -192,11 +248,16 @@ int main(int argc, char **argv)
     snprintf(cmd, sizeof cmd, "cp '%s/netlists/hasel_fibre_standin.lib' '%s/'", HASEL_SOURCE_DIR, dir);
     if (system(cmd) != 0) return 1;
     printf("# N fibres on a bus, 10 ms ramp to 8 kV, 25 ms; circuit step cap 25 us; median of %d\n", repeats);
-    printf("%6s %12s %9s %12s %12s %8s %10s %12s\n", "fibres", "cosim_s", "points", "us/pt/fibre", "ideal_ms",
+    printf("# us/pt/fibre from the child's CPU time (the wall time on a shared machine carries the others' load)\n");
+    printf("%9s %12s %9s %9s %12s %12s %8s %10s %12s\n", "fibres", "cosim_s", "cpu_s", "points", "us/pt/fibre", "ideal_ms",
            "steps", "ratio", "strain_diff");
     int fails = 0;
-    const int ns[] = {1, 10, 80};
-    for (size_t i = 0; i < 3; ++i) fails += bus(ns[i], repeats, dir);
+    const int ns[] = {1, 10, 80, 320};
+    for (size_t i = 0; i < 4; ++i) fails += bus(ns[i], repeats, 0, dir);
+    for (size_t i = 0; i < (all ? 4u : 3u); ++i) fails += bus(ns[i], 1, 1, dir);
+    printf("\n# the muscle of examples/muscle-netlist.ini, 60 ms, step cap 25 us, one run each\n");
+    printf("%6s %10s %9s %9s %12s %12s\n", "fibres", "cosim_s", "cpu_s", "points", "source_calls", "us/pt/fibre");
+    for (size_t i = 0; i < 4; ++i) fails += muscle(ns[i], dir);
     printf("\n# the confined child: 1 fibre, 25 ms, median of %d\n", 2 * repeats + 1);
     printf("%12s %12s %12s\n", "confined_ms", "in_proc_ms", "cost_ms");
     fails += confinement(repeats, dir);

@@ -1,0 +1,194 @@
+/* The muscle-scale co-simulation (docs/performance.md) against its references:
+ * (1) each fibre's capacitance table against the capacitance model it was drawn from (the model
+ *     evaluated between the nodes, where a Hermite cubic errs most), its error falling as h^4 in C
+ *     and h^3 in dC/dalpha, and its dC/dalpha the derivative of its C (a Simpson quadrature of the
+ *     table's dC/dalpha against the difference of its C): what keeps the energy books closed;
+ * (2) a muscle of fibres with spread designs, each on its own channel of one bus, through the fast
+ *     path against the reference path (the engine as it was: the model's C, every fibre advanced at
+ *     every circuit point, ngspice's default pivot threshold), fibre by fibre, with both paths'
+ *     energy books closing. */
+#include "testutil.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "report/cosim_report.h"
+#include "scene/scene.h"
+#include "solve/cosim.h"
+
+static char g_dir[64];
+
+static hasel_scene *scene_of(const char *example)
+{
+    hasel_scene *s = malloc(sizeof *s);
+    hasel_error err = {0};
+    char path[512];
+    snprintf(path, sizeof path, "%s/examples/%s", HASEL_SOURCE_DIR, example);
+    int st = hasel_scene_load(path, s, &err);
+    if (st) print_error("%s\n", err.message);
+    assert_int_equal(st, HASEL_OK);
+    return s;
+}
+
+/* ---- (1) the table against the model ---- */
+
+static void table_error(const hasel_capacitance_type *model, const hasel_pouch *p, size_t n, double *ec, double *ed)
+{
+    hasel_capacitance_table *t = NULL;
+    hasel_error err = {0};
+    assert_int_equal(hasel_capacitance_table_alloc(model, p, HASEL_PREC_DOUBLE, n, &t, &err), HASEL_OK);
+    assert_int_equal(hasel_capacitance_table_error(t, p, ec, ed, &err), HASEL_OK);
+    hasel_capacitance_table_free(t);
+}
+
+static void test_table_against_model(void **state)
+{
+    (void)state;
+    hasel_scene *s = scene_of("netlist-ideal-ramp.ini");
+    hasel_pouch p;
+    hasel_error err = {0};
+    assert_int_equal(hasel_pouch_init(&p, &s->design.fibre, &err), HASEL_OK);
+    const hasel_capacitance_type *models[] = {&hasel_capacitance_elliptic, &hasel_capacitance_parallel_plate};
+    for (size_t k = 0; k < 2; ++k) {
+        double ec, ed, ec2, ed2;
+        table_error(models[k], &p, 256, &ec, &ed);
+        table_error(models[k], &p, 128, &ec2, &ed2);
+        print_message("%s: 256 intervals: C %.2e, dC/dalpha %.2e; 128: %.2e, %.2e (orders %.2f, %.2f)\n",
+                      models[k]->name, ec, ed, ec2, ed2, log2(ec2 / ec), log2(ed2 / ed));
+        /* The accuracy docs/performance.md states (elliptic 1.0e-8, parallel-plate 1.1e-7 in C relative
+         * to C, which vanishes at rest in the parallel-plate model; 5e-10 in dC/dalpha for both). */
+        assert_true(ec < (k == 0 ? 3e-8 : 3e-7));
+        assert_true(ed < 2e-9);
+        if (ec > 1e-13) assert_true(log2(ec2 / ec) > (k == 0 ? 3.5 : 2.5)); /* 4th order (3rd where C -> 0) */
+        if (ed > 1e-13) assert_true(log2(ed2 / ed) > 2.5); /* third order */
+    }
+
+    /* dC/dalpha read back is the derivative of C read back: Simpson over the whole stroke. */
+    hasel_capacitance_table *t = NULL;
+    assert_int_equal(hasel_capacitance_table_alloc(&hasel_capacitance_elliptic, &p, 0, 256, &t, &err), HASEL_OK);
+    p.table = t;
+    const hasel_capacitance_type *tab = &hasel_capacitance_tabulated;
+    enum { M = 20000 };
+    const double a0 = p.fibre.alpha0, a1 = p.alpha_end, h = (a1 - a0) / M;
+    double sum = 0.0;
+    for (int i = 0; i <= M; ++i) {
+        hasel_capacitance_value v;
+        assert_int_equal(tab->eval(&p, a0 + i * h, 0, &v, &err), HASEL_OK);
+        sum += (i == 0 || i == M ? 1.0 : (i % 2 ? 4.0 : 2.0)) * v.dcapacitance;
+    }
+    hasel_capacitance_value v0, v1;
+    assert_int_equal(tab->eval(&p, a0, 0, &v0, &err), HASEL_OK);
+    assert_int_equal(tab->eval(&p, a1, 0, &v1, &err), HASEL_OK);
+    assert_close(sum * h / 3.0, v1.capacitance - v0.capacitance, 1e-10, 0.0);
+    hasel_capacitance_table_free(t);
+
+    /* Without a table the tabulated model refuses, it does not guess. */
+    p.table = NULL;
+    hasel_capacitance_value v;
+    assert_int_not_equal(tab->eval(&p, a0, 0, &v, &err), HASEL_OK);
+    free(s);
+}
+
+/* ---- (2) the fast path against the reference path ---- */
+
+enum { NF = 6 };
+
+static void test_fast_against_reference(void **state)
+{
+    (void)state;
+    hasel_scene *s = scene_of("netlist-ideal-ramp.ini");
+    char net[600];
+    snprintf(net, sizeof net, "%s/muscle.cir", g_dir);
+    FILE *fp = fopen(net, "w");
+    assert_non_null(fp);
+    fprintf(fp, "* %d fibres, each on its own channel\n.include hasel_fibre_standin.lib\n"
+                "Vdrv drv 0 PWL(0 0 10m 8k)\nRbus drv bus 1k\n", NF);
+    for (int k = 0; k < NF; ++k) fprintf(fp, "R%d bus f%d 100k\nX%d f%d 0 hasel_fibre\n", k, k, k, k);
+    fprintf(fp, ".tran 20u 30m\n.end\n");
+    assert_int_equal(fclose(fp), 0);
+    /* A spread of designs, two of them identical (they share a table on the fast path). */
+    hasel_model models[NF];
+    hasel_error err = {0};
+    static const double thick[NF] = {0.95, 1.0, 1.0, 1.03, 1.06, 0.97};
+    const double t0 = s->design.fibre.thickness;
+    for (int k = 0; k < NF; ++k) {
+        s->design.fibre.thickness = t0 * thick[k];
+        s->design.fibre.alpha0 *= k == 5 ? 1.04 : 1.0;
+        assert_int_equal(hasel_model_assemble(&models[k], s, &err), HASEL_OK);
+    }
+    hasel_cosim_result *r[2];
+    hasel_cosim_books b[2];
+    for (int way = 0; way < 2; ++way) {
+        hasel_cosim_options o;
+        hasel_cosim_options_from_scene(&o, s);
+        o.mech.t_end = 30e-3;
+        o.max_step = 25e-6;
+        o.models = models;
+        o.nmodels = NF;
+        o.reference = way;
+        r[way] = hasel_cosim_alloc();
+        int st = hasel_cosim_run(&models[0], net, &o, r[way], &err);
+        if (st) print_error("%s\n", err.message);
+        assert_int_equal(st, HASEL_OK);
+        hasel_cosim_books_get(r[way], &b[way]);
+        print_message("%s path: %zu points, %.3f s, closure %.1e, fibres' books %.1e\n", way ? "reference" : "fast",
+                      r[way]->npoints, r[way]->wall_s, b[way].closure_rel, b[way].fibre_closure_rel);
+    }
+    double dmax = 0.0, dfin = 0.0, dsup = 0.0, dv = 0.0;
+    for (int k = 0; k < NF; ++k) {
+        const hasel_transient_result *f = r[0]->fibre[k], *g = r[1]->fibre[k];
+        dmax = fmax(dmax, fabs(f->max_strain - g->max_strain) / g->max_strain);
+        dfin = fmax(dfin, fabs(f->final_strain - g->final_strain) / g->max_strain);
+        dsup = fmax(dsup, fabs(f->books.supply - g->books.supply) / g->books.supply);
+        const size_t n0 = r[0]->series.n - 1, n1 = r[1]->series.n - 1;
+        dv = fmax(dv, fabs(r[0]->series.v[n0 * NF + k] - r[1]->series.v[n1 * NF + k]) /
+                          fabs(r[1]->series.v[n1 * NF + k]));
+    }
+    print_message("fast vs reference, largest over %d fibres: peak strain %.2e, final strain %.2e, energy in %.2e, "
+                  "final voltage %.2e; supply %.2e\n",
+                  NF, dmax, dfin, dsup, dv, fabs(r[0]->supply - r[1]->supply) / r[1]->supply);
+    /* Tolerances (docs/performance.md): the coupling's own error at this step cap is ~1e-4 in
+     * strain (test_cosim_circuit, the bus against the monolithic engine); the fast path must stay
+     * well inside it. */
+    assert_true(dmax < 2e-5);
+    assert_true(dfin < 2e-5);
+    assert_true(dsup < 2e-5);
+    assert_true(dv < 1e-5);
+    assert_close(r[0]->supply, r[1]->supply, 2e-5, 0.0);
+    assert_true(b[0].closure_rel < 1e-3);
+    assert_true(b[0].fibre_closure_rel < 1e-3);
+    for (int way = 0; way < 2; ++way) hasel_cosim_free(r[way]);
+    free(s);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(g_dir, sizeof g_dir, "/tmp/hasel-scale-test-XXXXXX");
+    if (mkdtemp(g_dir) == NULL) return -1;
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "cp '%s/netlists/hasel_fibre_standin.lib' '%s/'", HASEL_SOURCE_DIR, g_dir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", g_dir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_table_against_model),
+        cmocka_unit_test(test_fast_against_reference),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
