@@ -22,21 +22,36 @@
 #define HASEL_COSIM_PIVREL "1e-6"
 #endif /* elements of a fibre's subcircuit at its + node */
 
-/* The voltage a fibre's stepper sees: linear between the last two accepted circuit points. */
+/* The voltage a fibre's stepper sees: linear from its committed point to the last accepted point
+ * (the chord over the points in between when it is advanced every few points: a history of
+ * several segments would put kinks inside the integrator's steps, whose error test then fails at
+ * them; advance_due bounds what the chord leaves out by voltage_step). */
+#define HISTORY_MAX 33
 typedef struct {
-    double t0, v0, t1, v1;
+    size_t n, hint;          /* points held; (unused) */
+    double t[HISTORY_MAX], v[HISTORY_MAX];
 } segment;
 
 static void segment_input(void *user, double t, double *v, double *dvdt)
 {
     const segment *s = user;
-    if (s->t1 > s->t0) {
-        *dvdt = (s->v1 - s->v0) / (s->t1 - s->t0);
-        *v = s->v0 + *dvdt * (t - s->t0);
-    } else {
+    const size_t n = s->n;
+    if (n < 2 || !(s->t[n - 1] > s->t[0])) {
         *dvdt = 0.0;
-        *v = s->v1;
+        *v = n ? s->v[n - 1] : 0.0;
+        return;
     }
+    *dvdt = (s->v[n - 1] - s->v[0]) / (s->t[n - 1] - s->t[0]);
+    *v = s->v[0] + *dvdt * (t - s->t[0]);
+}
+
+/* The history from the committed point t0 (voltage v0) on. */
+static void segment_restart(segment *s, double t0, double v0)
+{
+    s->n = 1;
+    s->hint = 0;
+    s->t[0] = t0;
+    s->v[0] = v0;
 }
 
 typedef struct {
@@ -293,48 +308,88 @@ static double source_power(const hasel_audit *a)
     return p;
 }
 
+/* When fibre i is predicted to reach a stop at its present rate, from t (0: not moving towards one). */
+static double predicted_hit(const cosim_ctx *c, size_t i, double t)
+{
+    const fibre_state *f = &c->f[i];
+    const hasel_pouch *p = &f->model.pouch;
+    double a = f->alpha_c;
+    circuit_alpha(c, i, t, &a, NULL); /* (without a prescribed path it cannot fail) */
+    if (f->rate_c > 0.0 && a < p->alpha_end) return t + (p->alpha_end - a) / f->rate_c;
+    if (f->rate_c < 0.0 && a > p->fibre.alpha0) return t + (p->fibre.alpha0 - a) / f->rate_c;
+    return 0.0;
+}
+
 /* A breakpoint where the fibre is predicted to reach a stop at its present rate, once that is
  * near (within ten steps of the cap): the circuit then lands on the impact instead of stepping
  * over it with the old capacitance. Set again only when the prediction moves. */
 static int stop_breakpoint(cosim_ctx *c, size_t i, double t, hasel_error *err)
 {
     fibre_state *f = &c->f[i];
-    const hasel_pouch *p = &f->model.pouch;
-    double t_hit = 0.0;
-    if (f->rate_c > 0.0 && f->alpha_c < p->alpha_end) t_hit = t + (p->alpha_end - f->alpha_c) / f->rate_c;
-    else if (f->rate_c < 0.0 && f->alpha_c > p->fibre.alpha0) t_hit = t + (p->fibre.alpha0 - f->alpha_c) / f->rate_c;
+    const double t_hit = predicted_hit(c, i, t);
     if (!(t_hit > t) || t_hit >= c->o->mech.t_end || t_hit - t > 10.0 * c->o->max_step) return HASEL_OK;
     if (f->bkpt > 0.0 && fabs(t_hit - f->bkpt) < 0.01 * c->o->max_step) return HASEL_OK;
     f->bkpt = t_hit;
     return hasel_spice_breakpoint(c->spice, t_hit, err);
 }
 
-/* One fibre at an accepted point: advance its mechanics to t with the circuit's voltage v (or
- * follow the prescribed path) and track its margins. */
+/* Whether fibre i's mechanics are advanced at this accepted point (t, v). The reference path
+ * advances every fibre at every point, and so does the fast path while a fibre moves. A fibre held
+ * at a stop (its angle fixed, waiting for the net force to turn, an event its integrator finds
+ * wherever it lies in a step) goes on with its committed state, which is what the circuit sees of
+ * it anyway, for up to MECH_HORIZON circuit step caps, unless its voltage moves by more than
+ * voltage_step meanwhile; always at t_end. (Moving fibres advanced every few points made CVODES
+ * fail its error test after a release: measured, not understood; docs/performance.md.) */
+#define MECH_HORIZON 8.0
+static int advance_due(const cosim_ctx *c, size_t i, double t, double v)
+{
+    const fibre_state *f = &c->f[i];
+    const hasel_transient_result *r = c->r->fibre[i];
+    if (c->o->reference || r->n == 0 || r->samples[r->n - 1].mode == HASEL_MODE_FREE) return 1;
+    if (f->seg.n >= HISTORY_MAX || t - f->t_c >= MECH_HORIZON * c->o->max_step) return 1;
+    if (t >= c->o->mech.t_end * (1.0 - 1e-12)) return 1;
+    return c->o->voltage_step > 0.0 && fabs(v - f->seg.v[0]) > c->o->voltage_step;
+}
+
+/* Advances fibre i's mechanics over its history to the last point held, and commits there. */
+static int fibre_commit(cosim_ctx *c, size_t i, hasel_error *err)
+{
+    fibre_state *f = &c->f[i];
+    const double t = f->seg.t[f->seg.n - 1], v = f->seg.v[f->seg.n - 1];
+    double used;
+    int s = circuit_alpha(c, i, t, &used, err);
+    if (s == HASEL_OK) s = hasel_transient_advance(f->st, t, 1);
+    if (s == HASEL_OK) s = hasel_transient_state(f->st, &f->alpha_c, &f->rate_c);
+    if (s != HASEL_OK) {
+        hasel_error_prefix(err, "fibre %s at t = %.9g s", c->nl->fibres[i].instance, t);
+        return s;
+    }
+    f->t_c = t;
+    f->cache_ok = 0; /* the committed state moves on */
+    segment_restart(&f->seg, t, v);
+    const double e = fabs(f->alpha_c - used);
+    if (e > c->r->coupling_error) c->r->coupling_error = e;
+    return HASEL_OK;
+}
+
+/* One fibre at an accepted point: its voltage v joins its history; advance its mechanics to t
+ * when due (or follow the prescribed path) and track its margins at the angle the circuit used. */
 static int fibre_accept(cosim_ctx *c, size_t i, double t, double v, hasel_error *err)
 {
     fibre_state *f = &c->f[i];
-    f->cache_ok = 0; /* the committed state moves on */
     double alpha = f->alpha_c;
     int s = HASEL_OK;
     if (c->o->path != NULL) {
+        f->cache_ok = 0;
         s = circuit_alpha(c, i, t, &alpha, err);
     } else if (c->r->npoints == 0) {
-        f->seg = (segment){t, v, t, v}; /* the steppers began at t = 0 with this voltage */
+        segment_restart(&f->seg, t, v); /* the steppers began at t = 0 with this voltage */
     } else {
-        double used;
-        s = circuit_alpha(c, i, t, &used, err);
-        f->seg = (segment){f->t_c, f->seg.v1, t, v};
-        if (s == HASEL_OK) s = hasel_transient_advance(f->st, t, 1);
-        if (s == HASEL_OK) s = hasel_transient_state(f->st, &f->alpha_c, &f->rate_c);
-        if (s != HASEL_OK) {
-            hasel_error_prefix(err, "fibre %s at t = %.9g s", c->nl->fibres[i].instance, t);
-            return s;
-        }
-        f->t_c = t;
-        alpha = f->alpha_c;
-        const double e = fabs(alpha - used);
-        if (e > c->r->coupling_error) c->r->coupling_error = e;
+        f->seg.t[f->seg.n] = t;
+        f->seg.v[f->seg.n] = v;
+        f->seg.n++;
+        if (advance_due(c, i, t, v)) s = fibre_commit(c, i, err);
+        if (s == HASEL_OK) s = circuit_alpha(c, i, t, &alpha, err);
     }
     if (s == HASEL_OK) track_margins(c, i, t, v, alpha);
     if (s == HASEL_OK && c->o->path == NULL) s = stop_breakpoint(c, i, t, err);
@@ -719,6 +774,8 @@ int hasel_cosim_run_here(const hasel_model *m, const char *netlist_path, const h
     if (s == HASEL_OK && o->raw_path != NULL) s = hasel_spice_write_raw(c->spice, o->raw_path, err);
     for (size_t i = 0; i < c->nf; ++i) {
         if (c->f[i].st == NULL) continue;
+        /* (a run that ends before t_end leaves the fibres' last points uncommitted) */
+        if (s == HASEL_OK && c->f[i].seg.n > 1) s = fibre_commit(c, i, err);
         if (s == HASEL_OK) s = hasel_transient_end(c->f[i].st);
         hasel_transient_stepper_free(c->f[i].st);
         if (s == HASEL_OK) r->into_fibres += r->fibre[i]->books.supply;
