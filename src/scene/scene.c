@@ -695,6 +695,28 @@ static int netlist_timing(scene_file *f, const char *path, hasel_error *err)
     return HASEL_OK;
 }
 
+/* [drive] parameters must name .param cards the netlist has, within their *@range: checked here
+ * too, so that the message names the scene's line (the run checks the netlist it runs again). */
+static int netlist_params_known(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    if (s->drive_kind != HASEL_DRIVE_NETLIST || !given(f, "drive", "parameters")) return HASEL_OK;
+    hasel_netlist *nl = NULL;
+    char **lines = NULL;
+    size_t n = 0;
+    int rc = hasel_netlist_read(s->netlist, &nl, err);
+    if (rc == HASEL_ENOENT) { /* the missing netlist is the run's error */
+        hasel_error_clear(err);
+        return HASEL_OK;
+    }
+    if (rc == HASEL_OK) rc = hasel_netlist_params_lines(nl, s->netlist_params, &lines, &n, err);
+    for (size_t i = 0; i < n; ++i) free(lines[i]);
+    free(lines);
+    hasel_netlist_free(nl);
+    if (rc != HASEL_OK) hasel_error_prefix(err, "%s: [drive] parameters", at(f, path, "drive", "parameters", NULL, NULL).text);
+    return rc;
+}
+
 static int load(scene_file *f, const char *path, hasel_error *err)
 {
     hasel_scene *s = &f->s;
@@ -761,6 +783,7 @@ static int load(scene_file *f, const char *path, hasel_error *err)
     if (!given(f, "solver", "t_end") && s->drive_kind != HASEL_DRIVE_NETLIST)
         s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
     if ((st = netlist_timing(f, path, err))) return st;
+    if ((st = netlist_params_known(f, path, err))) return st;
     if (!given(f, "output", "dir")) snprintf(s->output_dir, sizeof s->output_dir, "out/%s", s->name);
     return HASEL_OK;
 }
