@@ -11,6 +11,7 @@
 
 #include "../optimize/circuit_eval.h"
 #include "../optimize/distribute.h"
+#include "../optimize/driver.h"
 #include "../optimize/es.h"
 
 typedef struct {
@@ -21,6 +22,8 @@ typedef struct {
     hasel_optimize_member *archive; /* all evaluations so far, by id */
     size_t first_id;       /* id of the batch's first candidate */
     size_t *circuit;       /* ids of the batch chosen for the circuit tier */
+    const hasel_driver *driver; /* the reduced driver (NULL: no driver tier) */
+    size_t driver_first;   /* archive id of the first candidate of a driver-tier map */
 } run_context;
 
 static double now(void)
@@ -47,7 +50,12 @@ hasel_cost_options hasel_optimize_cost_options(const hasel_scene *s)
     o.weight_mimicry = c->weight_mimicry;
     o.weight_force = c->weight_force;
     o.min_efficiency = c->min_efficiency;
-    o.min_margin = c->min_margin;
+    o.min_margin_film = c->min_margin_film;
+    o.min_margin_liquid = c->min_margin_liquid;
+    o.min_margin_air = c->min_margin_air;
+    o.load_force = s->load_force;
+    o.min_load_margin = c->min_load_margin;
+    o.require_lift = c->min_load_margin > 0.0 && s->load_force > 0.0;
     o.max_voltage = c->max_voltage;
     o.max_peak_current = c->max_peak_current;
     o.max_peak_power = c->max_peak_power;
@@ -108,9 +116,34 @@ static int eval_circuit(void *user, size_t i, hasel_cost_terms *out, hasel_error
     const hasel_fibre f = hasel_optimize_fibre(c->s, m->design);
     *out = m->terms;
     if (out->violation_of[HASEL_CONSTRAINT_MODEL] > 0.0) return HASEL_OK; /* nothing to run */
-    hasel_circuit_figures fig;
-    int st = hasel_circuit_eval(c->s, &f, &fig, err);
-    if (st == HASEL_OK) hasel_cost_add_circuit(c->cost, out, fig.peak_current, fig.peak_power, fig.charge_time);
+    hasel_dynamic_figures fig;
+    int st = hasel_circuit_eval(c->s, &f, out->load_strain, &fig, err);
+    if (st == HASEL_OK) hasel_cost_add_dynamic(c->cost, out, &fig, HASEL_TIER_CIRCUIT, c->s->t_end);
+    return st;
+}
+
+/* Candidate i of a driver-tier map: archive id driver_first + i. */
+static int eval_driver(void *user, size_t i, hasel_cost_terms *out, hasel_error *err)
+{
+    run_context *c = user;
+    const hasel_optimize_member *m = &c->archive[c->driver_first + i];
+    *out = m->terms;
+    if (out->violation_of[HASEL_CONSTRAINT_MODEL] > 0.0) return HASEL_OK;
+    const hasel_fibre f = hasel_optimize_fibre(c->s, m->design);
+    hasel_dynamic_figures fig;
+    int st = hasel_driver_eval(c->driver, c->s, &f, out->load_strain, &fig, err);
+    if (st == HASEL_OK) hasel_cost_add_dynamic(c->cost, out, &fig, HASEL_TIER_DRIVER, c->s->t_end);
+    return st;
+}
+
+/* The driver tier for n archive members from id first; terms stored back. */
+static int driver_tier(run_context *c, size_t first, size_t n, hasel_cost_terms *t, size_t *count, hasel_error *err)
+{
+    if (c->driver == NULL || n == 0) return HASEL_OK;
+    c->driver_first = first;
+    int st = hasel_mpi_map(n, eval_driver, c, t, err);
+    for (size_t i = 0; st == HASEL_OK && i < n; ++i) c->archive[first + i].terms = t[i];
+    *count += n;
     return st;
 }
 
@@ -197,6 +230,7 @@ hasel_optimize_result *hasel_optimize_alloc(const hasel_scene *s)
 void hasel_optimize_free(hasel_optimize_result *r)
 {
     if (r == NULL) return;
+    free(r->driver_levels);
     free(r->history);
     free(r->initial);
     free(r->final);
@@ -232,7 +266,8 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
     const hasel_cost_options co = hasel_optimize_cost_options(s);
     const size_t total = eo.mu + r->generations * eo.lambda;
     const size_t k = (size_t)cfg->circuit_top_k;
-    run_context c = {s, NULL, NULL, eo.dim, NULL, 0, NULL};
+    run_context c = {s, NULL, NULL, eo.dim, NULL, 0, NULL, NULL, 0};
+    hasel_driver *driver = NULL;
     hasel_es *es = NULL;
     hasel_cost_terms *terms = calloc(eo.mu > eo.lambda ? eo.mu : eo.lambda, sizeof *terms);
     double *cost = calloc(2 * (eo.mu + eo.lambda), sizeof *cost), *violation = cost + eo.mu + eo.lambda;
@@ -244,11 +279,29 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
     if (st == HASEL_OK) st = hasel_es_alloc(&es, &eo, err);
     if (st == HASEL_OK) r->peak_strain = hasel_cost_peak_strain(c.cost, &r->peak_alpha0);
     r->ranks = hasel_mpi_size();
+    double tick = now();
+    if (st == HASEL_OK && cfg->driver_tier) {
+        /* Searched voltage: levels over its range; else the one voltage every candidate has. */
+        int searched = 0;
+        for (int i = 0; i < cfg->nparams; ++i) searched |= cfg->param[i] == HASEL_OPT_VOLTAGE;
+        const double vmin = searched ? cfg->lower[HASEL_OPT_VOLTAGE] : s->voltage;
+        const double vmax = searched ? cfg->upper[HASEL_OPT_VOLTAGE] : s->voltage;
+        st = hasel_driver_alloc(&driver, s, searched ? (size_t)cfg->driver_levels : 1, vmin, vmax, err);
+        c.driver = driver;
+        if (st == HASEL_OK) {
+            const hasel_driver_level *lv = hasel_driver_levels(driver, &r->ndriver_levels);
+            r->driver_levels = malloc(r->ndriver_levels * sizeof *lv);
+            if (r->driver_levels == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+            else memcpy(r->driver_levels, lv, r->ndriver_levels * sizeof *lv);
+        }
+    }
+    r->driver_s += now() - tick;
     size_t evaluations = 0;
     for (size_t gen = 0; st == HASEL_OK && gen <= r->generations; ++gen) {
         size_t n = 0;
         hasel_es_ask(es, &c.x, &n);
         c.first_id = evaluations;
+        tick = now();
         st = hasel_mpi_map(n, eval_quasistatic, &c, terms, err);
         for (size_t i = 0; st == HASEL_OK && i < n; ++i) {
             hasel_optimize_member *m = &c.archive[evaluations + i];
@@ -256,10 +309,16 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
             m->terms = terms[i];
             r->refused += terms[i].violation_of[HASEL_CONSTRAINT_MODEL] > 0.0;
         }
+        r->quasistatic_s += now() - tick;
+        tick = now();
+        if (st == HASEL_OK) st = driver_tier(&c, evaluations, n, terms, &r->driver_evaluations, err);
+        r->driver_s += now() - tick;
+        tick = now();
         if (st == HASEL_OK && k > 0) {
             choose_circuit(&c, n, k < n ? k : n);
             st = circuit_tier(&c, k < n ? k : n, &r->circuit_evaluations, err);
         }
+        r->circuit_s += now() - tick;
         for (size_t i = 0; st == HASEL_OK && i < n; ++i) {
             cost[i] = c.archive[evaluations + i].terms.cost;
             violation[i] = c.archive[evaluations + i].terms.violation;
@@ -285,9 +344,11 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
         }
         r->best = r->final[0];
         if (cfg->circuit_final && !r->best.terms.circuit) {
+            tick = now();
             c.circuit[0] = pop[0].id;
             st = circuit_tier(&c, 1, &r->circuit_evaluations, err);
             r->best = r->final[0] = c.archive[pop[0].id];
+            r->circuit_s += now() - tick;
         }
         r->best_fibre = hasel_optimize_fibre(s, r->best.design);
         r->evaluations = evaluations;
@@ -302,6 +363,7 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
         ref->design[HASEL_OPT_THICKNESS] = f.thickness;
         ref->design[HASEL_OPT_VOLTAGE] = f.voltage;
         st = hasel_mpi_map(1, eval_reference, &c, &ref->terms, err);
+        if (st == HASEL_OK) st = driver_tier(&c, total, 1, &ref->terms, &r->driver_evaluations, err);
         if (st == HASEL_OK && cfg->circuit_final) {
             c.circuit[0] = total;
             st = circuit_tier(&c, 1, &r->circuit_evaluations, err);
@@ -309,6 +371,7 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
         r->reference = *ref;
     }
     hasel_es_free(es);
+    hasel_driver_free(driver);
     hasel_cost_free(c.cost);
     free(terms);
     free(cost);

@@ -9,6 +9,7 @@
 #include <stddef.h>
 
 #include "../optimize/cost.h"
+#include "../optimize/driver.h"
 #include "../scene/scene.h"
 #include "sweep.h"
 
@@ -38,6 +39,10 @@ typedef struct hasel_optimize_result {
     hasel_optimize_member reference;    /* the scene's own design ([fibre], [drive] voltage) by the same
                                          * cost (and circuit, with circuit_final): the comparison */
     size_t evaluations, circuit_evaluations, refused; /* refused: designs the model rejected */
+    size_t driver_evaluations;          /* candidates run on the driver tier */
+    size_t ndriver_levels;
+    hasel_driver_level *driver_levels;  /* the reduced driver's levels (malloc'ed; NULL without the tier) */
+    double quasistatic_s, driver_s, circuit_s; /* wall time in each tier (driver_s: characterisation included) */
     double peak_strain, peak_alpha0;    /* the strain target's reference (cost.h) */
     int ranks;
     double wall_s;
@@ -46,7 +51,9 @@ typedef struct hasel_optimize_result {
 hasel_optimize_result *hasel_optimize_alloc(const hasel_scene *s);
 void hasel_optimize_free(hasel_optimize_result *r);
 
-/* Runs the search. progress(done generations, generations, user) after each generation. */
+/* Runs the search (docs/optimisation.md): each batch on the quasi-static tier, then with the
+ * driver tier on every candidate on the reduced driver, then the best circuit_top_k through the
+ * netlist. progress(done generations, generations, user) after each generation. */
 int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_progress_fn progress, void *user,
                        hasel_error *err);
 

@@ -14,21 +14,23 @@
 
 #include "../circuit/netlist.h"
 #include "../solve/cosim.h"
+#include "driver.h"
 
 /* The scene's [drive] parameters with `param=value` added for the candidate's voltage: the
  * co-simulation appends them as .param lines, and the last definition wins in ngspice. */
-static int voltage_params(const hasel_scene *s, const hasel_fibre *f, char *out, size_t size, hasel_error *err)
+int hasel_circuit_params(const hasel_scene *s, double voltage, char *out, size_t size, hasel_error *err)
 {
     const char *param = s->optimize.circuit_voltage_param;
     int n = param[0] == '\0' ? snprintf(out, size, "%s", s->netlist_params)
                               : snprintf(out, size, "%s%s%s=%.17g", s->netlist_params, s->netlist_params[0] ? " " : "",
-                                         param, s->optimize.circuit_voltage_scale * f->voltage);
+                                         param, s->optimize.circuit_voltage_scale * voltage);
     if (n < 0 || (size_t)n >= size)
         return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] parameters and circuit_voltage_param: too long", s->path);
     return hasel_netlist_params_check(out, err);
 }
 
-int hasel_circuit_eval(const hasel_scene *s, const hasel_fibre *f, hasel_circuit_figures *out, hasel_error *err)
+int hasel_circuit_eval(const hasel_scene *s, const hasel_fibre *f, double target_strain, hasel_dynamic_figures *out,
+                       hasel_error *err)
 {
     hasel_scene *sc = malloc(sizeof *sc); /* paths and the sweep: keep them off the stack */
     hasel_cosim_result *r = hasel_cosim_alloc();
@@ -42,29 +44,26 @@ int hasel_circuit_eval(const hasel_scene *s, const hasel_fibre *f, hasel_circuit
     sc->voltage = f->voltage;
     hasel_model m;
     int st = hasel_model_assemble(&m, sc, err);
-    if (st == HASEL_OK) st = voltage_params(s, f, sc->netlist_params, sizeof sc->netlist_params, err);
+    if (st == HASEL_OK) st = hasel_circuit_params(s, f->voltage, sc->netlist_params, sizeof sc->netlist_params, err);
     hasel_cosim_options o;
     hasel_cosim_options_from_scene(&o, sc);
     if (st == HASEL_OK) st = hasel_cosim_run(&m, sc->netlist, &o, r, err);
+    if (st == HASEL_OK && r->nfibres == 0)
+        st = hasel_error_set(err, HASEL_EINVAL, "the netlist has no fibre");
     if (st == HASEL_OK) {
+        hasel_dynamic_figures_of(r->fibre[0], target_strain, out);
+        /* The circuit's own figures where it has them: every source, every fibre. */
         out->peak_current = r->peak_source_current;
+        out->supply_energy = r->supply;
+        out->film_margin = r->margins[0].film;
+        out->liquid_margin = r->margins[0].liquid;
+        out->air_margin = r->margins[0].air;
         out->peak_power = 0.0;
-        out->max_strain = 0.0;
-        out->charge_time = 0.0;
         for (size_t k = 0; k < r->nfibres; ++k) {
             const hasel_transient_result *fr = r->fibre[k];
             double p = 0.0;
             for (size_t i = 0; i < fr->n; ++i) p = fmax(p, fabs(fr->samples[i].voltage * fr->samples[i].current));
             out->peak_power += p;
-        }
-        if (r->nfibres > 0) {
-            const hasel_transient_result *fr = r->fibre[0];
-            for (size_t i = 0; i < fr->n; ++i) out->max_strain = fmax(out->max_strain, fr->samples[i].strain);
-            for (size_t i = 0; i < fr->n; ++i)
-                if (fr->samples[i].strain >= 0.9 * out->max_strain) {
-                    out->charge_time = fr->samples[i].time;
-                    break;
-                }
         }
     }
     if (st != HASEL_OK) hasel_error_prefix(err, "circuit tier (%s)", s->netlist);
@@ -79,7 +78,7 @@ int hasel_circuit_scene(const hasel_scene *s, const hasel_fibre *f, hasel_scene 
     out->analysis = HASEL_ANALYSIS_TRANSIENT;
     out->design.fibre = *f;
     out->voltage = f->voltage;
-    return voltage_params(s, f, out->netlist_params, sizeof out->netlist_params, err);
+    return hasel_circuit_params(s, f->voltage, out->netlist_params, sizeof out->netlist_params, err);
 }
 
 void hasel_circuit_scene_done(const hasel_scene *s, const hasel_scene *out)

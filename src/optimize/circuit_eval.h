@@ -6,17 +6,20 @@
 
 #include "../scene/scene.h"
 
-typedef struct hasel_circuit_figures {
-    double peak_current; /* A: largest |current| of any source in the netlist */
-    double peak_power;   /* W: largest power into the fibres, sum over fibres of v i */
-    double charge_time;  /* s: first time the strain of the first fibre reached 90 % of its largest value */
-    double max_strain;   /* of the first fibre over the run */
-} hasel_circuit_figures;
+#include "cost.h"
 
 /* Runs the scene's netlist with the scene's fibre replaced by f. With [optimize]
  * circuit_voltage_param, that .param of the netlist is set to circuit_voltage_scale x f->voltage
- * (a [drive] parameters override); without it the netlist's sources set the voltage. */
-int hasel_circuit_eval(const hasel_scene *s, const hasel_fibre *f, hasel_circuit_figures *out, hasel_error *err);
+ * (a [drive] parameters override); without it the netlist's sources set the voltage. The figures:
+ * the largest |current| of any source, the largest power into the fibres (sum over fibres of
+ * max |v i|), the sources' net energy, and for the first fibre its largest strain, its margins
+ * and the first time its strain reached 90 % of target_strain (driver.h). */
+int hasel_circuit_eval(const hasel_scene *s, const hasel_fibre *f, double target_strain, hasel_dynamic_figures *out,
+                       hasel_error *err);
+
+/* The scene's [drive] parameters with circuit_voltage_param set for a candidate voltage (V), into
+ * out (size bytes), checked. */
+int hasel_circuit_params(const hasel_scene *s, double voltage, char *out, size_t size, hasel_error *err);
 
 /* A netlist scene that runs design f through s's netlist, for a full `haselsim run` of it (the
  * final circuit run with its audit): a copy of s with analysis = transient and f as its fibre,

@@ -16,7 +16,8 @@
 #define REFUSED 1e3 /* cost and violation of a design the model refuses: worse than any it accepts */
 
 const char *const hasel_constraint_names[HASEL_CONSTRAINT_COUNT] = {
-    "model", "efficiency", "margin", "voltage", "peak_current", "peak_power", "charge_time"};
+    "model", "efficiency", "margin_film", "margin_liquid", "margin_air", "voltage", "load",
+    "peak_current", "peak_power", "charge_time", "lift"};
 
 struct hasel_cost_workspace {
     hasel_cost_options o;
@@ -48,7 +49,11 @@ hasel_cost_options hasel_cost_default_options(void)
         .weight_mimicry = 1.0,
         .weight_force = 1.0,
         .min_efficiency = 0.2,
-        .min_margin = 0.0,
+        .min_margin_film = 0.0,
+        .min_margin_liquid = 0.0,
+        .min_margin_air = 0.0,
+        .load_force = 0.0,
+        .min_load_margin = 0.0,
         .max_voltage = HUGE_VAL,
         .max_peak_current = HUGE_VAL,
         .max_peak_power = HUGE_VAL,
@@ -109,7 +114,8 @@ static int check_options(const hasel_cost_options *o, hasel_error *err)
         return hasel_error_set(err, HASEL_EINVAL, "cost: split_strain = %g: must be in (0, 0.5)", o->split_strain);
     if (!(o->force_target > 0.0) || !isfinite(o->force_target))
         return hasel_error_set(err, HASEL_EINVAL, "cost: force_target = %g N: must be > 0", o->force_target);
-    const double w[] = {o->weight_strain, o->weight_mimicry, o->weight_force, o->min_efficiency, o->min_margin};
+    const double w[] = {o->weight_strain, o->weight_mimicry, o->weight_force, o->min_efficiency,
+                        o->min_margin_film, o->min_margin_liquid, o->min_margin_air, o->load_force, o->min_load_margin};
     for (size_t i = 0; i < sizeof w / sizeof w[0]; ++i)
         if (!(w[i] >= 0.0) || !isfinite(w[i]))
             return hasel_error_set(err, HASEL_EINVAL, "cost: weights and lower limits must be finite and >= 0 (got %g)", w[i]);
@@ -217,6 +223,14 @@ static void total_violation(hasel_cost_terms *t)
     for (int i = 0; i < HASEL_CONSTRAINT_COUNT; ++i) t->violation += t->violation_of[i];
 }
 
+/* An unknown margin (0: no strength given) fails any floor on it: a limit is never met by default. */
+static void margin_violations(const hasel_cost_options *o, hasel_cost_terms *t)
+{
+    t->violation_of[HASEL_CONSTRAINT_MARGIN_FILM] = shortfall(t->film_margin, o->min_margin_film);
+    t->violation_of[HASEL_CONSTRAINT_MARGIN_LIQUID] = shortfall(t->liquid_margin, o->min_margin_liquid);
+    t->violation_of[HASEL_CONSTRAINT_MARGIN_AIR] = shortfall(t->air_margin, o->min_margin_air);
+}
+
 static int refused(hasel_cost_terms *t, int status)
 {
     if (status == HASEL_ENOMEM) return status;
@@ -288,6 +302,19 @@ static int states(hasel_cost_workspace *w, const hasel_pouch *p, double a, doubl
     return HASEL_OK;
 }
 
+/* The strain where the force first falls to P (interpolated between states), the stop if it never
+ * does, 0 if it is already below P at rest. */
+static double stroke_under(const hasel_cost_workspace *w, size_t n, double P)
+{
+    if (!(w->force[0] > P)) return 0.0;
+    for (size_t i = 1; i < n; ++i)
+        if (w->force[i] <= P) {
+            const double q = (w->force[i - 1] - P) / (w->force[i - 1] - w->force[i]);
+            return w->strain[i - 1] + q * (w->strain[i] - w->strain[i - 1]);
+        }
+    return w->strain[n - 1];
+}
+
 int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_terms *t, hasel_error *err)
 {
     const hasel_cost_options *o = &w->o;
@@ -303,9 +330,8 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
     hasel_breakdown_eval(&p, f->voltage, &b);
     t->film_margin = b.film_margin;
     t->liquid_margin = b.liquid_margin;
-    t->margin = b.film_margin > 0.0 && (b.liquid_margin <= 0.0 || b.film_margin < b.liquid_margin) ? b.film_margin
-                                                                                                   : b.liquid_margin;
-    t->violation_of[HASEL_CONSTRAINT_MARGIN] = shortfall(t->margin, o->min_margin);
+    t->air_margin = b.air_margin;
+    margin_violations(o, t);
     t->violation_of[HASEL_CONSTRAINT_VOLTAGE] = excess(f->voltage, o->max_voltage);
     if (o->objective == HASEL_OBJECTIVE_MAX_STRAIN) {
         /* The paper's verification (Fig. 3a): the geometric stroke alone, no field computed. */
@@ -357,6 +383,13 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
     t->efficiency = supply > 0.0 ? best / supply : 0.0;
     t->violation_of[HASEL_CONSTRAINT_EFFICIENCY] = shortfall(t->efficiency, o->min_efficiency);
 
+    /* Under the [load] force P the fibre rises until its force first falls to P: the stroke the
+     * dynamic tiers must reach (90 % of it) and time. At rest the force is the blocked force. */
+    t->blocked_force = w->force[0];
+    t->load_strain = o->load_force > 0.0 ? stroke_under(w, n, o->load_force) : t->strain;
+    if (o->min_load_margin > 0.0 && o->load_force > 0.0)
+        t->violation_of[HASEL_CONSTRAINT_LOAD] = shortfall(t->blocked_force, o->min_load_margin * o->load_force);
+
     /* Eq. 12: the fibre's force-length curve above the split (force relative to its force at the
      * split, a fibre cannot push), against the muscle's, both strains over the muscle's range. */
     size_t nf = 1;
@@ -380,16 +413,31 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
     return HASEL_OK;
 }
 
-void hasel_cost_add_circuit(const hasel_cost_workspace *w, hasel_cost_terms *t, double peak_current,
-                            double peak_power, double charge_time)
+void hasel_cost_add_dynamic(const hasel_cost_workspace *w, hasel_cost_terms *t, const hasel_dynamic_figures *d,
+                            int tier, double t_end)
 {
     const hasel_cost_options *o = &w->o;
-    t->circuit = 1.0;
-    t->peak_current = peak_current;
-    t->peak_power = peak_power;
-    t->charge_time = charge_time;
-    t->violation_of[HASEL_CONSTRAINT_PEAK_CURRENT] = excess(peak_current, o->max_peak_current);
-    t->violation_of[HASEL_CONSTRAINT_PEAK_POWER] = excess(peak_power, o->max_peak_power);
-    t->violation_of[HASEL_CONSTRAINT_CHARGE_TIME] = excess(charge_time, o->max_charge_time);
+    t->tier = tier;
+    if (tier == HASEL_TIER_CIRCUIT) t->circuit = 1.0;
+    t->peak_current = d->peak_current;
+    t->peak_power = d->peak_power;
+    t->supply_energy = d->supply_energy;
+    t->run_strain = d->run_strain;
+    t->reached = isfinite(d->charge_time) ? 1.0 : 0.0;
+    t->charge_time = t->reached > 0.0 ? d->charge_time : t_end;
+    /* The run's smallest margins replace the quasi-static ones (which see the voltage only). */
+    t->film_margin = d->film_margin;
+    t->liquid_margin = d->liquid_margin;
+    t->air_margin = d->air_margin;
+    margin_violations(o, t);
+    t->violation_of[HASEL_CONSTRAINT_PEAK_CURRENT] = excess(d->peak_current, o->max_peak_current);
+    t->violation_of[HASEL_CONSTRAINT_PEAK_POWER] = excess(d->peak_power, o->max_peak_power);
+    /* A run that never reaches the stroke misses any charge-time limit by more than one that
+     * reaches it at its very end. */
+    t->violation_of[HASEL_CONSTRAINT_CHARGE_TIME] =
+        excess(t->charge_time, o->max_charge_time) + (t->reached > 0.0 || !isfinite(o->max_charge_time) ? 0.0 : 1.0);
+    const double target = 0.9 * t->load_strain;
+    t->violation_of[HASEL_CONSTRAINT_LIFT] =
+        o->require_lift && !(t->reached > 0.0) ? (target > 0.0 ? shortfall(d->run_strain, target) : 0.0) + 1.0 : 0.0;
     total_violation(t);
 }

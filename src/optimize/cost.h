@@ -17,11 +17,15 @@ enum hasel_objective { HASEL_OBJECTIVE_PAPER = 0, HASEL_OBJECTIVE_MAX_STRAIN = 1
 enum hasel_constraint {
     HASEL_CONSTRAINT_MODEL = 0,    /* the model refuses the design (outside its validity) */
     HASEL_CONSTRAINT_EFFICIENCY,   /* efficiency >= min_efficiency (Eq. 14) */
-    HASEL_CONSTRAINT_MARGIN,       /* smaller known breakdown margin >= min_margin */
+    HASEL_CONSTRAINT_MARGIN_FILM,  /* film breakdown margin >= min_margin_film */
+    HASEL_CONSTRAINT_MARGIN_LIQUID,/* liquid (conservative bulk bound) margin >= min_margin_liquid */
+    HASEL_CONSTRAINT_MARGIN_AIR,   /* air margin at the electrode edge >= min_margin_air */
     HASEL_CONSTRAINT_VOLTAGE,      /* voltage <= max_voltage (the driver's) */
-    HASEL_CONSTRAINT_PEAK_CURRENT, /* circuit tier: peak source current <= max_peak_current */
-    HASEL_CONSTRAINT_PEAK_POWER,   /* circuit tier: peak power into the fibres <= max_peak_power */
-    HASEL_CONSTRAINT_CHARGE_TIME,  /* circuit tier: time to 90 % of the stroke <= max_charge_time */
+    HASEL_CONSTRAINT_LOAD,         /* blocked force >= min_load_margin x load_force */
+    HASEL_CONSTRAINT_PEAK_CURRENT, /* driver / circuit tier: peak source current <= max_peak_current */
+    HASEL_CONSTRAINT_PEAK_POWER,   /* driver / circuit tier: peak power into the fibres <= max_peak_power */
+    HASEL_CONSTRAINT_CHARGE_TIME,  /* driver / circuit tier: time to 90 % of the stroke under load <= max_charge_time */
+    HASEL_CONSTRAINT_LIFT,         /* driver / circuit tier: the run reaches 90 % of the stroke under load */
     HASEL_CONSTRAINT_COUNT
 };
 
@@ -40,12 +44,27 @@ typedef struct hasel_cost_options {
     double force_target;      /* Eq. 13: F_muscle per fibre, N (10: 800 N from 80 fibres) */
     double weight_strain, weight_mimicry, weight_force; /* (1, 1, 1) */
     double min_efficiency;    /* Eq. 14 (0.2); 0: not enforced */
-    double min_margin;        /* 0: not enforced */
+    double min_margin_film, min_margin_liquid, min_margin_air; /* 0: not enforced */
+    double load_force;        /* N, the scene's [load] force: the stroke under load and the load constraint */
+    double min_load_margin;   /* blocked force / load_force >= this; 0: not enforced */
     double max_voltage;       /* V; HUGE_VAL: not enforced */
-    double max_peak_current;  /* A; HUGE_VAL: not enforced (circuit tier) */
-    double max_peak_power;    /* W; HUGE_VAL: not enforced (circuit tier) */
-    double max_charge_time;   /* s; HUGE_VAL: not enforced (circuit tier) */
+    double max_peak_current;  /* A; HUGE_VAL: not enforced (driver and circuit tiers) */
+    double max_peak_power;    /* W; HUGE_VAL: not enforced (driver and circuit tiers) */
+    double max_charge_time;   /* s; HUGE_VAL: not enforced (driver and circuit tiers) */
+    int require_lift;         /* 1: a dynamic run that does not reach 90 % of the stroke under load violates LIFT */
 } hasel_cost_options;
+
+/* What a dynamic run (the driver tier's transient or the circuit tier's co-simulation) measured. */
+typedef struct hasel_dynamic_figures {
+    double peak_current;  /* A: largest |current| of the source(s) */
+    double peak_power;    /* W: largest power into the fibres, max |v i| */
+    double supply_energy; /* J: net energy out of the source(s) over the run */
+    double run_strain;    /* largest strain of the (first) fibre in the run */
+    double charge_time;   /* s: first time the strain reached 90 % of the target stroke; INFINITY: never */
+    double film_margin, liquid_margin, air_margin; /* smallest over the run (0: unknown) */
+} hasel_dynamic_figures;
+
+enum hasel_tier { HASEL_TIER_QUASISTATIC = 0, HASEL_TIER_DRIVER = 1, HASEL_TIER_CIRCUIT = 2 };
 
 /* Everything one evaluation yields. Doubles only, so that a batch travels as one MPI_DOUBLE array. */
 typedef struct hasel_cost_terms {
@@ -59,10 +78,19 @@ typedef struct hasel_cost_terms {
     double force_term;    /* |force - target| / target */
     double force_split;   /* N, force at the split strain: the start (and scale) of the mimicked curve */
     double efficiency;    /* best constant-load work / supply */
-    double film_margin, liquid_margin, margin; /* margin: the smaller known one (0: none known) */
-    double peak_current;  /* A, circuit tier (0: not run) */
-    double peak_power;    /* W, circuit tier */
-    double charge_time;   /* s, circuit tier: first time the strain reached 90 % of its largest value */
+    double film_margin, liquid_margin, air_margin; /* quasi-static at the voltage; the run's smallest once a
+                                                    * dynamic tier ran (0: unknown) */
+    double blocked_force; /* N, force at rest at the voltage (what the fibre can start to lift) */
+    double load_strain;   /* quasi-static stroke under load_force (the no-load strain without a load);
+                           * 0: the load is not lifted at all */
+    double peak_current;  /* A, driver or circuit tier (0: not run) */
+    double peak_power;    /* W, driver or circuit tier */
+    double supply_energy; /* J, driver or circuit tier: net energy from the supply */
+    double run_strain;    /* driver or circuit tier: largest strain in the run */
+    double charge_time;   /* s, driver or circuit tier: first time the strain reached 90 % of load_strain
+                           * (the run's end when it never did: see reached) */
+    double reached;       /* 1 if the run reached 90 % of load_strain */
+    double tier;          /* enum hasel_tier of the figures above (the last tier that ran) */
     double circuit;       /* 1 if the circuit tier ran for this design */
     double violation_of[HASEL_CONSTRAINT_COUNT]; /* each normalised by its threshold */
 } hasel_cost_terms;
@@ -85,8 +113,11 @@ double hasel_cost_peak_strain(const hasel_cost_workspace *w, double *alpha0);
  * back infeasible (violation_of[MODEL] = 1e3, cost 1e3). Errors are only failures of the run. */
 int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_terms *t, hasel_error *err);
 
-/* Adds the circuit tier's measurements to t and recomputes its violation. */
-void hasel_cost_add_circuit(const hasel_cost_workspace *w, hasel_cost_terms *t, double peak_current,
-                            double peak_power, double charge_time);
+/* Adds a dynamic run's measurements (tier: HASEL_TIER_DRIVER or HASEL_TIER_CIRCUIT, whose figures
+ * replace any earlier tier's) to t and recomputes its violation. t_end: the run's length, reported
+ * as the charge time of a run that never reached the stroke. */
+void hasel_cost_add_dynamic(const hasel_cost_workspace *w, hasel_cost_terms *t, const hasel_dynamic_figures *d,
+                            int tier, double t_end);
+
 
 #endif

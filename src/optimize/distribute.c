@@ -8,7 +8,6 @@
 #endif
 
 _Static_assert(sizeof(hasel_cost_terms) % sizeof(double) == 0, "hasel_cost_terms must be doubles only");
-#define TERMS_DOUBLES (sizeof(hasel_cost_terms) / sizeof(double))
 
 int hasel_mpi_available(void)
 {
@@ -70,14 +69,35 @@ int hasel_mpi_size(void)
     return n;
 }
 
+typedef struct {
+    hasel_eval_fn fn;
+    void *user;
+} terms_map;
+
+static int terms_item(void *user, size_t index, void *out, hasel_error *err)
+{
+    const terms_map *t = user;
+    return t->fn(t->user, index, out, err);
+}
+
 int hasel_mpi_map(size_t count, hasel_eval_fn fn, void *user, hasel_cost_terms *out, hasel_error *err)
 {
+    terms_map t = {fn, user};
+    return hasel_mpi_map_items(count, sizeof *out, terms_item, &t, out, err);
+}
+
+int hasel_mpi_map_items(size_t count, size_t item_size, hasel_item_fn fn, void *user, void *out, hasel_error *err)
+{
+    if (item_size == 0 || item_size % sizeof(double) != 0)
+        return hasel_error_set(err, HASEL_EINTERNAL, "MPI map: items of %zu bytes are not doubles only", item_size);
+    const size_t item_doubles = item_size / sizeof(double);
+    double *items = out;
     const size_t rank = (size_t)hasel_mpi_rank(), size = (size_t)hasel_mpi_size();
     /* Rank r's block: [r count / size, (r + 1) count / size). */
     const size_t from = rank * count / size, to = (rank + 1) * count / size;
     hasel_error mine = {0};
     int status = HASEL_OK;
-    for (size_t i = from; i < to && status == HASEL_OK; ++i) status = fn(user, i, &out[i], &mine);
+    for (size_t i = from; i < to && status == HASEL_OK; ++i) status = fn(user, i, items + i * item_doubles, &mine);
     if (size == 1) {
         if (status != HASEL_OK) hasel_error_set(err, mine.status, "%s", mine.message);
         return status;
@@ -94,10 +114,10 @@ int hasel_mpi_map(size_t count, hasel_eval_fn fn, void *user, hasel_cost_terms *
     int *displs = counts + size;
     for (size_t r = 0; r < size; ++r) {
         const size_t a = r * count / size, b = (r + 1) * count / size;
-        counts[r] = (int)((b - a) * TERMS_DOUBLES);
-        displs[r] = (int)(a * TERMS_DOUBLES);
+        counts[r] = (int)((b - a) * item_doubles);
+        displs[r] = (int)(a * item_doubles);
     }
-    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, out, counts, displs, MPI_DOUBLE, MPI_COMM_WORLD);
+    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, items, counts, displs, MPI_DOUBLE, MPI_COMM_WORLD);
     free(counts);
 #endif
     return HASEL_OK;

@@ -26,4 +26,9 @@ int hasel_mpi_available(void);
 typedef int (*hasel_eval_fn)(void *user, size_t index, hasel_cost_terms *out, hasel_error *err);
 int hasel_mpi_map(size_t count, hasel_eval_fn fn, void *user, hasel_cost_terms *out, hasel_error *err);
 
+/* The same for items of any type made of doubles only (size: bytes per item, a multiple of
+ * sizeof(double)): fn fills the item at out. */
+typedef int (*hasel_item_fn)(void *user, size_t index, void *out, hasel_error *err);
+int hasel_mpi_map_items(size_t count, size_t size, hasel_item_fn fn, void *user, void *out, hasel_error *err);
+
 #endif

@@ -34,22 +34,29 @@ int hasel_report_optimize_history_csv(FILE *fp, const hasel_optimize_result *r, 
     return HASEL_OK;
 }
 
+static const char *tier_name(double tier)
+{
+    return tier >= HASEL_TIER_CIRCUIT ? "circuit" : tier >= HASEL_TIER_DRIVER ? "driver" : "quasi-static";
+}
+
 int hasel_report_optimize_population_csv(FILE *fp, const hasel_scene *s, const hasel_optimize_member *m, size_t n,
                                          hasel_error *err)
 {
     fprintf(fp, "rank,width_m,alpha0_rad,thickness_m,voltage_V");
     for (int i = 0; i < s->optimize.nparams; ++i) fprintf(fp, ",sigma_%s", hasel_opt_param_names[s->optimize.param[i]]);
     fprintf(fp, ",cost,violation,feasible,max_strain,strain,strain_term,mimicry,force_N,force_term,force_at_split_N,efficiency,"
-                "film_margin,liquid_margin,circuit,peak_current_A,peak_power_W,charge_time_s\n");
+                "film_margin,liquid_margin,air_margin,blocked_force_N,load_strain,tier,circuit,peak_current_A,peak_power_W,"
+                "supply_energy_J,run_strain,charge_time_s,reached\n");
     for (size_t k = 0; k < n; ++k) {
         const hasel_optimize_member *p = &m[k];
         const hasel_cost_terms *t = &p->terms;
         fprintf(fp, "%zu,%.17g,%.17g,%.17g,%.17g", k + 1, p->design[0], p->design[1], p->design[2], p->design[3]);
         for (int i = 0; i < s->optimize.nparams; ++i) fprintf(fp, ",%.6g", p->sigma[i]);
-        fprintf(fp, ",%.17g,%.17g,%d,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.6g,%.6g,%d,%.6g,%.6g,%.6g\n", t->cost,
-                t->violation, t->violation <= 0.0, t->max_strain, t->strain, t->strain_term, t->mimicry, t->force,
-                t->force_term, t->force_split, t->efficiency, t->film_margin, t->liquid_margin, t->circuit > 0.0, t->peak_current,
-                t->peak_power, t->charge_time);
+        fprintf(fp, ",%.17g,%.17g,%d,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.6g,%.6g,%.6g,%.6g,%.6g,%s,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n",
+                t->cost, t->violation, t->violation <= 0.0, t->max_strain, t->strain, t->strain_term, t->mimicry, t->force,
+                t->force_term, t->force_split, t->efficiency, t->film_margin, t->liquid_margin, t->air_margin,
+                t->blocked_force, t->load_strain, tier_name(t->tier), t->circuit > 0.0, t->peak_current, t->peak_power,
+                t->supply_energy, t->run_strain, t->charge_time, t->reached > 0.0);
     }
     if (ferror(fp)) return hasel_error_set(err, HASEL_EIO, "writing a population file failed");
     return HASEL_OK;
@@ -106,9 +113,17 @@ int hasel_report_optimize_design(const char *dir, const hasel_scene *s, const ha
     return hasel_outfile_commit(&o, err);
 }
 
+static cJSON *terms_json_fill(cJSON *o, const hasel_cost_terms *t);
+
 static cJSON *terms_json(cJSON *parent, const char *name, const hasel_cost_terms *t)
 {
-    cJSON *o = cJSON_AddObjectToObject(parent, name);
+    cJSON *o0 = cJSON_AddObjectToObject(parent, name);
+    cJSON_AddStringToObject(o0, "tier", tier_name(t->tier));
+    return terms_json_fill(o0, t);
+}
+
+static cJSON *terms_json_fill(cJSON *o, const hasel_cost_terms *t)
+{
     cJSON_AddNumberToObject(o, "cost", t->cost);
     cJSON_AddNumberToObject(o, "max_strain", t->max_strain);
     cJSON_AddNumberToObject(o, "strain", t->strain);
@@ -120,10 +135,16 @@ static cJSON *terms_json(cJSON *parent, const char *name, const hasel_cost_terms
     cJSON_AddNumberToObject(o, "efficiency", t->efficiency);
     cJSON_AddNumberToObject(o, "film_margin", t->film_margin);
     cJSON_AddNumberToObject(o, "liquid_margin", t->liquid_margin);
-    if (t->circuit > 0.0) {
+    cJSON_AddNumberToObject(o, "air_margin", t->air_margin);
+    cJSON_AddNumberToObject(o, "blocked_force_N", t->blocked_force);
+    cJSON_AddNumberToObject(o, "load_strain", t->load_strain);
+    if (t->tier > HASEL_TIER_QUASISTATIC) {
         cJSON_AddNumberToObject(o, "peak_current_A", t->peak_current);
         cJSON_AddNumberToObject(o, "peak_power_W", t->peak_power);
+        cJSON_AddNumberToObject(o, "supply_energy_J", t->supply_energy);
+        cJSON_AddNumberToObject(o, "run_strain", t->run_strain);
         cJSON_AddNumberToObject(o, "charge_time_s", t->charge_time);
+        cJSON_AddBoolToObject(o, "reached", t->reached > 0.0);
     }
     return o;
 }
@@ -157,7 +178,11 @@ void hasel_report_optimize_json_fill(void *object, const hasel_scene *s, const h
     cJSON *cons = cJSON_AddObjectToObject(root, "constraints");
     cJSON *lim = cJSON_AddObjectToObject(cons, "limits");
     limit(lim, "min_efficiency", c->min_efficiency, 0);
-    limit(lim, "min_margin", c->min_margin, 0);
+    limit(lim, "min_margin_film", c->min_margin_film, 0);
+    limit(lim, "min_margin_liquid", c->min_margin_liquid, 0);
+    limit(lim, "min_margin_air", c->min_margin_air, 0);
+    limit(lim, "min_load_margin", c->min_load_margin, 0);
+    limit(lim, "load_force_N", s->load_force, 0);
     limit(lim, "max_voltage_V", c->max_voltage, 1);
     limit(lim, "max_peak_current_A", c->max_peak_current, 1);
     limit(lim, "max_peak_power_W", c->max_peak_power, 1);
@@ -170,6 +195,21 @@ void hasel_report_optimize_json_fill(void *object, const hasel_scene *s, const h
     cJSON_AddNumberToObject(root, "generations", (double)r->generations);
     cJSON_AddNumberToObject(root, "evaluations", (double)r->evaluations);
     cJSON_AddNumberToObject(root, "circuit_evaluations", (double)r->circuit_evaluations);
+    cJSON_AddNumberToObject(root, "driver_evaluations", (double)r->driver_evaluations);
+    if (r->ndriver_levels > 0) {
+        cJSON *dl = cJSON_AddArrayToObject(root, "driver_levels");
+        for (size_t i = 0; i < r->ndriver_levels; ++i) {
+            cJSON *l = cJSON_CreateObject();
+            cJSON_AddNumberToObject(l, "voltage_V", r->driver_levels[i].voltage);
+            cJSON_AddNumberToObject(l, "resistance_ohm", r->driver_levels[i].resistance);
+            cJSON_AddNumberToObject(l, "fit_error", r->driver_levels[i].fit_error);
+            cJSON_AddItemToArray(dl, l);
+        }
+    }
+    cJSON *tiers = cJSON_AddObjectToObject(root, "tier_wall_s");
+    cJSON_AddNumberToObject(tiers, "quasi_static", r->quasistatic_s);
+    cJSON_AddNumberToObject(tiers, "driver", r->driver_s);
+    cJSON_AddNumberToObject(tiers, "circuit", r->circuit_s);
     cJSON_AddNumberToObject(root, "refused", (double)r->refused);
     cJSON_AddNumberToObject(root, "mu", c->mu);
     cJSON_AddNumberToObject(root, "lambda", c->lambda);
@@ -275,19 +315,23 @@ static void member_text(FILE *fp, const char *label, const hasel_scene *s, const
                     "efficiency %.1f %%\n",
                 100 * t->strain, 100 * s->optimize.strain_fraction * r->peak_strain, t->mimicry,
                 100 * s->optimize.split_strain, t->force, t->force_split, 100 * t->efficiency);
-    fprintf(fp, "  margins film %.3g, liquid %.3g", t->film_margin, t->liquid_margin);
-    if (t->circuit > 0.0)
-        fprintf(fp, "; circuit: peak current %.4g uA, peak power %.4g W, 90 %% stroke at %.4g ms", 1e6 * t->peak_current,
-                t->peak_power, 1e3 * t->charge_time);
+    fprintf(fp, "  margins film %.3g, liquid %.3g, air %.3g; blocked force %.4g N, stroke under load %.2f %%",
+            t->film_margin, t->liquid_margin, t->air_margin, t->blocked_force, 100 * t->load_strain);
+    if (t->tier > HASEL_TIER_QUASISTATIC) {
+        fprintf(fp, "\n  %s: peak current %.4g uA, peak power %.4g W, supply %.4g mJ, largest strain %.2f %%, ",
+                tier_name(t->tier), 1e6 * t->peak_current, t->peak_power, 1e3 * t->supply_energy, 100 * t->run_strain);
+        if (t->reached > 0.0) fprintf(fp, "90 %% of the stroke under load at %.4g ms", 1e3 * t->charge_time);
+        else fprintf(fp, "never reaches 90 %% of the stroke under load");
+    }
     fputc('\n', fp);
 }
 
 void hasel_report_optimize_text(FILE *fp, const hasel_scene *s, const hasel_optimize_result *r)
 {
-    fprintf(fp, "scene %s: optimize (%s) over %s; mu %d, lambda %d, %zu generations, %zu evaluations (%zu in the "
-                "circuit, %zu refused by the model), %d rank%s, %.3g s\n",
+    fprintf(fp, "scene %s: optimize (%s) over %s; mu %d, lambda %d, %zu generations, %zu evaluations (%zu on the "
+                "driver tier, %zu in the circuit, %zu refused by the model), %d rank%s, %.3g s\n",
             s->name, objective_name(s->optimize.objective), s->optimize.parameters_text, s->optimize.mu,
-            s->optimize.lambda, r->generations, r->evaluations, r->circuit_evaluations, r->refused, r->ranks,
+            s->optimize.lambda, r->generations, r->evaluations, r->driver_evaluations, r->circuit_evaluations, r->refused, r->ranks,
             r->ranks == 1 ? "" : "s", r->wall_s);
     member_text(fp, "best", s, r, &r->best);
     member_text(fp, "scene's design", s, r, &r->reference);

@@ -538,7 +538,7 @@ static int load(scene_file *f, const char *path, hasel_error *err)
     if ((st = check_effects(f, path, err))) return st;
     if ((st = check_analysis_sections(f, path, err))) return st;
     if ((st = hasel_optimize_config_finish(&s->optimize, f->seen + NKEYS, path, s->analysis == HASEL_ANALYSIS_OPTIMIZE,
-                                           s->drive_kind == HASEL_DRIVE_NETLIST, err)))
+                                           s->drive_kind == HASEL_DRIVE_NETLIST, s->load_force, err)))
         return st;
 
     if (!given(f, "solver", "t_end")) s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;

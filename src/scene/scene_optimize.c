@@ -17,6 +17,7 @@ const char *const hasel_opt_param_units[HASEL_OPT_NPARAM] = {"m", "rad", "m", "V
 static const char *const selection_names[] = {"plus", "comma", NULL};
 static const char *const recombination_names[] = {"discrete", "intermediate", NULL};
 static const char *const objective_names[] = {"paper", "max_strain", NULL};
+static const char *const driver_tier_names[] = {"auto", "on", "off", NULL};
 
 #define AT(field) .section = "optimize", .offset = offsetof(hasel_optimize_config, field)
 #define ONUM(key, field, lo_, open, hi_, hopen) \
@@ -57,7 +58,11 @@ static const hasel_ini_key optimize_keys[] = {
     ONUM("weight_mimicry", weight_mimicry, 0.0, 0, 1e6, 0),
     ONUM("weight_force", weight_force, 0.0, 0, 1e6, 0),
     ONUM("min_efficiency", min_efficiency, 0.0, 0, 0.5, 0),
-    ONUM("min_margin", min_margin, 0.0, 0, 1e6, 0),
+    ONUM("min_margin", min_margin_removed, 0.0, 0, 1e6, 0),
+    ONUM("min_margin_film", min_margin_film, 0.0, 0, 1e6, 0),
+    ONUM("min_margin_liquid", min_margin_liquid, 0.0, 0, 1e6, 0),
+    ONUM("min_margin_air", min_margin_air, 0.0, 0, 1e6, 0),
+    ONUM("min_load_margin", min_load_margin, 0.0, 0, 1e6, 0),
     ONUM("max_voltage", max_voltage, 0.0, 1, 1e6, 0),
     ONUM("max_peak_current", max_peak_current, 0.0, 1, 1e6, 0),
     ONUM("max_peak_power", max_peak_power, 0.0, 1, 1e9, 0),
@@ -67,6 +72,8 @@ static const hasel_ini_key optimize_keys[] = {
     {.name = "circuit_voltage_param", AT(circuit_voltage_param), .kind = HASEL_INI_STRING,
      .size = sizeof(((hasel_optimize_config *)0)->circuit_voltage_param)},
     ONUM("circuit_voltage_scale", circuit_voltage_scale, 0.0, 1, 1e6, 0),
+    OCHOICE("driver_tier", driver_tier, driver_tier_names),
+    OINT("driver_levels", driver_levels, 1, 64),
 };
 #define NOPT (sizeof optimize_keys / sizeof optimize_keys[0])
 
@@ -111,7 +118,12 @@ void hasel_optimize_config_defaults(hasel_optimize_config *c)
     c->weight_mimicry = o.weight_mimicry;
     c->weight_force = o.weight_force;
     c->min_efficiency = o.min_efficiency;
-    c->min_margin = o.min_margin;
+    c->min_margin_film = o.min_margin_film;
+    c->min_margin_liquid = o.min_margin_liquid;
+    c->min_margin_air = o.min_margin_air;
+    c->min_load_margin = o.min_load_margin;
+    c->driver_tier = HASEL_DRIVER_TIER_AUTO;
+    c->driver_levels = 3;
     c->max_voltage = o.max_voltage;
     c->max_peak_current = o.max_peak_current;
     c->max_peak_power = o.max_peak_power;
@@ -165,7 +177,7 @@ static int parse_parameters(hasel_optimize_config *c, const unsigned *seen, cons
 }
 
 int hasel_optimize_config_finish(hasel_optimize_config *c, const unsigned *seen, const char *path, int active,
-                                 int netlist, hasel_error *err)
+                                 int netlist, double load_force, hasel_error *err)
 {
     if (!active) {
         for (size_t i = 0; i < NOPT; ++i)
@@ -194,27 +206,48 @@ int hasel_optimize_config_finish(hasel_optimize_config *c, const unsigned *seen,
         return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] %s needs a driver netlist ([drive] kind = netlist)",
                                at(path, seen, key(c->circuit_top_k > 0 ? "circuit_top_k" : "circuit_final")).text,
                                c->circuit_top_k > 0 ? "circuit_top_k" : "circuit_final");
-    static const char *const circuit_only[] = {"max_peak_current", "max_peak_power", "max_charge_time"};
+    if (seen[key("min_margin")])
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [optimize] min_margin is gone: give min_margin_film, min_margin_liquid and/or min_margin_air "
+                               "(the liquid's is a conservative bulk bound, docs/optimisation.md)",
+                               at(path, seen, key("min_margin")).text);
+    if (seen[key("min_load_margin")] && !(load_force > 0.0))
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] min_load_margin needs a [load] force > 0",
+                               at(path, seen, key("min_load_margin")).text);
+    if (!seen[key("min_load_margin")] && load_force > 0.0) c->min_load_margin = 1.0;
+    /* The dynamic limits: measured by the driver tier on every candidate, by the circuit on a few. */
+    static const char *const dynamic[] = {"max_peak_current", "max_peak_power", "max_charge_time"};
+    int any_dynamic = 0;
+    for (size_t i = 0; i < 3; ++i) any_dynamic |= seen[key(dynamic[i])] != 0;
+    const size_t tier_key = key("driver_tier");
+    if (c->driver_tier == HASEL_DRIVER_TIER_ON && !netlist)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] driver_tier = on needs a driver netlist ([drive] kind = netlist)",
+                               at(path, seen, tier_key).text);
+    c->driver_tier = c->driver_tier == HASEL_DRIVER_TIER_ON || (c->driver_tier == HASEL_DRIVER_TIER_AUTO && netlist && any_dynamic);
+    if (seen[key("driver_levels")] && !c->driver_tier)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] driver_levels is for the driver tier (driver_tier = on)",
+                               at(path, seen, key("driver_levels")).text);
     for (size_t i = 0; i < 3; ++i)
-        if (seen[key(circuit_only[i])] && c->circuit_top_k == 0 && !c->circuit_final)
+        if (seen[key(dynamic[i])] && c->circuit_top_k == 0 && !c->circuit_final && !c->driver_tier)
             return hasel_error_set(err, HASEL_EINVAL,
-                                   "%s: [optimize] %s is measured in the circuit: it needs circuit_top_k > 0 or circuit_final = on",
-                                   at(path, seen, key(circuit_only[i])).text, circuit_only[i]);
+                                   "%s: [optimize] %s is measured in a dynamic run: it needs the driver tier (a driver netlist), "
+                                   "circuit_top_k > 0 or circuit_final = on",
+                                   at(path, seen, key(dynamic[i])).text, dynamic[i]);
     if (c->nodes > 0 && c->nodes < 8)
         return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] nodes = %d: 0 (the model at every state) or at least 8",
                                at(path, seen, key("nodes")).text, c->nodes);
-    const int circuit = c->circuit_top_k > 0 || c->circuit_final;
+    const int circuit = c->circuit_top_k > 0 || c->circuit_final || c->driver_tier;
     int voltage_searched = 0;
     for (int i = 0; i < c->nparams; ++i) voltage_searched |= c->param[i] == HASEL_OPT_VOLTAGE;
     if (circuit && voltage_searched && c->circuit_voltage_param[0] == '\0')
         return hasel_error_set(err, HASEL_EINVAL,
-                               "%s: [optimize] voltage is searched and the circuit tier is on: give circuit_voltage_param "
+                               "%s: [optimize] voltage is searched and the driver or circuit tier is on: give circuit_voltage_param "
                                "(the netlist's .param that sets the drive voltage), or every candidate would run at the netlist's own",
-                               at(path, seen, key(c->circuit_top_k > 0 ? "circuit_top_k" : "circuit_final")).text);
+                               at(path, seen, key(c->circuit_top_k > 0 ? "circuit_top_k" : c->circuit_final ? "circuit_final" : "driver_tier")).text);
     static const char *const with_circuit[] = {"circuit_voltage_param", "circuit_voltage_scale"};
     for (size_t i = 0; i < 2; ++i)
         if (seen[key(with_circuit[i])] && !circuit)
-            return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] %s is for the circuit tier (circuit_top_k > 0 or circuit_final = on)",
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] %s is for the driver and circuit tiers (a driver netlist with circuit_top_k > 0, circuit_final = on or driver_tier = on)",
                                    at(path, seen, key(with_circuit[i])).text, with_circuit[i]);
     if (c->circuit_top_k > c->lambda)
         return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] circuit_top_k = %d exceeds lambda = %d",

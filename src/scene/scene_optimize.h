@@ -1,6 +1,6 @@
 /* The [optimize] section of a scene (docs/scenes.md, docs/optimisation.md): what the evolution
  * strategy searches, its strategy parameters, the cost's weights and targets, the constraints and
- * the circuit tier. Read with the rest of the scene (scene.c appends these keys to its table);
+ * the driver and circuit tiers. Read with the rest of the scene (scene.c appends these keys to its table);
  * checked here. Plain data; nothing here optimises. */
 #ifndef HASEL_SCENE_OPTIMIZE_H
 #define HASEL_SCENE_OPTIMIZE_H
@@ -34,13 +34,20 @@ typedef struct hasel_optimize_config {
     hasel_muscle muscle;
     double strain_fraction, split_strain, force_target;
     double weight_strain, weight_mimicry, weight_force;
-    double min_efficiency, min_margin;
+    double min_efficiency;
+    double min_margin_removed;      /* the old min_margin key: refused with a pointer to the three below */
+    double min_margin_film, min_margin_liquid, min_margin_air; /* 0: none */
+    double min_load_margin;         /* blocked force / [load] force (default 1 with a load, else none) */
+    int driver_tier;                /* enum hasel_driver_tier_mode as read; after finish: 1 on, 0 off */
+    int driver_levels;              /* voltages the driver netlist is characterised at (voltage searched) */
     double max_voltage, max_peak_current, max_peak_power, max_charge_time; /* HUGE_VAL: none */
     int circuit_top_k;              /* per generation, the best k offspring also run through the netlist */
     int circuit_final;              /* on: the final best runs through the netlist too */
     char circuit_voltage_param[32]; /* the netlist's .param set to scale x the candidate's voltage ("": none) */
     double circuit_voltage_scale;   /* 1 (a source in volts); 1/gain for an amplifier's set point */
 } hasel_optimize_config;
+
+enum hasel_driver_tier_mode { HASEL_DRIVER_TIER_AUTO = 0, HASEL_DRIVER_TIER_ON = 1, HASEL_DRIVER_TIER_OFF = 2 };
 
 /* The defaults: the paper's mu 1000, lambda 100, 100 generations, all four parameters over
  * Eq. 15-18, objective paper, seed 1, no circuit tier. */
@@ -52,8 +59,8 @@ size_t hasel_optimize_keys(hasel_ini_key *keys, size_t max, size_t base);
 
 /* After reading: parses the parameter list, loads the muscle, checks the bounds and the keys that
  * go together. seen: the lines of the keys hasel_optimize_keys gave (0: absent); active: the
- * scene's analysis is optimize; netlist: the scene drives a netlist. Errors name path:line. */
+ * scene's analysis is optimize; netlist: the scene drives a netlist; load_force: its [load] force, N. Errors name path:line. */
 int hasel_optimize_config_finish(hasel_optimize_config *c, const unsigned *seen, const char *path, int active,
-                                 int netlist, hasel_error *err);
+                                 int netlist, double load_force, hasel_error *err);
 
 #endif

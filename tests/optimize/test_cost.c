@@ -190,26 +190,85 @@ static void test_constraints(void **state)
     (void)state;
     hasel_cost_options o = hasel_cost_default_options();
     o.max_voltage = 5000.0;
-    o.min_margin = 3.0;
+    o.min_margin_film = 3.0;
+    o.min_margin_liquid = 3.0;
     o.min_efficiency = 0.4;
     o.max_peak_current = 100e-6;
+    o.max_charge_time = 20e-3;
     hasel_cost_workspace *w = workspace(&o);
     const hasel_fibre f = hasel_fibre_default();
     hasel_cost_terms t;
     assert_int_equal(hasel_cost_eval(w, &f, &t, NULL), HASEL_OK);
     assert_close(t.violation_of[HASEL_CONSTRAINT_VOLTAGE], (7600.0 - 5000.0) / 5000.0, 1e-15, 0.0);
-    /* Margins: film 450 MV/m over V / 2t; liquid 28 MV/m over (2.2 / 3.2) V / 2t: the liquid's is smaller. */
+    /* Margins: film 450 MV/m over V / 2t; liquid 28 MV/m over (2.2 / 3.2) V / 2t; each its own floor. */
     const double film = 450e6 / (7600.0 / 40e-6), liquid = 28e6 / (2.2 / 3.2 * 7600.0 / 40e-6);
     assert_close(t.film_margin, film, 1e-12, 0.0);
-    assert_close(t.margin, liquid, 1e-12, 0.0);
-    assert_close(t.violation_of[HASEL_CONSTRAINT_MARGIN], (3.0 - liquid) / 3.0, 1e-12, 0.0);
+    assert_close(t.liquid_margin, liquid, 1e-12, 0.0);
+    assert_close(t.violation_of[HASEL_CONSTRAINT_MARGIN_FILM], (3.0 - film) / 3.0, 1e-12, 0.0);
+    assert_close(t.violation_of[HASEL_CONSTRAINT_MARGIN_LIQUID], (3.0 - liquid) / 3.0, 1e-12, 0.0);
+    assert_true(t.violation_of[HASEL_CONSTRAINT_MARGIN_AIR] == 0.0); /* no floor given */
     assert_close(t.violation_of[HASEL_CONSTRAINT_EFFICIENCY], (0.4 - t.efficiency) / 0.4, 1e-15, 0.0);
     assert_true(t.violation_of[HASEL_CONSTRAINT_PEAK_CURRENT] == 0.0); /* not measured yet */
-    hasel_cost_add_circuit(w, &t, 150e-6, 1.0, 10e-3);
+    hasel_dynamic_figures d = {.peak_current = 150e-6, .peak_power = 1.0, .charge_time = 10e-3,
+                               .run_strain = t.load_strain, .film_margin = 2.0, .liquid_margin = 1.0, .air_margin = 5.0};
+    hasel_cost_add_dynamic(w, &t, &d, HASEL_TIER_DRIVER, 0.1);
     assert_close(t.violation_of[HASEL_CONSTRAINT_PEAK_CURRENT], 0.5, 1e-12, 0.0);
+    assert_true(t.violation_of[HASEL_CONSTRAINT_CHARGE_TIME] == 0.0 && t.reached == 1.0);
+    /* The run's margins replace the quasi-static ones. */
+    assert_close(t.violation_of[HASEL_CONSTRAINT_MARGIN_FILM], (3.0 - 2.0) / 3.0, 1e-15, 0.0);
+    assert_true(t.circuit == 0.0 && t.tier == HASEL_TIER_DRIVER);
+    /* A run that never reaches the stroke: charged for the whole run, plus one. */
+    d.charge_time = INFINITY;
+    hasel_cost_add_dynamic(w, &t, &d, HASEL_TIER_CIRCUIT, 0.1);
+    assert_true(t.reached == 0.0 && t.charge_time == 0.1 && t.circuit == 1.0);
+    assert_close(t.violation_of[HASEL_CONSTRAINT_CHARGE_TIME], (0.1 - 20e-3) / 20e-3 + 1.0, 1e-12, 0.0);
     double sum = 0;
     for (int i = 0; i < HASEL_CONSTRAINT_COUNT; ++i) sum += t.violation_of[i];
     assert_close(t.violation, sum, 1e-15, 0.0);
+    hasel_cost_free(w);
+}
+
+/* The load: blocked force (Kellaris' force at rest) against load x margin, the stroke where
+ * Kellaris' force falls to the load (bisection on Eq. 4, then Eq. 3), and the lift of a run. */
+static void test_load_constraint(void **state)
+{
+    (void)state;
+    const double F0 = kellaris(0.40, 80e-3, 20e-6, 7600.0), P = 0.5 * F0;
+    hasel_cost_options o = hasel_cost_default_options();
+    o.capacitance = &hasel_capacitance_parallel_plate;
+    o.nodes = 0;
+    o.load_force = P;
+    o.min_load_margin = 3.0;
+    o.require_lift = 1;
+    hasel_cost_workspace *w = workspace(&o);
+    const hasel_fibre f = hasel_fibre_default();
+    hasel_cost_terms t;
+    assert_int_equal(hasel_cost_eval(w, &f, &t, NULL), HASEL_OK);
+    assert_close(t.blocked_force, F0, 1e-9, 0.0);
+    assert_close(t.violation_of[HASEL_CONSTRAINT_LOAD], (3.0 * P - F0) / (3.0 * P), 1e-9, 0.0);
+    double lo = 0.40, hi = stop_angle(20e-3, 10e-3, 0.40);
+    for (int i = 0; i < 200; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        if (kellaris(mid, 80e-3, 20e-6, 7600.0) > P) lo = mid;
+        else hi = mid;
+    }
+    /* 128 states interpolated linearly: the stroke to 1e-3 of itself. */
+    assert_close(t.load_strain, eq3(20e-3, 0.40, lo), 1e-3, 0.0);
+    /* A run that reaches half the stroke under load: the lift is short by 1 - 0.5 / 0.9, plus one. */
+    hasel_dynamic_figures d = {.charge_time = INFINITY, .run_strain = 0.5 * t.load_strain};
+    hasel_cost_add_dynamic(w, &t, &d, HASEL_TIER_DRIVER, 0.1);
+    assert_close(t.violation_of[HASEL_CONSTRAINT_LIFT], 1.0 - 0.5 / 0.9 + 1.0, 1e-12, 0.0);
+    d.charge_time = 0.05;
+    d.run_strain = t.load_strain;
+    hasel_cost_add_dynamic(w, &t, &d, HASEL_TIER_DRIVER, 0.1);
+    assert_true(t.violation_of[HASEL_CONSTRAINT_LIFT] == 0.0);
+    hasel_cost_free(w);
+    /* Without a load the target stroke is the no-load strain. */
+    o.load_force = 0.0;
+    o.min_load_margin = 0.0;
+    w = workspace(&o);
+    assert_int_equal(hasel_cost_eval(w, &f, &t, NULL), HASEL_OK);
+    assert_true(t.load_strain == t.strain && t.violation_of[HASEL_CONSTRAINT_LOAD] == 0.0);
     hasel_cost_free(w);
 }
 
@@ -242,6 +301,7 @@ int main(void)
         cmocka_unit_test(test_paper_terms_parallel_plate),
         cmocka_unit_test(test_spline_against_every_state),
         cmocka_unit_test(test_constraints),
+        cmocka_unit_test(test_load_constraint),
         cmocka_unit_test(test_refused_and_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

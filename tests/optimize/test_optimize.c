@@ -46,13 +46,14 @@ static void test_every_key(void **state)
     assert_int_equal(c->objective, HASEL_OBJECTIVE_PAPER);
     const double got[] = {c->tau_global, c->tau_local, c->sigma_init, c->sigma_min, c->strain_fraction, c->split_strain,
                           c->force_target, c->weight_strain, c->weight_mimicry, c->weight_force, c->min_efficiency,
-                          c->min_margin, c->max_voltage};
-    const double want[] = {0.3, 0.4, 0.2, 1e-5, 0.75, 0.04, 8, 2, 0.5, 1.5, 0.15, 0.1, 6.5e3};
+                          c->min_margin_film, c->min_margin_liquid, c->min_margin_air, c->max_voltage};
+    const double want[] = {0.3, 0.4, 0.2, 1e-5, 0.75, 0.04, 8, 2, 0.5, 1.5, 0.15, 0.1, 0.05, 0.2, 6.5e3};
     for (size_t i = 0; i < sizeof got / sizeof got[0]; ++i) assert_close(got[i], want[i], 1e-15, 0.0);
     assert_int_equal(c->points, 32);
     assert_int_equal(c->nodes, 16);
     assert_string_equal(c->muscle.name, "human triceps surae");
-    assert_true(!isfinite(c->max_peak_current) && c->circuit_top_k == 0 && !c->circuit_final);
+    assert_true(!isfinite(c->max_peak_current) && c->circuit_top_k == 0 && !c->circuit_final && !c->driver_tier);
+    assert_true(c->min_load_margin == 0.0); /* no [load] force in this scene */
     free(s);
 }
 

@@ -1,0 +1,262 @@
+/* The driver tier (see driver.h): Thevenin fit of the driver netlist from two held-fibre
+ * co-simulations per voltage level, and candidates on the ideal-source transient behind it. */
+#include "driver.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../solve/cosim.h"
+#include "circuit_eval.h"
+#include "distribute.h"
+
+_Static_assert(sizeof(hasel_driver_level) % sizeof(double) == 0, "hasel_driver_level must be doubles only");
+
+/* Output samples of a candidate's transient: the peaks are read from them (enough that a peak
+ * between two samples moves the reading by well under a percent, tests/optimize/test_driver.c). */
+#define DRIVER_SAMPLES 601
+
+struct hasel_driver {
+    size_t nlevels;
+    double t_end;
+    hasel_driver_level *level;
+};
+
+typedef struct {
+    const hasel_scene *s;
+    double vmin, vmax;
+    size_t nlevels;
+} characterise_ctx;
+
+typedef struct {
+    double alpha; /* where the fibre is held */
+} hold_path;
+
+static int held(void *user, size_t fibre, double t, double *alpha, double *rate)
+{
+    (void)fibre;
+    (void)t;
+    *alpha = ((const hold_path *)user)->alpha;
+    *rate = 0.0;
+    return 0;
+}
+
+/* Value of the co-simulated series (fibre 0) at t, linear between accepted points. */
+static void series_at(const hasel_cosim_series *sr, double t, double *v, double *i, size_t *cursor)
+{
+    const size_t nf = sr->nfibres;
+    size_t k = *cursor;
+    while (k + 1 < sr->n && sr->t[k + 1] < t) ++k;
+    *cursor = k;
+    if (k + 1 >= sr->n || sr->t[k + 1] <= sr->t[k]) {
+        *v = sr->v[k * nf];
+        *i = sr->i[k * nf];
+        return;
+    }
+    const double q = fmin(fmax((t - sr->t[k]) / (sr->t[k + 1] - sr->t[k]), 0.0), 1.0);
+    *v = sr->v[k * nf] + q * (sr->v[(k + 1) * nf] - sr->v[k * nf]);
+    *i = sr->i[k * nf] + q * (sr->i[(k + 1) * nf] - sr->i[k * nf]);
+}
+
+/* One held-fibre run of the netlist at the level's voltage. */
+static int held_run(const hasel_scene *s, const hasel_fibre *f, double alpha, hasel_cosim_result *r, double *cap,
+                    hasel_error *err)
+{
+    hasel_scene *sc = malloc(sizeof *sc);
+    if (sc == NULL) return hasel_error_set(err, HASEL_ENOMEM, "driver tier: out of memory");
+    *sc = *s;
+    sc->design.fibre = *f;
+    sc->voltage = f->voltage;
+    hasel_model m;
+    int st = hasel_model_assemble(&m, sc, err);
+    if (st == HASEL_OK) st = hasel_circuit_params(s, f->voltage, sc->netlist_params, sizeof sc->netlist_params, err);
+    hasel_cosim_options o;
+    hasel_cosim_options_from_scene(&o, sc);
+    hold_path hp = {alpha};
+    o.path = held;
+    o.path_user = &hp;
+    if (st == HASEL_OK) {
+        hasel_capacitance_value cv;
+        st = m.capacitance->eval(&m.pouch, alpha, m.precision, &cv, err);
+        *cap = m.count * cv.capacitance + m.stray_capacitance;
+    }
+    if (st == HASEL_OK) st = hasel_cosim_run(&m, sc->netlist, &o, r, err);
+    if (st == HASEL_OK && (r->nfibres != 1 || r->series.n < 2))
+        st = hasel_error_set(err, HASEL_EINVAL, "%s: the driver tier needs a netlist with one fibre (it has %zu)", s->netlist,
+                             r->nfibres);
+    free(sc);
+    return st;
+}
+
+static int characterise(void *user, size_t index, void *out, hasel_error *err)
+{
+    const characterise_ctx *c = user;
+    hasel_driver_level *L = out;
+    memset(L, 0, sizeof *L);
+    L->voltage = c->nlevels > 1 ? c->vmin + (c->vmax - c->vmin) * (double)index / (double)(c->nlevels - 1) : c->vmin;
+    hasel_fibre f = c->s->design.fibre;
+    f.voltage = L->voltage;
+    hasel_pouch p;
+    int st = hasel_pouch_init(&p, &f, err);
+    /* Two loads: the fibre at rest and fully zipped span the capacitances a stroke passes through. */
+    hasel_cosim_result *ra = hasel_cosim_alloc(), *rb = hasel_cosim_alloc();
+    double *buf = malloc(4 * HASEL_DRIVER_GRID * sizeof *buf);
+    if (ra == NULL || rb == NULL || buf == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "driver tier: out of memory");
+    if (st == HASEL_OK) st = held_run(c->s, &f, f.alpha0, ra, &L->c_low, err);
+    if (st == HASEL_OK) st = held_run(c->s, &f, p.alpha_end, rb, &L->c_high, err);
+    if (st == HASEL_OK) {
+        /* v_a + R i_a = v_b + R i_b at every time: R by least squares over the grid. */
+        const double dt = c->s->t_end / (HASEL_DRIVER_GRID - 1);
+        size_t ka = 0, kb = 0;
+        double num = 0.0, den = 0.0;
+        double *va = buf, *ia = buf + HASEL_DRIVER_GRID, *vb = buf + 2 * HASEL_DRIVER_GRID, *ib = buf + 3 * HASEL_DRIVER_GRID;
+        for (size_t k = 0; k < HASEL_DRIVER_GRID; ++k) {
+            series_at(&ra->series, (double)k * dt, &va[k], &ia[k], &ka);
+            series_at(&rb->series, (double)k * dt, &vb[k], &ib[k], &kb);
+            num += (vb[k] - va[k]) * (ia[k] - ib[k]);
+            den += (ia[k] - ib[k]) * (ia[k] - ib[k]);
+        }
+        L->resistance = den > 0.0 ? fmax(num / den, 0.0) : 0.0;
+        /* An RC far below the run is an ideal source: the charge state would only add stiffness. */
+        if (L->resistance * L->c_low < 1e-6 * c->s->t_end) L->resistance = 0.0;
+        double sq = 0.0;
+        for (size_t k = 0; k < HASEL_DRIVER_GRID; ++k) {
+            const double a = va[k] + L->resistance * ia[k], b = vb[k] + L->resistance * ib[k];
+            L->vth[k] = 0.5 * (a + b);
+            sq += (a - b) * (a - b);
+        }
+        L->fit_error = sqrt(sq / HASEL_DRIVER_GRID) / L->voltage;
+    }
+    if (st != HASEL_OK) hasel_error_prefix(err, "driver tier, characterising at %.6g V", L->voltage);
+    hasel_cosim_free(ra);
+    hasel_cosim_free(rb);
+    free(buf);
+    return st;
+}
+
+int hasel_driver_alloc(hasel_driver **out, const hasel_scene *s, size_t nlevels, double vmin, double vmax,
+                       hasel_error *err)
+{
+    *out = NULL;
+    if (nlevels < 1 || !(vmin > 0.0) || !(vmax >= vmin))
+        return hasel_error_set(err, HASEL_EINVAL, "driver tier: %zu levels over [%g, %g] V", nlevels, vmin, vmax);
+    if (vmax == vmin) nlevels = 1;
+    hasel_driver *d = calloc(1, sizeof *d);
+    if (d != NULL) d->level = calloc(nlevels, sizeof *d->level);
+    if (d == NULL || d->level == NULL) {
+        hasel_driver_free(d);
+        return hasel_error_set(err, HASEL_ENOMEM, "driver tier: out of memory");
+    }
+    d->nlevels = nlevels;
+    d->t_end = s->t_end;
+    characterise_ctx c = {s, vmin, vmax, nlevels};
+    int st = hasel_mpi_map_items(nlevels, sizeof *d->level, characterise, &c, d->level, err);
+    if (st != HASEL_OK) {
+        hasel_driver_free(d);
+        return st;
+    }
+    *out = d;
+    return HASEL_OK;
+}
+
+void hasel_driver_free(hasel_driver *d)
+{
+    if (d == NULL) return;
+    free(d->level);
+    free(d);
+}
+
+const hasel_driver_level *hasel_driver_levels(const hasel_driver *d, size_t *count)
+{
+    *count = d->nlevels;
+    return d->level;
+}
+
+void hasel_driver_input_at(const hasel_driver *d, double voltage, hasel_driver_input *in)
+{
+    size_t j = 0;
+    while (j + 2 < d->nlevels && d->level[j + 1].voltage < voltage) ++j;
+    const hasel_driver_level *a = &d->level[j], *b = &d->level[j + 1 < d->nlevels ? j + 1 : j];
+    /* Between two levels: their waveforms per volt and their resistances, mixed linearly; outside
+     * the levels, the nearest one's per volt. */
+    double q = b->voltage > a->voltage ? (voltage - a->voltage) / (b->voltage - a->voltage) : 0.0;
+    q = fmin(fmax(q, 0.0), 1.0);
+    in->dt = d->t_end / (HASEL_DRIVER_GRID - 1);
+    in->resistance = (1.0 - q) * a->resistance + q * b->resistance;
+    for (size_t k = 0; k < HASEL_DRIVER_GRID; ++k)
+        in->v[k] = voltage * ((1.0 - q) * a->vth[k] / a->voltage + q * b->vth[k] / b->voltage);
+}
+
+void hasel_driver_input_eval(void *user, double t, double *v, double *dvdt)
+{
+    const hasel_driver_input *in = user;
+    const double x = t / in->dt;
+    if (!(x > 0.0)) {
+        *v = in->v[0];
+        *dvdt = (in->v[1] - in->v[0]) / in->dt;
+        return;
+    }
+    size_t k = (size_t)x;
+    if (k >= HASEL_DRIVER_GRID - 1) {
+        *v = in->v[HASEL_DRIVER_GRID - 1];
+        *dvdt = 0.0;
+        return;
+    }
+    const double q = x - (double)k;
+    *dvdt = (in->v[k + 1] - in->v[k]) / in->dt;
+    *v = in->v[k] + q * (in->v[k + 1] - in->v[k]);
+}
+
+void hasel_dynamic_figures_of(const hasel_transient_result *r, double target_strain, hasel_dynamic_figures *out)
+{
+    memset(out, 0, sizeof *out);
+    out->charge_time = INFINITY;
+    out->run_strain = r->n > 0 ? r->max_strain : 0.0;
+    out->supply_energy = r->books.supply;
+    out->film_margin = r->min_film_margin;
+    out->liquid_margin = r->min_liquid_margin;
+    out->air_margin = r->min_air_margin;
+    const double goal = 0.9 * target_strain;
+    for (size_t i = 0; i < r->n; ++i) {
+        const hasel_sample *p = &r->samples[i];
+        out->peak_current = fmax(out->peak_current, fabs(p->current));
+        out->peak_power = fmax(out->peak_power, fabs(p->voltage * p->current));
+        if (goal > 0.0 && !isfinite(out->charge_time) && p->strain >= goal) {
+            out->charge_time = p->time;
+            if (i > 0 && p->strain > r->samples[i - 1].strain) {
+                const hasel_sample *o = &r->samples[i - 1];
+                out->charge_time = o->time + (goal - o->strain) / (p->strain - o->strain) * (p->time - o->time);
+            }
+        }
+    }
+}
+
+int hasel_driver_eval(const hasel_driver *d, const hasel_scene *s, const hasel_fibre *f, double target_strain,
+                      hasel_dynamic_figures *out, hasel_error *err)
+{
+    hasel_scene *sc = malloc(sizeof *sc);
+    hasel_driver_input *in = malloc(sizeof *in);
+    hasel_transient_result *r = hasel_transient_alloc();
+    int st = sc && in && r ? HASEL_OK : hasel_error_set(err, HASEL_ENOMEM, "driver tier: out of memory");
+    hasel_model m;
+    if (st == HASEL_OK) {
+        *sc = *s;
+        sc->design.fibre = *f;
+        sc->voltage = f->voltage;
+        st = hasel_model_assemble(&m, sc, err);
+    }
+    if (st == HASEL_OK) {
+        hasel_driver_input_at(d, f->voltage, in);
+        m.input = hasel_driver_input_eval;
+        m.input_user = in;
+        m.series_resistance = in->resistance;
+        const hasel_transient_options o = {s->rtol, s->atol, s->max_step, s->t_end, DRIVER_SAMPLES};
+        st = hasel_transient_run(&m, &o, r, err);
+    }
+    if (st == HASEL_OK) hasel_dynamic_figures_of(r, target_strain, out);
+    else hasel_error_prefix(err, "driver tier");
+    hasel_transient_free(r);
+    free(in);
+    free(sc);
+    return st;
+}
