@@ -296,6 +296,7 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
         }
     }
     r->driver_s += now() - tick;
+    r->characterise_s = r->driver_s;
     size_t evaluations = 0;
     for (size_t gen = 0; st == HASEL_OK && gen <= r->generations; ++gen) {
         size_t n = 0;

@@ -43,6 +43,7 @@ typedef struct hasel_optimize_result {
     size_t ndriver_levels;
     hasel_driver_level *driver_levels;  /* the reduced driver's levels (malloc'ed; NULL without the tier) */
     double quasistatic_s, driver_s, circuit_s; /* wall time in each tier (driver_s: characterisation included) */
+    double characterise_s;              /* of driver_s: characterising the driver netlist */
     double peak_strain, peak_alpha0;    /* the strain target's reference (cost.h) */
     int ranks;
     double wall_s;

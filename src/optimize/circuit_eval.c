@@ -62,7 +62,7 @@ int hasel_circuit_eval(const hasel_scene *s, const hasel_fibre *f, double target
         for (size_t k = 0; k < r->nfibres; ++k) {
             const hasel_transient_result *fr = r->fibre[k];
             double p = 0.0;
-            for (size_t i = 0; i < fr->n; ++i) p = fmax(p, fabs(fr->samples[i].voltage * fr->samples[i].current));
+            for (size_t i = 0; i < fr->n; ++i) p = fmax(p, fr->samples[i].voltage * fr->samples[i].current);
             out->peak_power += p;
         }
     }

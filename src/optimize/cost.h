@@ -57,7 +57,7 @@ typedef struct hasel_cost_options {
 /* What a dynamic run (the driver tier's transient or the circuit tier's co-simulation) measured. */
 typedef struct hasel_dynamic_figures {
     double peak_current;  /* A: largest |current| of the source(s) */
-    double peak_power;    /* W: largest power into the fibres, max |v i| */
+    double peak_power;    /* W: largest power into the fibres, max v i (charging) */
     double supply_energy; /* J: net energy out of the source(s) over the run */
     double run_strain;    /* largest strain of the (first) fibre in the run */
     double charge_time;   /* s: first time the strain reached 90 % of the target stroke; INFINITY: never */

@@ -14,7 +14,7 @@ _Static_assert(sizeof(hasel_driver_level) % sizeof(double) == 0, "hasel_driver_l
 
 /* Output samples of a candidate's transient: the peaks are read from them (enough that a peak
  * between two samples moves the reading by well under a percent, tests/optimize/test_driver.c). */
-#define DRIVER_SAMPLES 601
+#define DRIVER_SAMPLES 1201
 
 struct hasel_driver {
     size_t nlevels;
@@ -172,6 +172,49 @@ const hasel_driver_level *hasel_driver_levels(const hasel_driver *d, size_t *cou
     return d->level;
 }
 
+/* Is the waveform a trapezoid 0 -> V -> 0 (the ideal source of drive.h)? The corners are read off
+ * the grid, refined by intersecting the straight segments, and every grid value must lie within
+ * 1e-4 V of the trapezoid: then the transient steps it with its kinks as breakpoints, without
+ * stopping at every output sample as it must for a tabulated input. */
+static void find_trapezoid(hasel_driver_input *in)
+{
+    const size_t n = HASEL_DRIVER_GRID;
+    double vmax = 0.0;
+    for (size_t k = 0; k < n; ++k) vmax = fmax(vmax, in->v[k]);
+    in->trapezoid = 0;
+    if (!(vmax > 0.0) || fabs(in->v[0]) > 1e-4 * vmax) return;
+    const double tol = 1e-4 * vmax;
+    size_t up = 0, down = n - 1;
+    while (up < n && in->v[up] < vmax - tol) ++up;       /* first grid point on the plateau */
+    while (down > up && in->v[down] < vmax - tol) --down; /* last one */
+    if (up == 0 || up >= n) return;
+    /* The ramp: through (0, 0) and the slope of the grid segment before the plateau. */
+    const double slope_up = (in->v[up - 1] - in->v[up >= 2 ? up - 2 : 0]) / (up >= 2 ? in->dt : 1.0);
+    const double ramp = slope_up > 0.0 ? vmax / slope_up : (double)up * in->dt;
+    double hold = 0.0, fall = 0.0;
+    if (down + 1 < n) {
+        size_t z = down + 1;
+        while (z < n && in->v[z] > tol) ++z;
+        if (z >= n) return;
+        /* The fall: from the plateau's end to the first zero, from the segment's slope. */
+        const double slope_dn = down + 2 < n ? (in->v[down + 2] - in->v[down + 1]) / in->dt : 0.0;
+        const double t_zero = (double)z * in->dt;
+        fall = slope_dn < 0.0 ? fmin(vmax / -slope_dn, t_zero - (double)down * in->dt) : 0.0;
+        const double t_fall_start = slope_dn < 0.0 ? (double)(down + 1) * in->dt - (vmax - in->v[down + 1]) / -slope_dn
+                                                  : (double)down * in->dt;
+        hold = fmax(t_fall_start - ramp, 0.0);
+    } else {
+        hold = 10.0 * (double)n * in->dt; /* holds to the end */
+    }
+    in->shape = (hasel_drive){vmax, ramp, hold, fall};
+    for (size_t k = 0; k < n; ++k) {
+        double v, dv;
+        hasel_drive_eval(&in->shape, (double)k * in->dt, &v, &dv);
+        if (fabs(v - in->v[k]) > 10.0 * tol) return;
+    }
+    in->trapezoid = 1;
+}
+
 void hasel_driver_input_at(const hasel_driver *d, double voltage, hasel_driver_input *in)
 {
     size_t j = 0;
@@ -185,6 +228,7 @@ void hasel_driver_input_at(const hasel_driver *d, double voltage, hasel_driver_i
     in->resistance = (1.0 - q) * a->resistance + q * b->resistance;
     for (size_t k = 0; k < HASEL_DRIVER_GRID; ++k)
         in->v[k] = voltage * ((1.0 - q) * a->vth[k] / a->voltage + q * b->vth[k] / b->voltage);
+    find_trapezoid(in);
 }
 
 void hasel_driver_input_eval(void *user, double t, double *v, double *dvdt)
@@ -220,7 +264,7 @@ void hasel_dynamic_figures_of(const hasel_transient_result *r, double target_str
     for (size_t i = 0; i < r->n; ++i) {
         const hasel_sample *p = &r->samples[i];
         out->peak_current = fmax(out->peak_current, fabs(p->current));
-        out->peak_power = fmax(out->peak_power, fabs(p->voltage * p->current));
+        out->peak_power = fmax(out->peak_power, p->voltage * p->current);
         if (goal > 0.0 && !isfinite(out->charge_time) && p->strain >= goal) {
             out->charge_time = p->time;
             if (i > 0 && p->strain > r->samples[i - 1].strain) {
@@ -247,9 +291,13 @@ int hasel_driver_eval(const hasel_driver *d, const hasel_scene *s, const hasel_f
     }
     if (st == HASEL_OK) {
         hasel_driver_input_at(d, f->voltage, in);
-        m.input = hasel_driver_input_eval;
-        m.input_user = in;
+        if (in->trapezoid) m.drive = in->shape;
+        else {
+            m.input = hasel_driver_input_eval;
+            m.input_user = in;
+        }
         m.series_resistance = in->resistance;
+        m.monitor_breakdown = 1; /* the margins over the run */
         const hasel_transient_options o = {s->rtol, s->atol, s->max_step, s->t_end, DRIVER_SAMPLES};
         st = hasel_transient_run(&m, &o, r, err);
     }

@@ -12,6 +12,7 @@
 #include <stddef.h>
 
 #include "../scene/scene.h"
+#include "../solve/drive.h"
 #include "../solve/transient.h"
 #include "cost.h"
 
@@ -42,6 +43,8 @@ const hasel_driver_level *hasel_driver_levels(const hasel_driver *d, size_t *cou
 typedef struct hasel_driver_input {
     double dt, resistance;
     double v[HASEL_DRIVER_GRID];
+    int trapezoid;     /* 1: v is the trapezoid below to within 1e-4 of its peak (a ramp, hold, fall) */
+    hasel_drive shape; /* then the transient runs it as its ideal drive, kinks as breakpoints */
 } hasel_driver_input;
 void hasel_driver_input_at(const hasel_driver *d, double voltage, hasel_driver_input *in);
 /* hasel_voltage_input for hasel_model.input (user: a hasel_driver_input). */
@@ -53,7 +56,7 @@ int hasel_driver_eval(const hasel_driver *d, const hasel_scene *s, const hasel_f
                       hasel_dynamic_figures *out, hasel_error *err);
 
 /* The figures of a transient result (the driver tier's, or a co-simulated fibre's): peak current
- * and power from its samples, its supply, largest strain, margins, and the first time (linear
+ * and power (into the fibres, v i > 0: charging; what a discharge gives back is not counted) from its samples, its supply, largest strain, margins, and the first time (linear
  * between samples) the strain reached 90 % of target_strain (INFINITY if never, or target <= 0). */
 void hasel_dynamic_figures_of(const hasel_transient_result *r, double target_strain, hasel_dynamic_figures *out);
 

@@ -209,6 +209,7 @@ void hasel_report_optimize_json_fill(void *object, const hasel_scene *s, const h
     cJSON *tiers = cJSON_AddObjectToObject(root, "tier_wall_s");
     cJSON_AddNumberToObject(tiers, "quasi_static", r->quasistatic_s);
     cJSON_AddNumberToObject(tiers, "driver", r->driver_s);
+    cJSON_AddNumberToObject(tiers, "driver_characterisation", r->characterise_s);
     cJSON_AddNumberToObject(tiers, "circuit", r->circuit_s);
     cJSON_AddNumberToObject(root, "refused", (double)r->refused);
     cJSON_AddNumberToObject(root, "mu", c->mu);
