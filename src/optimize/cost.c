@@ -10,8 +10,9 @@
 #include "../fibre/geometry.h"
 #include "../muscle/frechet.h"
 
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_interp.h>
+
+#define NODE_CURVES 4 /* force, capacitance, strain, contraction */
+enum { CURVE_FORCE = 0, CURVE_CAPACITANCE, CURVE_STRAIN, CURVE_CONTRACTION };
 
 #define REFUSED 1e3 /* cost and violation of a design the model refuses: worse than any it accepts */
 
@@ -28,8 +29,10 @@ struct hasel_cost_workspace {
     double *fx, *fy;                 /* the fibre's, na points */
     double *alpha, *strain, *force, *capacitance, *contraction; /* nb + na states */
     size_t nodes;                    /* model evaluations per design (0: one per state) */
-    double *node_alpha, *node_force, *node_capacitance;
-    gsl_interp *spline_force, *spline_capacitance;
+    double *node_alpha;              /* nodes */
+    double *node_y[NODE_CURVES];     /* force, capacitance, strain, contraction at the nodes */
+    double *node_m[NODE_CURVES];     /* their natural cubic splines' second derivatives */
+    double *node_h, *node_diag;      /* node spacings; the factorised spline system's pivots */
     hasel_frechet_workspace *frechet;
 };
 
@@ -147,10 +150,13 @@ int hasel_cost_alloc(hasel_cost_workspace **out, const hasel_cost_options *o, do
     w->frechet = hasel_frechet_alloc(w->na);
     w->nodes = o->nodes >= n ? 0 : o->nodes; /* interpolating more nodes than states gains nothing */
     if (w->nodes > 0) {
-        double **node_arrays[] = {&w->node_alpha, &w->node_force, &w->node_capacitance};
-        for (size_t i = 0; i < 3; ++i) ok &= (*node_arrays[i] = malloc(w->nodes * sizeof(double))) != NULL;
-        ok &= (w->spline_force = gsl_interp_alloc(gsl_interp_cspline, w->nodes)) != NULL;
-        ok &= (w->spline_capacitance = gsl_interp_alloc(gsl_interp_cspline, w->nodes)) != NULL;
+        ok &= (w->node_alpha = malloc(w->nodes * sizeof(double))) != NULL;
+        ok &= (w->node_h = malloc(w->nodes * sizeof(double))) != NULL;
+        ok &= (w->node_diag = malloc(w->nodes * sizeof(double))) != NULL;
+        for (size_t c = 0; c < NODE_CURVES; ++c) {
+            ok &= (w->node_y[c] = malloc(w->nodes * sizeof(double))) != NULL;
+            ok &= (w->node_m[c] = malloc(w->nodes * sizeof(double))) != NULL;
+        }
     }
     if (!ok || w->frechet == NULL) {
         hasel_cost_free(w);
@@ -193,10 +199,12 @@ void hasel_cost_free(hasel_cost_workspace *w)
 {
     if (w == NULL) return;
     double *arrays[] = {w->alpha, w->strain, w->force, w->capacitance, w->contraction, w->mx, w->my, w->fx, w->fy,
-                        w->node_alpha, w->node_force, w->node_capacitance};
+                        w->node_alpha, w->node_h, w->node_diag};
     for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; ++i) free(arrays[i]);
-    if (w->spline_force) gsl_interp_free(w->spline_force);
-    if (w->spline_capacitance) gsl_interp_free(w->spline_capacitance);
+    for (size_t c = 0; c < NODE_CURVES; ++c) {
+        free(w->node_y[c]);
+        free(w->node_m[c]);
+    }
     hasel_frechet_free(w->frechet);
     free(w);
 }
@@ -258,46 +266,88 @@ static double spaced(double a, double b, size_t k, size_t n)
     return k + 1 == n ? b : a + (b - a) * (double)k / (double)(n - 1);
 }
 
-/* With nodes: the model at a quarter of them (at least 3) from rest to the split angle and at the
- * rest from there to the stop, sharing the split; natural cubic splines of F and C in alpha then
- * give every state. The force is smooth in alpha on the stroke, so the spline error is far below
- * the cost's resolution (test_cost checks it against the model at every state). */
+/* Natural cubic splines through the nodes for every curve at once: the tridiagonal system
+ * depends on the nodes only, so it is factorised once (Thomas) and solved for each curve. */
+static int fit_splines(hasel_cost_workspace *w, hasel_error *err)
+{
+    const size_t K = w->nodes;
+    const double *x = w->node_alpha;
+    double *h = w->node_h, *d = w->node_diag;
+    for (size_t k = 0; k + 1 < K; ++k) {
+        h[k] = x[k + 1] - x[k];
+        if (!(h[k] > 0.0))
+            return hasel_error_set(err, HASEL_ESOLVER, "cost: nodes not increasing at alpha = %.17g rad", x[k]);
+    }
+    /* Rows 1 .. K-2: h[k-1] M[k-1] + 2 (h[k-1] + h[k]) M[k] + h[k] M[k+1] = rhs; M[0] = M[K-1] = 0. */
+    d[1] = 2.0 * (h[0] + h[1]);
+    for (size_t k = 2; k + 1 < K; ++k) d[k] = 2.0 * (h[k - 1] + h[k]) - h[k - 1] * h[k - 1] / d[k - 1];
+    for (size_t c = 0; c < NODE_CURVES; ++c) {
+        const double *y = w->node_y[c];
+        double *m = w->node_m[c];
+        m[0] = m[K - 1] = 0.0;
+        for (size_t k = 1; k + 1 < K; ++k) {
+            const double r = 6.0 * ((y[k + 1] - y[k]) / h[k] - (y[k] - y[k - 1]) / h[k - 1]);
+            m[k] = k > 1 ? r - h[k - 1] / d[k - 1] * m[k - 1] : r;
+        }
+        for (size_t k = K - 2; k >= 1; --k) m[k] = (m[k] - h[k] * m[k + 1]) / d[k];
+    }
+    return HASEL_OK;
+}
+
+/* With nodes: the model and the kinematics at half of them from rest to the split angle and at
+ * the rest from there to the stop, sharing the split; natural cubic splines of F, C, strain and
+ * contraction in alpha then give every state. All four are smooth in alpha on the stroke, so the
+ * spline error is far below the cost's resolution (test_cost checks it against the model and the
+ * kinematics at every state). */
 static int fit_nodes(hasel_cost_workspace *w, const hasel_pouch *p, double a_split, int reaches, hasel_error *err)
 {
     const size_t K = w->nodes, kb = reaches ? K / 2 : K, ka = K - kb + 1;
     for (size_t k = 0; k < kb; ++k) w->node_alpha[k] = spaced(p->fibre.alpha0, reaches ? a_split : p->alpha_end, k, kb);
     for (size_t k = 1; reaches && k < ka; ++k) w->node_alpha[kb - 1 + k] = spaced(a_split, p->alpha_end, k, ka);
     for (size_t k = 0; k < K; ++k) {
-        int s = model_at(w, p, w->node_alpha[k], &w->node_force[k], &w->node_capacitance[k], err);
+        int s = model_at(w, p, w->node_alpha[k], &w->node_y[CURVE_FORCE][k], &w->node_y[CURVE_CAPACITANCE][k], err);
         if (s != HASEL_OK) return s;
+        hasel_kinematics km;
+        hasel_geometry_eval(p, w->node_alpha[k], &km);
+        w->node_y[CURVE_STRAIN][k] = km.strain;
+        w->node_y[CURVE_CONTRACTION][k] = km.contraction;
     }
-    if (gsl_interp_init(w->spline_force, w->node_alpha, w->node_force, K) != GSL_SUCCESS ||
-        gsl_interp_init(w->spline_capacitance, w->node_alpha, w->node_capacitance, K) != GSL_SUCCESS)
-        return hasel_error_set(err, HASEL_ESOLVER, "cost: spline through the nodes failed (alpha0 %g rad)", p->fibre.alpha0);
-    return HASEL_OK;
+    return fit_splines(w, err);
 }
 
-/* States evenly spaced in alpha on [a, b], n of them, into the arrays from index i0; the last is b. */
+/* States evenly spaced in alpha on [a, b], n of them, into the arrays from index i0; the last is b.
+ * With nodes, the splines: the states ascend, so one walk over the intervals finds them all. */
 static int states(hasel_cost_workspace *w, const hasel_pouch *p, double a, double b, size_t i0, size_t n,
                   hasel_error *err)
 {
+    size_t j = 0;
     for (size_t k = 0; k < n; ++k) {
         const size_t i = i0 + k;
         double alpha = spaced(a, b, k, n);
-        if (w->nodes > 0) /* stay inside the nodes' span against rounding */
-            alpha = fmin(fmax(alpha, w->node_alpha[0]), w->node_alpha[w->nodes - 1]);
-        hasel_kinematics km;
-        hasel_geometry_eval(p, alpha, &km);
         if (w->nodes > 0) {
-            w->force[i] = gsl_interp_eval(w->spline_force, w->node_alpha, w->node_force, alpha, NULL);
-            w->capacitance[i] = gsl_interp_eval(w->spline_capacitance, w->node_alpha, w->node_capacitance, alpha, NULL);
+            const size_t K = w->nodes;
+            const double *x = w->node_alpha;
+            alpha = fmin(fmax(alpha, x[0]), x[K - 1]); /* stay inside the nodes' span against rounding */
+            while (j + 2 < K && alpha > x[j + 1]) ++j;
+            while (j > 0 && alpha < x[j]) --j;
+            const double h = w->node_h[j], A = (x[j + 1] - alpha) / h, B = 1.0 - A;
+            const double ca = (A * A * A - A) * h * h / 6.0, cb = (B * B * B - B) * h * h / 6.0;
+            double v[NODE_CURVES];
+            for (size_t c = 0; c < NODE_CURVES; ++c)
+                v[c] = A * w->node_y[c][j] + B * w->node_y[c][j + 1] + ca * w->node_m[c][j] + cb * w->node_m[c][j + 1];
+            w->force[i] = v[CURVE_FORCE];
+            w->capacitance[i] = v[CURVE_CAPACITANCE];
+            w->strain[i] = v[CURVE_STRAIN];
+            w->contraction[i] = v[CURVE_CONTRACTION];
         } else {
+            hasel_kinematics km;
+            hasel_geometry_eval(p, alpha, &km);
             int s = model_at(w, p, alpha, &w->force[i], &w->capacitance[i], err);
             if (s != HASEL_OK) return s;
+            w->strain[i] = km.strain;
+            w->contraction[i] = km.contraction;
         }
         w->alpha[i] = alpha;
-        w->strain[i] = km.strain;
-        w->contraction[i] = km.contraction;
     }
     return HASEL_OK;
 }

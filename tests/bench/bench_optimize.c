@@ -29,7 +29,7 @@ int main(int argc, char **argv)
     gsl_set_error_handler_off();
     hasel_mpi_begin(&argc, &argv);
     const int root = hasel_mpi_rank() == 0;
-    const char *scene = argc > 1 ? argv[1] : HASEL_SOURCE_DIR "/examples/optimize-paper-4d.ini";
+    const char *scene = argc > 1 ? argv[1] : HASEL_SOURCE_DIR "/tests/bench/optimize-paper-qs.ini";
     const int repeats = argc > 2 ? atoi(argv[2]) : 5;
     hasel_error err = {0};
     if (root) {
