@@ -106,6 +106,10 @@ add_test(NAME cli_optimize COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_opt
   ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli_optimize PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
+add_test(NAME optimize_constrained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/optimize/test_constrained.sh
+  $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(optimize_constrained PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 if(MPI_C_FOUND)
   add_test(NAME mpi_optimize_bit_identical
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/optimize/test_mpi.sh $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR}

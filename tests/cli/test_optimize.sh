@@ -36,7 +36,7 @@ expect 2 "comma.ini:11: \[optimize\] selection = comma needs lambda >= mu" -- ru
 scene circuit 'circuit_top_k = 2\n'
 expect 2 "circuit.ini:9: \[optimize\] circuit_top_k needs a driver netlist" -- run circuit.ini
 scene current 'max_peak_current = 1m\n'
-expect 2 "current.ini:9: \[optimize\] max_peak_current is measured in the circuit" -- run current.ini
+expect 2 "current.ini:9: \[optimize\] max_peak_current is measured in a dynamic run" -- run current.ini
 scene objective 'objective = best\n'
 expect 2 "objective.ini:9: \[optimize\] objective = 'best': expected paper or max_strain" -- run objective.ini
 scene muscle 'muscle = nowhere.ini\n'
@@ -100,7 +100,7 @@ circuit() {
 circuit circ 'circuit_voltage_param = vmax\n'
 expect 0 "" -- run circ.ini --out circ
 grep -q '"circuit_evaluations":[[:space:]]*2' circ/summary.json && ok || bad "circuit tier: 2 circuit runs expected"
-awk -F, 'NR > 1 && $NF > 0.030 && $NF < 0.045 { n++ } END { exit !(n >= 1) }' circ/population-final.csv && ok || bad "circuit tier: 90 % stroke within the 40 ms ramp"
+awk -F, 'NR > 1 && $(NF-1) > 0.030 && $(NF-1) < 0.045 { n++ } END { exit !(n >= 1) }' circ/population-final.csv && ok || bad "circuit tier: 90 % stroke within the 40 ms ramp"
 circuit capped 'circuit_voltage_param = vmax\ncircuit_final = on\nmax_peak_current = 1u\n'
 expect 1 "capped.ini: no feasible design" -- run capped.ini --out capped-circ
 grep -q '"peak_current":[[:space:]]*[1-9]' capped-circ/summary.json && ok || bad "circuit tier: the peak-current violation is not recorded"
@@ -108,7 +108,7 @@ grep -q '"peak_current":[[:space:]]*[1-9]' capped-circ/summary.json && ok || bad
 circuit novolt 'circuit_voltage_param = nosuch\n'
 expect 2 "ideal-ramp.cir: no .param nosuch" -- run novolt.ini --out novolt
 circuit needparam ''
-expect 2 "needparam.ini:[0-9]+: \[optimize\] voltage is searched and the circuit tier is on" -- run needparam.ini
+expect 2 "needparam.ini:[0-9]+: \[optimize\] voltage is searched and the driver or circuit tier is on" -- run needparam.ini
 
 echo "cli optimize: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

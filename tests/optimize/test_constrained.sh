@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The constrained search of issue 15 (examples/optimize-constrained.ini, at a smaller budget): under a
+# driver's limits (6 kV, 1.5 mA, 45 ms to 90 % of the stroke under the 1 N load, blocked force at
+# least twice the load) it ends feasible, and the full `haselsim run` of the best through the
+# netlist (best-circuit/, a separate co-simulation written by the CLI) lifts the load: its strain
+# reaches 90 % of the quasi-static stroke under load before 45 ms, its source current stays under
+# 1.5 mA. Also the [optimize] keys of the driver tier and the constraints refuse what has no effect.
+# Usage: test_constrained.sh HASELSIM_BINARY SOURCE_DIR
+set -u
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+bin=$1
+src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work" || exit 1
+# shellcheck source=tests/cli/lib.sh
+. "$here/../cli/lib.sh"
+
+# The example with absolute paths and a smaller budget.
+sed -e "s#\.\./#$src/#" -e 's/^mu = 200/mu = 40/' -e 's/^lambda = 20/lambda = 10/' -e 's/^generations = 30/generations = 8/' \
+  -e 's/^circuit_top_k = 2/circuit_top_k = 1/' "$src/examples/optimize-constrained.ini" >constrained.ini
+printf '[output]\nplots = none\n' >>constrained.ini
+expect 0 "" -- run constrained.ini --out con -q
+if [ -s con/summary.json ]; then
+  python3 - con <<'PY' && ok || bad "constrained search: the best does not meet its limits through the circuit"
+import csv, json, sys
+d = json.load(open(sys.argv[1] + "/summary.json"))
+t = d["terms"]
+assert d["feasible"] and t["tier"] == "circuit" and t["reached"], (d["feasible"], t["tier"], t["reached"])
+assert d["best"]["voltage_V"] <= 6000 and t["blocked_force_N"] >= 2.0 and t["peak_current_A"] <= 1.5e-3
+assert d["driver_evaluations"] == d["evaluations"] + 1, d["driver_evaluations"]
+# The CLI's own full run of the best design through the netlist.
+rows = list(csv.DictReader(open(sys.argv[1] + "/best-circuit/fibre-X1.csv")))
+goal = 0.9 * t["load_strain"]
+first = next(float(r["time_s"]) for r in rows if float(r["strain"]) >= goal)
+assert first <= 0.045, first
+assert max(abs(float(r["current_A"])) for r in rows) <= 1.5e-3
+PY
+else
+  bad "constrained search: no summary.json"
+fi
+
+# scene NAME BODY: BODY appended to [optimize] of a small search of the paper design
+scene() {
+  printf '[scene]\nname = %s\nanalysis = optimize\n[fibre]\ndesign = %s/models/designs/paper-optimum.ini\n[output]\nplots = none\n%b' \
+    "$1" "$src" "$2" >"$1.ini"
+}
+scene oldmargin '[optimize]\nmu = 4\nmin_margin = 1\n'
+expect 2 "oldmargin.ini:10: \[optimize\] min_margin is gone: give min_margin_film" -- run oldmargin.ini
+scene noload '[optimize]\nmu = 4\nmin_load_margin = 2\n'
+expect 2 "noload.ini:10: \[optimize\] min_load_margin needs a \[load\] force > 0" -- run noload.ini
+scene drvon '[optimize]\nmu = 4\ndriver_tier = on\n'
+expect 2 "drvon.ini:10: \[optimize\] driver_tier = on needs a driver netlist" -- run drvon.ini
+scene levels '[optimize]\nmu = 4\ndriver_levels = 4\n'
+expect 2 "levels.ini:10: \[optimize\] driver_levels is for the driver tier" -- run levels.ini
+scene tier '[optimize]\nmu = 4\ndriver_tier = maybe\n'
+expect 2 "tier.ini:10: .*driver_tier" -- run tier.ini
+
+echo "constrained optimize: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
