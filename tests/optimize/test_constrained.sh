@@ -21,23 +21,23 @@ sed -e "s#\.\./#$src/#" -e 's/^mu = 200/mu = 40/' -e 's/^lambda = 20/lambda = 10
   -e 's/^circuit_top_k = 2/circuit_top_k = 1/' "$src/examples/optimize-constrained.ini" >constrained.ini
 printf '[output]\nplots = none\n' >>constrained.ini
 expect 0 "" -- run constrained.ini --out con -q
-if [ -s con/summary.json ]; then
-  python3 - con <<'PY' && ok || bad "constrained search: the best does not meet its limits through the circuit"
-import csv, json, sys
-d = json.load(open(sys.argv[1] + "/summary.json"))
-t = d["terms"]
-assert d["feasible"] and t["tier"] == "circuit" and t["reached"], (d["feasible"], t["tier"], t["reached"])
-assert d["best"]["voltage_V"] <= 6000 and t["blocked_force_N"] >= 2.0 and t["peak_current_A"] <= 1.5e-3
-assert d["driver_evaluations"] == d["evaluations"] + 1, d["driver_evaluations"]
-# The CLI's own full run of the best design through the netlist.
-rows = list(csv.DictReader(open(sys.argv[1] + "/best-circuit/fibre-X1.csv")))
-goal = 0.9 * t["load_strain"]
-first = next(float(r["time_s"]) for r in rows if float(r["strain"]) >= goal)
-assert first <= 0.045, first
-assert max(abs(float(r["current_A"])) for r in rows) <= 1.5e-3
-PY
+# val KEY: the first value of KEY in con/summary.json (the best's: it comes before the scene design's)
+val() { grep -m1 "\"$1\":" con/summary.json | sed -e 's/.*:[[:space:]]*//' -e 's/,$//'; }
+if [ -s con/summary.json ] && [ -s con/best-circuit/fibre-X1.csv ]; then
+  [ "$(val feasible)" = true ] && [ "$(val tier)" = '"circuit"' ] && [ "$(val reached)" = true ] && ok ||
+    bad "constrained search: not feasible through the circuit (feasible $(val feasible), tier $(val tier), reached $(val reached))"
+  awk -v v="$(val voltage_V)" -v f="$(val blocked_force_N)" -v i="$(val peak_current_A)" \
+    'BEGIN { exit !(v <= 6000 && f >= 2 && i <= 1.5e-3) }' && ok || bad "constrained search: the best breaks a limit"
+  [ "$(val driver_evaluations)" -eq $(($(val evaluations) + 1)) ] && ok || bad "constrained search: not every candidate on the driver tier"
+  # The CLI's own full run of the best through the netlist: 90 % of the stroke under load by 45 ms,
+  # the source current under 1.5 mA throughout.
+  awk -F, -v goal="$(val load_strain)" 'NR == 1 { for (k = 1; k <= NF; ++k) col[$k] = k; next }
+    { t = $col["time_s"] + 0; s = $col["strain"] + 0; i = $col["current_A"] + 0; if (i < 0) i = -i; if (i > imax) imax = i
+      if (first == "" && s >= 0.9 * goal) first = t }
+    END { exit !(first != "" && first <= 0.045 && imax <= 1.5e-3) }' con/best-circuit/fibre-X1.csv && ok ||
+    bad "constrained search: the full circuit run of the best does not lift its load in time"
 else
-  bad "constrained search: no summary.json"
+  bad "constrained search: no summary.json or best-circuit/fibre-X1.csv"
 fi
 
 # scene NAME BODY: BODY appended to [optimize] of a small search of the paper design
