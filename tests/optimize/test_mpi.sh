@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The same optimisation serially, on 1 MPI rank and on 2 ranks: history, populations and the best
 # design must be identical byte for byte (the summary differs only in wall_s and ranks). Then a
-# search with the circuit tier, each rank with its own ngspice: serial against 2 ranks.
+# search with the driver and circuit tiers, each rank with its own ngspice: serial against 2 ranks.
 # Usage: test_mpi.sh HASELSIM_BINARY SOURCE_DIR MPIEXEC
 set -u
 bin=$1
@@ -56,6 +56,8 @@ lambda = 2
 generations = 1
 circuit_top_k = 2
 circuit_voltage_param = vmax
+max_charge_time = 45m
+driver_levels = 3
 [output]
 plots = none
 INI
@@ -65,5 +67,7 @@ for f in history.csv population-final.csv best-design.ini; do
   cmp -s "circuit-serial/$f" "circuit-np2/$f" || { echo "FAIL: circuit tier: $f differs between 1 and 2 ranks"; fail=1; }
 done
 grep -q '"circuit_evaluations":[[:space:]]*4' circuit-np2/summary.json || { echo "FAIL: circuit tier: 4 circuit runs expected"; fail=1; }
-[ "$fail" -eq 0 ] && echo "mpi: serial, 1 and 2 ranks identical (quasi-static and circuit tiers)"
+# The driver tier ran on every candidate (3 + 2) and the scene's design, its 3 levels split over the ranks.
+grep -q '"driver_evaluations":[[:space:]]*6' circuit-np2/summary.json || { echo "FAIL: driver tier: 6 runs expected"; fail=1; }
+[ "$fail" -eq 0 ] && echo "mpi: serial, 1 and 2 ranks identical (quasi-static, driver and circuit tiers)"
 exit "$fail"
