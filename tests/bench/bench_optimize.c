@@ -1,7 +1,9 @@
-/* Benchmark: the optimiser on the quasi-static tier. The cost of one evaluation (Eq. 11-14 on the
- * paper optimum, each capacitance model) and a whole paper-scale search (mu 1000, lambda 100, 100
- * generations) from a scene, on however many ranks it is started with (mpirun -np K). Prints
- * figures; asserts nothing (docs/performance.md records them). Usage: bench_optimize [SCENE] [repeats] */
+/* Benchmark: the optimiser. The cost of one evaluation (Eq. 11-14 on the paper optimum, each
+ * capacitance model) and a whole search from a scene (default: the paper-scale quasi-static search,
+ * tests/bench/optimize-paper-qs.ini; tests/bench/optimize-driver.ini for the driver and circuit
+ * tiers), with the time in each tier, on however many ranks it is started with (mpirun -np K).
+ * Prints figures; asserts nothing (docs/performance.md records them).
+ * Usage: bench_optimize [SCENE] [repeats (0: the search only)] */
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -32,7 +34,7 @@ int main(int argc, char **argv)
     const char *scene = argc > 1 ? argv[1] : HASEL_SOURCE_DIR "/tests/bench/optimize-paper-qs.ini";
     const int repeats = argc > 2 ? atoi(argv[2]) : 5;
     hasel_error err = {0};
-    if (root) {
+    if (root && repeats > 0) {
         /* One evaluation, per model: the median of repeats x 1000 evaluations of the paper optimum. */
         const struct { const hasel_capacitance_type *m; int prec; const char *label; } models[] = {
             {&hasel_capacitance_elliptic, HASEL_PREC_DOUBLE, "elliptic/double"},
@@ -69,11 +71,19 @@ int main(int argc, char **argv)
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
     if (st == HASEL_OK) st = hasel_optimize_run(s, r, NULL, NULL, &err);
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
-    if (st == HASEL_OK && root)
+    if (st == HASEL_OK && root) {
         printf("# whole search: %s\nranks %d, mu %d, lambda %d, generations %d, evaluations %zu, wall %.4f s, "
-               "%.2f us per evaluation; best cost %.17g\n",
+               "%.2f us per evaluation; best cost %.17g, %s\n",
                scene, r->ranks, s->optimize.mu, s->optimize.lambda, s->optimize.generations, r->evaluations, r->wall_s,
-               1e6 * r->wall_s / (double)r->evaluations, r->best.terms.cost);
+               1e6 * r->wall_s / (double)r->evaluations, r->best.terms.cost,
+               r->best.terms.violation <= 0.0 ? "feasible" : "infeasible");
+        printf("tiers: quasi-static %.4f s; driver %.4f s (%zu runs, %.2f ms each, characterisation %.4f s of it); "
+               "circuit %.4f s (%zu runs, %.1f ms each)\n",
+               r->quasistatic_s, r->driver_s, r->driver_evaluations,
+               r->driver_evaluations ? 1e3 * (r->driver_s - r->characterise_s) / (double)r->driver_evaluations : 0.0,
+               r->characterise_s, r->circuit_s, r->circuit_evaluations,
+               r->circuit_evaluations ? 1e3 * r->circuit_s / (double)r->circuit_evaluations : 0.0);
+    }
     /* Each rank's own CPU time: with K dedicated cores the wall time would be the largest of these. */
     if (st == HASEL_OK)
         printf("rank %d: cpu %.4f s\n", hasel_mpi_rank(),
