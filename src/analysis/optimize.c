@@ -185,10 +185,30 @@ static int circuit_tier(run_context *c, size_t n, size_t *circuit_evaluations, h
     return st;
 }
 
-static int compare_double(const void *a, const void *b)
+/* The k-th smallest of x[0..n) (Hoare's selection; x is reordered): the median without a sort. */
+static double kth_smallest(double *x, size_t n, size_t k)
 {
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
+    size_t lo = 0, hi = n - 1;
+    while (lo < hi) {
+        const double pivot = x[lo + (hi - lo) / 2];
+        size_t i = lo, j = hi;
+        while (i <= j) {
+            while (x[i] < pivot) ++i;
+            while (x[j] > pivot) --j;
+            if (i <= j) {
+                const double t = x[i];
+                x[i] = x[j];
+                x[j] = t;
+                ++i;
+                if (j == 0) break;
+                --j;
+            }
+        }
+        if (k <= j) hi = j;
+        else if (k >= i) lo = i;
+        else break;
+    }
+    return x[k];
 }
 
 static void record(const hasel_es *es, const hasel_optimize_member *archive, size_t evaluations, double *scratch,
@@ -199,14 +219,21 @@ static void record(const hasel_es *es, const hasel_optimize_member *archive, siz
     g->generation = hasel_es_generation(es);
     g->evaluations = evaluations;
     g->feasible = 0;
+    double worst = -INFINITY;
     for (size_t k = 0; k < n; ++k) {
         scratch[k] = pop[k].cost;
+        worst = fmax(worst, pop[k].cost);
         g->feasible += pop[k].violation <= 0.0;
     }
-    qsort(scratch, n, sizeof *scratch, compare_double);
     g->best_cost = pop[0].cost;
-    g->median_cost = n % 2 ? scratch[n / 2] : 0.5 * (scratch[n / 2 - 1] + scratch[n / 2]);
-    g->worst_cost = scratch[n - 1];
+    const double upper = kth_smallest(scratch, n, n / 2);
+    double lower = upper;
+    if (n % 2 == 0) { /* the largest of the lower half, which the selection left below n / 2 */
+        lower = scratch[0];
+        for (size_t k = 1; k < n / 2; ++k) lower = fmax(lower, scratch[k]);
+    }
+    g->median_cost = 0.5 * (lower + upper);
+    g->worst_cost = worst;
     g->best = archive[pop[0].id];
 }
 

@@ -249,12 +249,18 @@ static int refused(hasel_cost_terms *t, int status)
 }
 
 /* The model at alpha: force and capacitance. */
-static int model_at(const hasel_cost_workspace *w, const hasel_pouch *p, double alpha, double *force, double *cap,
-                    hasel_error *err)
+/* The model at the kinematics k: force and capacitance. The energy-consistent force of force.h,
+ * 1/2 V^2 dC/dalpha / (dx/dalpha), from the caller's kinematics rather than computing them again. */
+static int model_at(const hasel_cost_workspace *w, const hasel_pouch *p, const hasel_kinematics *k, double *force,
+                    double *cap, hasel_error *err)
 {
+    const double alpha = k->alpha, voltage = p->fibre.voltage;
     hasel_capacitance_value cv;
-    int s = hasel_force_energy(p, w->o.capacitance, w->o.precision, alpha, p->fibre.voltage, force, &cv, err);
+    int s = w->o.capacitance->eval(p, alpha, w->o.precision, &cv, err);
     if (s != HASEL_OK) return s;
+    if (!(k->dcontraction > 0.0))
+        return hasel_error_set(err, HASEL_EINTERNAL, "dx/dalpha = %g at alpha = %g rad is not positive", k->dcontraction, alpha);
+    *force = 0.5 * voltage * voltage * cv.dcapacitance / k->dcontraction;
     *cap = cv.capacitance;
     if (!isfinite(*force) || !isfinite(*cap))
         return hasel_error_set(err, HASEL_ESOLVER, "non-finite force at alpha = %.17g rad", alpha);
@@ -305,10 +311,10 @@ static int fit_nodes(hasel_cost_workspace *w, const hasel_pouch *p, double a_spl
     for (size_t k = 0; k < kb; ++k) w->node_alpha[k] = spaced(p->fibre.alpha0, reaches ? a_split : p->alpha_end, k, kb);
     for (size_t k = 1; reaches && k < ka; ++k) w->node_alpha[kb - 1 + k] = spaced(a_split, p->alpha_end, k, ka);
     for (size_t k = 0; k < K; ++k) {
-        int s = model_at(w, p, w->node_alpha[k], &w->node_y[CURVE_FORCE][k], &w->node_y[CURVE_CAPACITANCE][k], err);
-        if (s != HASEL_OK) return s;
         hasel_kinematics km;
         hasel_geometry_eval(p, w->node_alpha[k], &km);
+        int s = model_at(w, p, &km, &w->node_y[CURVE_FORCE][k], &w->node_y[CURVE_CAPACITANCE][k], err);
+        if (s != HASEL_OK) return s;
         w->node_y[CURVE_STRAIN][k] = km.strain;
         w->node_y[CURVE_CONTRACTION][k] = km.contraction;
     }
@@ -342,7 +348,7 @@ static int states(hasel_cost_workspace *w, const hasel_pouch *p, double a, doubl
         } else {
             hasel_kinematics km;
             hasel_geometry_eval(p, alpha, &km);
-            int s = model_at(w, p, alpha, &w->force[i], &w->capacitance[i], err);
+            int s = model_at(w, p, &km, &w->force[i], &w->capacitance[i], err);
             if (s != HASEL_OK) return s;
             w->strain[i] = km.strain;
             w->contraction[i] = km.contraction;

@@ -225,8 +225,16 @@ int hasel_es_tell(hasel_es *es, const double *cost, const double *violation, has
         es->pool[m].ind.id = es->told_count + k;
     }
     es->told_count += n;
-    qsort(es->pool, m, sizeof *es->pool, compare_ranked);
-    for (size_t k = 0; k < es->o.mu; ++k) es->parents[k] = es->pool[k].ind;
+    const size_t np = m - n; /* parents in the pool: already in rank order, and older than every offspring */
+    ranked *off = es->pool + np;
+    qsort(off, n, sizeof *off, compare_ranked);
+    /* Merging the sorted parents with the sorted offspring (a parent first on a tie: it is older)
+     * gives the order a sort of the whole pool would, for a tenth of the comparisons. */
+    size_t a = 0, b = 0;
+    for (size_t k = 0; k < es->o.mu; ++k) {
+        const int take_parent = a < np && (b >= n || compare_ranked(&es->pool[a], &off[b]) <= 0);
+        es->parents[k] = take_parent ? es->pool[a++].ind : off[b++].ind;
+    }
     if (es->told) ++es->generation;
     es->told = 1;
     make_offspring(es);
