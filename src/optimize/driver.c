@@ -10,7 +10,6 @@
 #include "circuit_eval.h"
 #include "distribute.h"
 
-_Static_assert(sizeof(hasel_driver_level) % sizeof(double) == 0, "hasel_driver_level must be doubles only");
 
 /* Output samples of a candidate's transient: the peaks are read from them (enough that a peak
  * between two samples moves the reading by well under a percent, tests/optimize/test_driver.c). */
@@ -88,50 +87,66 @@ static int held_run(const hasel_scene *s, const hasel_fibre *f, double alpha, ha
     return st;
 }
 
+/* One held run resampled onto the level grid: the item the characterisation spreads over ranks
+ * (a level's two loads may run on two ranks). Doubles only. */
+typedef struct {
+    double voltage, capacitance;
+    double v[HASEL_DRIVER_GRID], i[HASEL_DRIVER_GRID];
+} held_series;
+
+static double level_voltage(const characterise_ctx *c, size_t level)
+{
+    return c->nlevels > 1 ? c->vmin + (c->vmax - c->vmin) * (double)level / (double)(c->nlevels - 1) : c->vmin;
+}
+
+/* Item 2 l: level l with the fibre at rest; 2 l + 1: held at the stop. The two loads span the
+ * capacitances a stroke passes through. */
 static int characterise(void *user, size_t index, void *out, hasel_error *err)
 {
     const characterise_ctx *c = user;
-    hasel_driver_level *L = out;
-    memset(L, 0, sizeof *L);
-    L->voltage = c->nlevels > 1 ? c->vmin + (c->vmax - c->vmin) * (double)index / (double)(c->nlevels - 1) : c->vmin;
+    held_series *h = out;
+    memset(h, 0, sizeof *h);
+    h->voltage = level_voltage(c, index / 2);
     hasel_fibre f = c->s->design.fibre;
-    f.voltage = L->voltage;
+    f.voltage = h->voltage;
     hasel_pouch p;
     int st = hasel_pouch_init(&p, &f, err);
-    /* Two loads: the fibre at rest and fully zipped span the capacitances a stroke passes through. */
-    hasel_cosim_result *ra = hasel_cosim_alloc(), *rb = hasel_cosim_alloc();
-    double *buf = malloc(4 * HASEL_DRIVER_GRID * sizeof *buf);
-    if (ra == NULL || rb == NULL || buf == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "driver tier: out of memory");
-    if (st == HASEL_OK) st = held_run(c->s, &f, f.alpha0, ra, &L->c_low, err);
-    if (st == HASEL_OK) st = held_run(c->s, &f, p.alpha_end, rb, &L->c_high, err);
+    hasel_cosim_result *r = hasel_cosim_alloc();
+    if (r == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "driver tier: out of memory");
+    if (st == HASEL_OK) st = held_run(c->s, &f, index % 2 ? p.alpha_end : f.alpha0, r, &h->capacitance, err);
     if (st == HASEL_OK) {
-        /* v_a + R i_a = v_b + R i_b at every time: R by least squares over the grid. */
         const double dt = c->s->t_end / (HASEL_DRIVER_GRID - 1);
-        size_t ka = 0, kb = 0;
-        double num = 0.0, den = 0.0;
-        double *va = buf, *ia = buf + HASEL_DRIVER_GRID, *vb = buf + 2 * HASEL_DRIVER_GRID, *ib = buf + 3 * HASEL_DRIVER_GRID;
-        for (size_t k = 0; k < HASEL_DRIVER_GRID; ++k) {
-            series_at(&ra->series, (double)k * dt, &va[k], &ia[k], &ka);
-            series_at(&rb->series, (double)k * dt, &vb[k], &ib[k], &kb);
-            num += (vb[k] - va[k]) * (ia[k] - ib[k]);
-            den += (ia[k] - ib[k]) * (ia[k] - ib[k]);
-        }
-        L->resistance = den > 0.0 ? fmax(num / den, 0.0) : 0.0;
-        /* An RC far below the run is an ideal source: the charge state would only add stiffness. */
-        if (L->resistance * L->c_low < 1e-6 * c->s->t_end) L->resistance = 0.0;
-        double sq = 0.0;
-        for (size_t k = 0; k < HASEL_DRIVER_GRID; ++k) {
-            const double a = va[k] + L->resistance * ia[k], b = vb[k] + L->resistance * ib[k];
-            L->vth[k] = 0.5 * (a + b);
-            sq += (a - b) * (a - b);
-        }
-        L->fit_error = sqrt(sq / HASEL_DRIVER_GRID) / L->voltage;
+        size_t cursor = 0;
+        for (size_t k = 0; k < HASEL_DRIVER_GRID; ++k) series_at(&r->series, (double)k * dt, &h->v[k], &h->i[k], &cursor);
     }
-    if (st != HASEL_OK) hasel_error_prefix(err, "driver tier, characterising at %.6g V", L->voltage);
-    hasel_cosim_free(ra);
-    hasel_cosim_free(rb);
-    free(buf);
+    if (st != HASEL_OK) hasel_error_prefix(err, "driver tier, characterising at %.6g V", h->voltage);
+    hasel_cosim_free(r);
     return st;
+}
+
+/* The Thevenin fit of one level from its two loads a, b: v_a + R i_a = v_b + R i_b at every
+ * time, R by least squares over the grid, v_th the mean of the two. */
+static void fit_level(const held_series *a, const held_series *b, double t_end, hasel_driver_level *L)
+{
+    memset(L, 0, sizeof *L);
+    L->voltage = a->voltage;
+    L->c_low = a->capacitance;
+    L->c_high = b->capacitance;
+    double num = 0.0, den = 0.0;
+    for (size_t k = 0; k < HASEL_DRIVER_GRID; ++k) {
+        num += (b->v[k] - a->v[k]) * (a->i[k] - b->i[k]);
+        den += (a->i[k] - b->i[k]) * (a->i[k] - b->i[k]);
+    }
+    L->resistance = den > 0.0 ? fmax(num / den, 0.0) : 0.0;
+    /* An RC far below the run is an ideal source: the charge state would only add stiffness. */
+    if (L->resistance * L->c_low < 1e-6 * t_end) L->resistance = 0.0;
+    double sq = 0.0;
+    for (size_t k = 0; k < HASEL_DRIVER_GRID; ++k) {
+        const double va = a->v[k] + L->resistance * a->i[k], vb = b->v[k] + L->resistance * b->i[k];
+        L->vth[k] = 0.5 * (va + vb);
+        sq += (va - vb) * (va - vb);
+    }
+    L->fit_error = sqrt(sq / HASEL_DRIVER_GRID) / L->voltage;
 }
 
 int hasel_driver_alloc(hasel_driver **out, const hasel_scene *s, size_t nlevels, double vmin, double vmax,
@@ -150,7 +165,11 @@ int hasel_driver_alloc(hasel_driver **out, const hasel_scene *s, size_t nlevels,
     d->nlevels = nlevels;
     d->t_end = s->t_end;
     characterise_ctx c = {s, vmin, vmax, nlevels};
-    int st = hasel_mpi_map_items(nlevels, sizeof *d->level, characterise, &c, d->level, err);
+    held_series *h = malloc(2 * nlevels * sizeof *h);
+    int st = h != NULL ? hasel_mpi_map_items(2 * nlevels, sizeof *h, characterise, &c, h, err)
+                       : hasel_error_set(err, HASEL_ENOMEM, "driver tier: out of memory");
+    for (size_t l = 0; st == HASEL_OK && l < nlevels; ++l) fit_level(&h[2 * l], &h[2 * l + 1], s->t_end, &d->level[l]);
+    free(h);
     if (st != HASEL_OK) {
         hasel_driver_free(d);
         return st;

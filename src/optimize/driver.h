@@ -18,7 +18,7 @@
 
 #define HASEL_DRIVER_GRID 1201 /* samples of each level's v_th over [0, t_end] */
 
-/* One characterised voltage level. Doubles only: levels travel between ranks as one array. */
+/* One characterised voltage level. */
 typedef struct hasel_driver_level {
     double voltage;            /* V, the candidate voltage this level was measured at */
     double resistance;         /* ohm, the fitted output resistance (0: an ideal source) */
@@ -30,7 +30,7 @@ typedef struct hasel_driver_level {
 typedef struct hasel_driver hasel_driver;
 
 /* Characterises the netlist of s at nlevels voltages (evenly spaced over [vmin, vmax]; one level at
- * vmin if nlevels is 1 or vmin == vmax), the levels spread over the MPI ranks. */
+ * vmin if nlevels is 1 or vmin == vmax), the two held runs of every level spread over the MPI ranks. */
 int hasel_driver_alloc(hasel_driver **d, const hasel_scene *s, size_t nlevels, double vmin, double vmax,
                        hasel_error *err);
 void hasel_driver_free(hasel_driver *d);
