@@ -166,6 +166,7 @@ static void test_spline_against_every_state(void **state)
     const double alphas[] = {0.30, 0.40, 0.70, 1.10};
     for (size_t i = 0; i < sizeof alphas / sizeof alphas[0]; ++i) {
         hasel_cost_options o = hasel_cost_default_options();
+        o.load_force = 2.0; /* the stroke under load comes from the splined states too */
         hasel_cost_workspace *ws = workspace(&o);
         o.nodes = 0;
         hasel_cost_workspace *wd = workspace(&o);
@@ -177,6 +178,7 @@ static void test_spline_against_every_state(void **state)
         /* 24 model evaluations splined, against 128: far below the cost's meaningful digits. */
         assert_close(ts.force, td.force, 1e-12, 0.0); /* at rest: a node */
         assert_close(ts.strain, td.strain, 0.0, 2e-4);
+        assert_close(ts.load_strain, td.load_strain, 0.0, 2e-4);
         assert_close(ts.mimicry, td.mimicry, 0.0, 2e-3);
         assert_close(ts.efficiency, td.efficiency, 0.0, 2e-4);
         assert_close(ts.cost, td.cost, 0.0, 3e-3);
