@@ -24,6 +24,7 @@ typedef struct {
     size_t *circuit;       /* ids of the batch chosen for the circuit tier */
     const hasel_driver *driver; /* the reduced driver (NULL: no driver tier) */
     size_t driver_first;   /* archive id of the first candidate of a driver-tier map */
+    size_t driver_refused; /* candidates the driver tier's transient could not integrate */
 } run_context;
 
 static double now(void)
@@ -131,8 +132,17 @@ static int eval_driver(void *user, size_t i, hasel_cost_terms *out, hasel_error 
     if (out->violation_of[HASEL_CONSTRAINT_MODEL] > 0.0) return HASEL_OK;
     const hasel_fibre f = hasel_optimize_fibre(c->s, m->design);
     hasel_dynamic_figures fig;
-    int st = hasel_driver_eval(c->driver, c->s, &f, out->load_strain, &fig, err);
+    hasel_error local = {0};
+    int st = hasel_driver_eval(c->driver, c->s, &f, out->load_strain, &fig, &local);
     if (st == HASEL_OK) hasel_cost_add_dynamic(c->cost, out, &fig, HASEL_TIER_DRIVER, c->s->t_end);
+    else if (st == HASEL_ESOLVER || st == HASEL_ERANGE) {
+        /* A design the transient cannot integrate (an extreme corner of the box) is refused, as the
+         * model refuses one: one such candidate must not end a long search. Counted in the result. */
+        hasel_cost_refuse(out);
+        out->tier = HASEL_TIER_DRIVER;
+        st = HASEL_OK;
+    } else
+        hasel_error_set(err, local.status, "%s", local.message);
     return st;
 }
 
@@ -142,7 +152,11 @@ static int driver_tier(run_context *c, size_t first, size_t n, hasel_cost_terms 
     if (c->driver == NULL || n == 0) return HASEL_OK;
     c->driver_first = first;
     int st = hasel_mpi_map(n, eval_driver, c, t, err);
-    for (size_t i = 0; st == HASEL_OK && i < n; ++i) c->archive[first + i].terms = t[i];
+    for (size_t i = 0; st == HASEL_OK && i < n; ++i) {
+        hasel_cost_terms *a = &c->archive[first + i].terms;
+        c->driver_refused += a->violation_of[HASEL_CONSTRAINT_MODEL] == 0.0 && t[i].violation_of[HASEL_CONSTRAINT_MODEL] > 0.0;
+        *a = t[i];
+    }
     *count += n;
     return st;
 }
@@ -293,7 +307,7 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
     const hasel_cost_options co = hasel_optimize_cost_options(s);
     const size_t total = eo.mu + r->generations * eo.lambda;
     const size_t k = (size_t)cfg->circuit_top_k;
-    run_context c = {s, NULL, NULL, eo.dim, NULL, 0, NULL, NULL, 0};
+    run_context c = {s, NULL, NULL, eo.dim, NULL, 0, NULL, NULL, 0, 0};
     hasel_driver *driver = NULL;
     hasel_es *es = NULL;
     hasel_cost_terms *terms = calloc(eo.mu > eo.lambda ? eo.mu : eo.lambda, sizeof *terms);
@@ -398,6 +412,7 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
         }
         r->reference = *ref;
     }
+    r->driver_refused = c.driver_refused;
     hasel_es_free(es);
     hasel_driver_free(driver);
     hasel_cost_free(c.cost);

@@ -40,6 +40,7 @@ typedef struct hasel_optimize_result {
                                          * cost (and circuit, with circuit_final): the comparison */
     size_t evaluations, circuit_evaluations, refused; /* refused: designs the model rejected */
     size_t driver_evaluations;          /* candidates run on the driver tier */
+    size_t driver_refused;              /* of them, refused because their transient failed */
     size_t ndriver_levels;
     hasel_driver_level *driver_levels;  /* the reduced driver's levels (malloc'ed; NULL without the tier) */
     double quasistatic_s, driver_s, circuit_s; /* wall time in each tier (driver_s: characterisation included) */

@@ -469,6 +469,8 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
     return HASEL_OK;
 }
 
+void hasel_cost_refuse(hasel_cost_terms *t) { refused(t, HASEL_ESOLVER); }
+
 void hasel_cost_add_dynamic(const hasel_cost_workspace *w, hasel_cost_terms *t, const hasel_dynamic_figures *d,
                             int tier, double t_end)
 {

@@ -113,6 +113,10 @@ double hasel_cost_peak_strain(const hasel_cost_workspace *w, double *alpha0);
  * back infeasible (violation_of[MODEL] = 1e3, cost 1e3). Errors are only failures of the run. */
 int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_terms *t, hasel_error *err);
 
+/* Marks t refused (as a design the model refuses: violation_of[MODEL] = 1e3, cost 1e3): for a
+ * design whose dynamic run the engine cannot integrate. */
+void hasel_cost_refuse(hasel_cost_terms *t);
+
 /* Adds a dynamic run's measurements (tier: HASEL_TIER_DRIVER or HASEL_TIER_CIRCUIT, whose figures
  * replace any earlier tier's) to t and recomputes its violation. t_end: the run's length, reported
  * as the charge time of a run that never reached the stroke. */

@@ -196,6 +196,7 @@ void hasel_report_optimize_json_fill(void *object, const hasel_scene *s, const h
     cJSON_AddNumberToObject(root, "evaluations", (double)r->evaluations);
     cJSON_AddNumberToObject(root, "circuit_evaluations", (double)r->circuit_evaluations);
     cJSON_AddNumberToObject(root, "driver_evaluations", (double)r->driver_evaluations);
+    cJSON_AddNumberToObject(root, "driver_refused", (double)r->driver_refused);
     if (r->ndriver_levels > 0) {
         cJSON *dl = cJSON_AddArrayToObject(root, "driver_levels");
         for (size_t i = 0; i < r->ndriver_levels; ++i) {
