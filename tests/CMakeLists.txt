@@ -136,6 +136,9 @@ endif()
 hasel_add_test(test_es optimize/test_es.c)
 hasel_add_test(test_cost optimize/test_cost.c)
 hasel_add_test(test_optimize optimize/test_optimize.c)
+hasel_add_test(test_driver optimize/test_driver.c)
+set_tests_properties(test_driver PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 add_executable(bench_optimize bench/bench_optimize.c)
 target_include_directories(bench_optimize PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(bench_optimize PRIVATE HASEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -143,6 +146,10 @@ target_link_libraries(bench_optimize PRIVATE haselsim PkgConfig::GSL m hasel_war
 add_test(NAME cli_optimize COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_optimize.sh $<TARGET_FILE:haselsim_cli>
   ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli_optimize PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
+add_test(NAME optimize_constrained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/optimize/test_constrained.sh
+  $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(optimize_constrained PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 if(MPI_C_FOUND)
   add_test(NAME mpi_optimize_bit_identical
