@@ -317,7 +317,7 @@ int hasel_driver_eval(const hasel_driver *d, const hasel_scene *s, const hasel_f
         }
         m.series_resistance = in->resistance;
         m.monitor_breakdown = 1; /* the margins over the run */
-        const hasel_transient_options o = {s->rtol, s->atol, s->max_step, s->t_end, DRIVER_SAMPLES};
+        const hasel_transient_options o = {s->rtol, s->atol, s->max_step, s->t_end, DRIVER_SAMPLES, s->wall_limit};
         st = hasel_transient_run(&m, &o, r, err);
     }
     if (st == HASEL_OK) hasel_dynamic_figures_of(r, target_strain, out);
