@@ -10,13 +10,15 @@
 #include "../fibre/geometry.h"
 #include "../muscle/frechet.h"
 
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_interp.h>
+
+#define NODE_CURVES 4 /* force, capacitance, strain, contraction */
+enum { CURVE_FORCE = 0, CURVE_CAPACITANCE, CURVE_STRAIN, CURVE_CONTRACTION };
 
 #define REFUSED 1e3 /* cost and violation of a design the model refuses: worse than any it accepts */
 
 const char *const hasel_constraint_names[HASEL_CONSTRAINT_COUNT] = {
-    "model", "efficiency", "margin", "voltage", "peak_current", "peak_power", "charge_time"};
+    "model", "efficiency", "margin_film", "margin_liquid", "margin_air", "voltage", "load",
+    "peak_current", "peak_power", "charge_time", "lift"};
 
 struct hasel_cost_workspace {
     hasel_cost_options o;
@@ -27,8 +29,10 @@ struct hasel_cost_workspace {
     double *fx, *fy;                 /* the fibre's, na points */
     double *alpha, *strain, *force, *capacitance, *contraction; /* nb + na states */
     size_t nodes;                    /* model evaluations per design (0: one per state) */
-    double *node_alpha, *node_force, *node_capacitance;
-    gsl_interp *spline_force, *spline_capacitance;
+    double *node_alpha;              /* nodes */
+    double *node_y[NODE_CURVES];     /* force, capacitance, strain, contraction at the nodes */
+    double *node_m[NODE_CURVES];     /* their natural cubic splines' second derivatives */
+    double *node_h, *node_diag;      /* node spacings; the factorised spline system's pivots */
     hasel_frechet_workspace *frechet;
 };
 
@@ -48,7 +52,11 @@ hasel_cost_options hasel_cost_default_options(void)
         .weight_mimicry = 1.0,
         .weight_force = 1.0,
         .min_efficiency = 0.2,
-        .min_margin = 0.0,
+        .min_margin_film = 0.0,
+        .min_margin_liquid = 0.0,
+        .min_margin_air = 0.0,
+        .load_force = 0.0,
+        .min_load_margin = 0.0,
         .max_voltage = HUGE_VAL,
         .max_peak_current = HUGE_VAL,
         .max_peak_power = HUGE_VAL,
@@ -109,7 +117,8 @@ static int check_options(const hasel_cost_options *o, hasel_error *err)
         return hasel_error_set(err, HASEL_EINVAL, "cost: split_strain = %g: must be in (0, 0.5)", o->split_strain);
     if (!(o->force_target > 0.0) || !isfinite(o->force_target))
         return hasel_error_set(err, HASEL_EINVAL, "cost: force_target = %g N: must be > 0", o->force_target);
-    const double w[] = {o->weight_strain, o->weight_mimicry, o->weight_force, o->min_efficiency, o->min_margin};
+    const double w[] = {o->weight_strain, o->weight_mimicry, o->weight_force, o->min_efficiency,
+                        o->min_margin_film, o->min_margin_liquid, o->min_margin_air, o->load_force, o->min_load_margin};
     for (size_t i = 0; i < sizeof w / sizeof w[0]; ++i)
         if (!(w[i] >= 0.0) || !isfinite(w[i]))
             return hasel_error_set(err, HASEL_EINVAL, "cost: weights and lower limits must be finite and >= 0 (got %g)", w[i]);
@@ -141,10 +150,13 @@ int hasel_cost_alloc(hasel_cost_workspace **out, const hasel_cost_options *o, do
     w->frechet = hasel_frechet_alloc(w->na);
     w->nodes = o->nodes >= n ? 0 : o->nodes; /* interpolating more nodes than states gains nothing */
     if (w->nodes > 0) {
-        double **node_arrays[] = {&w->node_alpha, &w->node_force, &w->node_capacitance};
-        for (size_t i = 0; i < 3; ++i) ok &= (*node_arrays[i] = malloc(w->nodes * sizeof(double))) != NULL;
-        ok &= (w->spline_force = gsl_interp_alloc(gsl_interp_cspline, w->nodes)) != NULL;
-        ok &= (w->spline_capacitance = gsl_interp_alloc(gsl_interp_cspline, w->nodes)) != NULL;
+        ok &= (w->node_alpha = malloc(w->nodes * sizeof(double))) != NULL;
+        ok &= (w->node_h = malloc(w->nodes * sizeof(double))) != NULL;
+        ok &= (w->node_diag = malloc(w->nodes * sizeof(double))) != NULL;
+        for (size_t c = 0; c < NODE_CURVES; ++c) {
+            ok &= (w->node_y[c] = malloc(w->nodes * sizeof(double))) != NULL;
+            ok &= (w->node_m[c] = malloc(w->nodes * sizeof(double))) != NULL;
+        }
     }
     if (!ok || w->frechet == NULL) {
         hasel_cost_free(w);
@@ -187,10 +199,12 @@ void hasel_cost_free(hasel_cost_workspace *w)
 {
     if (w == NULL) return;
     double *arrays[] = {w->alpha, w->strain, w->force, w->capacitance, w->contraction, w->mx, w->my, w->fx, w->fy,
-                        w->node_alpha, w->node_force, w->node_capacitance};
+                        w->node_alpha, w->node_h, w->node_diag};
     for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; ++i) free(arrays[i]);
-    if (w->spline_force) gsl_interp_free(w->spline_force);
-    if (w->spline_capacitance) gsl_interp_free(w->spline_capacitance);
+    for (size_t c = 0; c < NODE_CURVES; ++c) {
+        free(w->node_y[c]);
+        free(w->node_m[c]);
+    }
     hasel_frechet_free(w->frechet);
     free(w);
 }
@@ -217,6 +231,14 @@ static void total_violation(hasel_cost_terms *t)
     for (int i = 0; i < HASEL_CONSTRAINT_COUNT; ++i) t->violation += t->violation_of[i];
 }
 
+/* An unknown margin (0: no strength given) fails any floor on it: a limit is never met by default. */
+static void margin_violations(const hasel_cost_options *o, hasel_cost_terms *t)
+{
+    t->violation_of[HASEL_CONSTRAINT_MARGIN_FILM] = shortfall(t->film_margin, o->min_margin_film);
+    t->violation_of[HASEL_CONSTRAINT_MARGIN_LIQUID] = shortfall(t->liquid_margin, o->min_margin_liquid);
+    t->violation_of[HASEL_CONSTRAINT_MARGIN_AIR] = shortfall(t->air_margin, o->min_margin_air);
+}
+
 static int refused(hasel_cost_terms *t, int status)
 {
     if (status == HASEL_ENOMEM) return status;
@@ -227,12 +249,18 @@ static int refused(hasel_cost_terms *t, int status)
 }
 
 /* The model at alpha: force and capacitance. */
-static int model_at(const hasel_cost_workspace *w, const hasel_pouch *p, double alpha, double *force, double *cap,
-                    hasel_error *err)
+/* The model at the kinematics k: force and capacitance. The energy-consistent force of force.h,
+ * 1/2 V^2 dC/dalpha / (dx/dalpha), from the caller's kinematics rather than computing them again. */
+static int model_at(const hasel_cost_workspace *w, const hasel_pouch *p, const hasel_kinematics *k, double *force,
+                    double *cap, hasel_error *err)
 {
+    const double alpha = k->alpha, voltage = p->fibre.voltage;
     hasel_capacitance_value cv;
-    int s = hasel_force_energy(p, w->o.capacitance, w->o.precision, alpha, p->fibre.voltage, force, &cv, err);
+    int s = w->o.capacitance->eval(p, alpha, w->o.precision, &cv, err);
     if (s != HASEL_OK) return s;
+    if (!(k->dcontraction > 0.0))
+        return hasel_error_set(err, HASEL_EINTERNAL, "dx/dalpha = %g at alpha = %g rad is not positive", k->dcontraction, alpha);
+    *force = 0.5 * voltage * voltage * cv.dcapacitance / k->dcontraction;
     *cap = cv.capacitance;
     if (!isfinite(*force) || !isfinite(*cap))
         return hasel_error_set(err, HASEL_ESOLVER, "non-finite force at alpha = %.17g rad", alpha);
@@ -244,48 +272,103 @@ static double spaced(double a, double b, size_t k, size_t n)
     return k + 1 == n ? b : a + (b - a) * (double)k / (double)(n - 1);
 }
 
-/* With nodes: the model at a quarter of them (at least 3) from rest to the split angle and at the
- * rest from there to the stop, sharing the split; natural cubic splines of F and C in alpha then
- * give every state. The force is smooth in alpha on the stroke, so the spline error is far below
- * the cost's resolution (test_cost checks it against the model at every state). */
+/* Natural cubic splines through the nodes for every curve at once: the tridiagonal system
+ * depends on the nodes only, so it is factorised once (Thomas) and solved for each curve. */
+static int fit_splines(hasel_cost_workspace *w, hasel_error *err)
+{
+    const size_t K = w->nodes;
+    const double *x = w->node_alpha;
+    double *h = w->node_h, *d = w->node_diag;
+    for (size_t k = 0; k + 1 < K; ++k) {
+        h[k] = x[k + 1] - x[k];
+        if (!(h[k] > 0.0))
+            return hasel_error_set(err, HASEL_ESOLVER, "cost: nodes not increasing at alpha = %.17g rad", x[k]);
+    }
+    /* Rows 1 .. K-2: h[k-1] M[k-1] + 2 (h[k-1] + h[k]) M[k] + h[k] M[k+1] = rhs; M[0] = M[K-1] = 0. */
+    d[1] = 2.0 * (h[0] + h[1]);
+    for (size_t k = 2; k + 1 < K; ++k) d[k] = 2.0 * (h[k - 1] + h[k]) - h[k - 1] * h[k - 1] / d[k - 1];
+    for (size_t c = 0; c < NODE_CURVES; ++c) {
+        const double *y = w->node_y[c];
+        double *m = w->node_m[c];
+        m[0] = m[K - 1] = 0.0;
+        for (size_t k = 1; k + 1 < K; ++k) {
+            const double r = 6.0 * ((y[k + 1] - y[k]) / h[k] - (y[k] - y[k - 1]) / h[k - 1]);
+            m[k] = k > 1 ? r - h[k - 1] / d[k - 1] * m[k - 1] : r;
+        }
+        for (size_t k = K - 2; k >= 1; --k) m[k] = (m[k] - h[k] * m[k + 1]) / d[k];
+    }
+    return HASEL_OK;
+}
+
+/* With nodes: the model and the kinematics at half of them from rest to the split angle and at
+ * the rest from there to the stop, sharing the split; natural cubic splines of F, C, strain and
+ * contraction in alpha then give every state. All four are smooth in alpha on the stroke, so the
+ * spline error is far below the cost's resolution (test_cost checks it against the model and the
+ * kinematics at every state). */
 static int fit_nodes(hasel_cost_workspace *w, const hasel_pouch *p, double a_split, int reaches, hasel_error *err)
 {
     const size_t K = w->nodes, kb = reaches ? K / 2 : K, ka = K - kb + 1;
     for (size_t k = 0; k < kb; ++k) w->node_alpha[k] = spaced(p->fibre.alpha0, reaches ? a_split : p->alpha_end, k, kb);
     for (size_t k = 1; reaches && k < ka; ++k) w->node_alpha[kb - 1 + k] = spaced(a_split, p->alpha_end, k, ka);
     for (size_t k = 0; k < K; ++k) {
-        int s = model_at(w, p, w->node_alpha[k], &w->node_force[k], &w->node_capacitance[k], err);
+        hasel_kinematics km;
+        hasel_geometry_eval(p, w->node_alpha[k], &km);
+        int s = model_at(w, p, &km, &w->node_y[CURVE_FORCE][k], &w->node_y[CURVE_CAPACITANCE][k], err);
         if (s != HASEL_OK) return s;
+        w->node_y[CURVE_STRAIN][k] = km.strain;
+        w->node_y[CURVE_CONTRACTION][k] = km.contraction;
     }
-    if (gsl_interp_init(w->spline_force, w->node_alpha, w->node_force, K) != GSL_SUCCESS ||
-        gsl_interp_init(w->spline_capacitance, w->node_alpha, w->node_capacitance, K) != GSL_SUCCESS)
-        return hasel_error_set(err, HASEL_ESOLVER, "cost: spline through the nodes failed (alpha0 %g rad)", p->fibre.alpha0);
-    return HASEL_OK;
+    return fit_splines(w, err);
 }
 
-/* States evenly spaced in alpha on [a, b], n of them, into the arrays from index i0; the last is b. */
+/* States evenly spaced in alpha on [a, b], n of them, into the arrays from index i0; the last is b.
+ * With nodes, the splines: the states ascend, so one walk over the intervals finds them all. */
 static int states(hasel_cost_workspace *w, const hasel_pouch *p, double a, double b, size_t i0, size_t n,
                   hasel_error *err)
 {
+    size_t j = 0;
     for (size_t k = 0; k < n; ++k) {
         const size_t i = i0 + k;
         double alpha = spaced(a, b, k, n);
-        if (w->nodes > 0) /* stay inside the nodes' span against rounding */
-            alpha = fmin(fmax(alpha, w->node_alpha[0]), w->node_alpha[w->nodes - 1]);
-        hasel_kinematics km;
-        hasel_geometry_eval(p, alpha, &km);
         if (w->nodes > 0) {
-            w->force[i] = gsl_interp_eval(w->spline_force, w->node_alpha, w->node_force, alpha, NULL);
-            w->capacitance[i] = gsl_interp_eval(w->spline_capacitance, w->node_alpha, w->node_capacitance, alpha, NULL);
+            const size_t K = w->nodes;
+            const double *x = w->node_alpha;
+            alpha = fmin(fmax(alpha, x[0]), x[K - 1]); /* stay inside the nodes' span against rounding */
+            while (j + 2 < K && alpha > x[j + 1]) ++j;
+            while (j > 0 && alpha < x[j]) --j;
+            const double h = w->node_h[j], A = (x[j + 1] - alpha) / h, B = 1.0 - A;
+            const double ca = (A * A * A - A) * h * h / 6.0, cb = (B * B * B - B) * h * h / 6.0;
+            double v[NODE_CURVES];
+            for (size_t c = 0; c < NODE_CURVES; ++c)
+                v[c] = A * w->node_y[c][j] + B * w->node_y[c][j + 1] + ca * w->node_m[c][j] + cb * w->node_m[c][j + 1];
+            w->force[i] = v[CURVE_FORCE];
+            w->capacitance[i] = v[CURVE_CAPACITANCE];
+            w->strain[i] = v[CURVE_STRAIN];
+            w->contraction[i] = v[CURVE_CONTRACTION];
         } else {
-            int s = model_at(w, p, alpha, &w->force[i], &w->capacitance[i], err);
+            hasel_kinematics km;
+            hasel_geometry_eval(p, alpha, &km);
+            int s = model_at(w, p, &km, &w->force[i], &w->capacitance[i], err);
             if (s != HASEL_OK) return s;
+            w->strain[i] = km.strain;
+            w->contraction[i] = km.contraction;
         }
         w->alpha[i] = alpha;
-        w->strain[i] = km.strain;
-        w->contraction[i] = km.contraction;
     }
     return HASEL_OK;
+}
+
+/* The strain where the force first falls to P (interpolated between states), the stop if it never
+ * does, 0 if it is already below P at rest. */
+static double stroke_under(const hasel_cost_workspace *w, size_t n, double P)
+{
+    if (!(w->force[0] > P)) return 0.0;
+    for (size_t i = 1; i < n; ++i)
+        if (w->force[i] <= P) {
+            const double q = (w->force[i - 1] - P) / (w->force[i - 1] - w->force[i]);
+            return w->strain[i - 1] + q * (w->strain[i] - w->strain[i - 1]);
+        }
+    return w->strain[n - 1];
 }
 
 int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_terms *t, hasel_error *err)
@@ -303,9 +386,8 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
     hasel_breakdown_eval(&p, f->voltage, &b);
     t->film_margin = b.film_margin;
     t->liquid_margin = b.liquid_margin;
-    t->margin = b.film_margin > 0.0 && (b.liquid_margin <= 0.0 || b.film_margin < b.liquid_margin) ? b.film_margin
-                                                                                                   : b.liquid_margin;
-    t->violation_of[HASEL_CONSTRAINT_MARGIN] = shortfall(t->margin, o->min_margin);
+    t->air_margin = b.air_margin;
+    margin_violations(o, t);
     t->violation_of[HASEL_CONSTRAINT_VOLTAGE] = excess(f->voltage, o->max_voltage);
     if (o->objective == HASEL_OBJECTIVE_MAX_STRAIN) {
         /* The paper's verification (Fig. 3a): the geometric stroke alone, no field computed. */
@@ -357,6 +439,13 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
     t->efficiency = supply > 0.0 ? best / supply : 0.0;
     t->violation_of[HASEL_CONSTRAINT_EFFICIENCY] = shortfall(t->efficiency, o->min_efficiency);
 
+    /* Under the [load] force P the fibre rises until its force first falls to P: the stroke the
+     * dynamic tiers must reach (90 % of it) and time. At rest the force is the blocked force. */
+    t->blocked_force = w->force[0];
+    t->load_strain = o->load_force > 0.0 ? stroke_under(w, n, o->load_force) : t->strain;
+    if (o->min_load_margin > 0.0 && o->load_force > 0.0)
+        t->violation_of[HASEL_CONSTRAINT_LOAD] = shortfall(t->blocked_force, o->min_load_margin * o->load_force);
+
     /* Eq. 12: the fibre's force-length curve above the split (force relative to its force at the
      * split, a fibre cannot push), against the muscle's, both strains over the muscle's range. */
     size_t nf = 1;
@@ -380,16 +469,33 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
     return HASEL_OK;
 }
 
-void hasel_cost_add_circuit(const hasel_cost_workspace *w, hasel_cost_terms *t, double peak_current,
-                            double peak_power, double charge_time)
+void hasel_cost_refuse(hasel_cost_terms *t) { refused(t, HASEL_ESOLVER); }
+
+void hasel_cost_add_dynamic(const hasel_cost_workspace *w, hasel_cost_terms *t, const hasel_dynamic_figures *d,
+                            int tier, double t_end)
 {
     const hasel_cost_options *o = &w->o;
-    t->circuit = 1.0;
-    t->peak_current = peak_current;
-    t->peak_power = peak_power;
-    t->charge_time = charge_time;
-    t->violation_of[HASEL_CONSTRAINT_PEAK_CURRENT] = excess(peak_current, o->max_peak_current);
-    t->violation_of[HASEL_CONSTRAINT_PEAK_POWER] = excess(peak_power, o->max_peak_power);
-    t->violation_of[HASEL_CONSTRAINT_CHARGE_TIME] = excess(charge_time, o->max_charge_time);
+    t->tier = tier;
+    if (tier == HASEL_TIER_CIRCUIT) t->circuit = 1.0;
+    t->peak_current = d->peak_current;
+    t->peak_power = d->peak_power;
+    t->supply_energy = d->supply_energy;
+    t->run_strain = d->run_strain;
+    t->reached = isfinite(d->charge_time) ? 1.0 : 0.0;
+    t->charge_time = t->reached > 0.0 ? d->charge_time : t_end;
+    /* The run's smallest margins replace the quasi-static ones (which see the voltage only). */
+    t->film_margin = d->film_margin;
+    t->liquid_margin = d->liquid_margin;
+    t->air_margin = d->air_margin;
+    margin_violations(o, t);
+    t->violation_of[HASEL_CONSTRAINT_PEAK_CURRENT] = excess(d->peak_current, o->max_peak_current);
+    t->violation_of[HASEL_CONSTRAINT_PEAK_POWER] = excess(d->peak_power, o->max_peak_power);
+    /* A run that never reaches the stroke misses any charge-time limit by more than one that
+     * reaches it at its very end. */
+    t->violation_of[HASEL_CONSTRAINT_CHARGE_TIME] =
+        excess(t->charge_time, o->max_charge_time) + (t->reached > 0.0 || !isfinite(o->max_charge_time) ? 0.0 : 1.0);
+    const double target = 0.9 * t->load_strain;
+    t->violation_of[HASEL_CONSTRAINT_LIFT] =
+        o->require_lift && !(t->reached > 0.0) ? (target > 0.0 ? shortfall(d->run_strain, target) : 0.0) + 1.0 : 0.0;
     total_violation(t);
 }
