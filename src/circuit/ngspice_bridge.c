@@ -332,10 +332,12 @@ static int ng_send_data(pvecvaluesall all, int count, int ident, void *user)
 
 static source_value *find_source(hasel_spice *s, const char *name)
 {
-    /* ngspice asks for the sources in the same order on every iteration: try the one after the
-     * last first, so that N sources cost N comparisons per iteration, not N^2 / 2. */
+    /* ngspice asks for the sources in the same order on every iteration, which may run backwards
+     * through the list: try the one before the last first, then those after it, so that N sources
+     * cost N comparisons per iteration, not N^2 / 2. */
     for (size_t k = 0; k < s->n_sources; ++k) {
-        const size_t i = (s->source_hint + 1 + k) % s->n_sources;
+        const size_t off = k == 0 ? s->n_sources - 1 : k == s->n_sources - 1 ? 0 : k;
+        const size_t i = (s->source_hint + off) % s->n_sources;
         if (strcmp(s->sources[i].name, name) == 0) {
             s->source_hint = i;
             return &s->sources[i];

@@ -18,8 +18,13 @@
 #include "../scene/scene.h"
 
 #define TERMINAL_MAX 8
+/* From this many fibres on, the measures that pay at scale: each fibre's C(alpha) tabulated,
+ * ngspice's pivot threshold lowered, held fibres advanced every few points. Below it the run is
+ * the reference path exactly: the circuit dominates there, and a switching driver's waveforms
+ * amplify any change (the flyback's energy moves 4e-3 under a 1e-8 change of C: docs/performance.md). */
+#define SCALE_FIBRES 8
 #ifndef HASEL_COSIM_PIVREL
-#define HASEL_COSIM_PIVREL "1e-6"
+#define HASEL_COSIM_PIVREL "1e-11"
 #endif /* elements of a fibre's subcircuit at its + node */
 
 /* The voltage a fibre's stepper sees: linear from its committed point to the last accepted point
@@ -125,10 +130,27 @@ static int circuit_alpha(const cosim_ctx *c, size_t i, double t, double *alpha, 
     return HASEL_OK;
 }
 
+/* The fibre whose control source ngspice asks for. It asks in the same order at every iteration,
+ * forwards or backwards through the netlist (ngspice keeps its instances in reverse order): the
+ * fibres either side of the last one answer almost every call, without a search over all of them. */
+static long source_index(cosim_ctx *c, const char *name)
+{
+    const size_t n = c->nf;
+    if (n > 0) {
+        const size_t near[2] = {(c->hint + 1) % n, (c->hint + n - 1) % n};
+        for (int k = 0; k < 2; ++k)
+            if (strcasecmp(c->nl->fibres[near[k]].source, name) == 0) {
+                c->hint = near[k];
+                return (long)near[k];
+            }
+    }
+    return hasel_netlist_fibre_index(c->nl, name, &c->hint);
+}
+
 static int cb_source(void *user, const char *name, double t, double *value, hasel_error *err)
 {
     cosim_ctx *c = user;
-    long i = hasel_netlist_fibre_index(c->nl, name, &c->hint);
+    long i = source_index(c, name);
     if (i < 0) return hasel_error_set(err, HASEL_EINVAL, "ngspice asked for an unknown external source '%s'", name);
     fibre_state *f = &c->f[i];
     if (f->cache_ok && f->cache_t == t) {
@@ -338,14 +360,15 @@ static int stop_breakpoint(cosim_ctx *c, size_t i, double t, hasel_error *err)
  * at a stop (its angle fixed, waiting for the net force to turn, an event its integrator finds
  * wherever it lies in a step) goes on with its committed state, which is what the circuit sees of
  * it anyway, for up to MECH_HORIZON circuit step caps, unless its voltage moves by more than
- * voltage_step meanwhile; always at t_end. (Moving fibres advanced every few points made CVODES
+ * voltage_step meanwhile; always at t_end; only from SCALE_FIBRES fibres on. (Moving fibres advanced every few points made CVODES
  * fail its error test after a release: measured, not understood; docs/performance.md.) */
 #define MECH_HORIZON 8.0
 static int advance_due(const cosim_ctx *c, size_t i, double t, double v)
 {
     const fibre_state *f = &c->f[i];
     const hasel_transient_result *r = c->r->fibre[i];
-    if (c->o->reference || r->n == 0 || r->samples[r->n - 1].mode == HASEL_MODE_FREE) return 1;
+    if (c->o->reference || c->nf < SCALE_FIBRES || r->n == 0 || r->samples[r->n - 1].mode == HASEL_MODE_FREE)
+        return 1;
     if (f->seg.n >= HISTORY_MAX || t - f->t_c >= MECH_HORIZON * c->o->max_step) return 1;
     if (t >= c->o->mech.t_end * (1.0 - 1e-12)) return 1;
     return c->o->voltage_step > 0.0 && fabs(v - f->seg.v[0]) > c->o->voltage_step;
@@ -578,7 +601,7 @@ static int setup_fibres(cosim_ctx *c, const hasel_model *m, hasel_error *err)
         f->model = c->o->models != NULL ? c->o->models[i] : *m;
         f->model.series_resistance = 0.0; /* the circuit carries the charge */
         f->model.stray_capacitance = 0.0;
-        if (!c->o->reference && (s = tabulate(c, i, err)) != HASEL_OK) return s;
+        if (!c->o->reference && nf >= SCALE_FIBRES && (s = tabulate(c, i, err)) != HASEL_OK) return s;
         f->model.input = segment_input;
         f->model.input_user = &f->seg;
         f->alpha_c = f->model.pouch.fibre.alpha0;
@@ -641,12 +664,15 @@ static int load_circuit(cosim_ctx *c, hasel_error *err)
     if (lines == NULL) s = hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     if (s == HASEL_OK) {
         /* Right after the title, so that the netlist's own .options and the caller's win: Sparse's
-         * default pivot threshold (pivrel 1e-3) turns down the small natural pivots of the fibres'
-         * charge branches (a capacitance in farads as a node voltage) and factors with fill-in
-         * that grows with the fibres (docs/performance.md: 2.2 of 2.5 s at 80 fibres). */
+         * default pivot threshold (pivrel 1e-3, relative to the largest entry of the column) turns
+         * down the natural pivots of the fibres' charge branches (dQ/dv is the fibre's capacitance,
+         * 1e-12 to 1e-9 F, beside unit entries) and factors with fill-in that grows with the
+         * fibres: 80 fibres on one bus, 4.1 of 4.7 s in the factorisation; at 1e-11, 0.005 s, the
+         * same waveforms (docs/performance.md). */
         lines[0] = c->nl->lines[0];
-        lines[1] = c->o->reference ? "* (the reference path: ngspice's default pivot threshold)"
-                                   : ".options pivrel=" HASEL_COSIM_PIVREL;
+        lines[1] = c->o->reference || c->nl->n_fibres < SCALE_FIBRES
+                       ? "* (ngspice's default pivot threshold)"
+                       : ".options pivrel=" HASEL_COSIM_PIVREL;
         for (size_t i = 1; i + 1 < n; ++i) lines[i + 1] = c->nl->lines[i];
         for (size_t i = 0; i < np; ++i) lines[n + i] = params[i];
         lines[n + np] = ".options savecurrents";

@@ -95,7 +95,7 @@ static void test_table_against_model(void **state)
 
 /* ---- (2) the fast path against the reference path ---- */
 
-enum { NF = 6 };
+enum { NF = 8 }; /* (from 8 fibres on the fast path differs from the reference: solve/cosim.c) */
 
 static void test_fast_against_reference(void **state)
 {
@@ -113,7 +113,7 @@ static void test_fast_against_reference(void **state)
     /* A spread of designs, two of them identical (they share a table on the fast path). */
     hasel_model models[NF];
     hasel_error err = {0};
-    static const double thick[NF] = {0.95, 1.0, 1.0, 1.03, 1.06, 0.97};
+    static const double thick[NF] = {0.95, 1.0, 1.0, 1.03, 1.06, 0.97, 1.02, 0.99};
     const double t0 = s->design.fibre.thickness;
     for (int k = 0; k < NF; ++k) {
         s->design.fibre.thickness = t0 * thick[k];
