@@ -29,11 +29,11 @@
 
 /* The voltage a fibre's stepper sees: linear from its committed point to the last accepted point
  * (the chord over the points in between when it is advanced every few points: a history of
- * several segments would put kinks inside the integrator's steps, whose error test then fails at
- * them; advance_due bounds what the chord leaves out by voltage_step). */
+ * several segments put kinks inside the integrator's steps, and its error test failed at them,
+ * measured; advance_due bounds what the chord leaves out by voltage_step). */
 #define HISTORY_MAX 33
 typedef struct {
-    size_t n, hint;          /* points held; (unused) */
+    size_t n; /* accepted points held since (and including) the committed one */
     double t[HISTORY_MAX], v[HISTORY_MAX];
 } segment;
 
@@ -54,7 +54,6 @@ static void segment_input(void *user, double t, double *v, double *dvdt)
 static void segment_restart(segment *s, double t0, double v0)
 {
     s->n = 1;
-    s->hint = 0;
     s->t[0] = t0;
     s->v[0] = v0;
 }
@@ -360,8 +359,8 @@ static int stop_breakpoint(cosim_ctx *c, size_t i, double t, hasel_error *err)
  * at a stop (its angle fixed, waiting for the net force to turn, an event its integrator finds
  * wherever it lies in a step) goes on with its committed state, which is what the circuit sees of
  * it anyway, for up to MECH_HORIZON circuit step caps, unless its voltage moves by more than
- * voltage_step meanwhile; always at t_end; only from SCALE_FIBRES fibres on. (Moving fibres advanced every few points made CVODES
- * fail its error test after a release: measured, not understood; docs/performance.md.) */
+ * voltage_step meanwhile; always at t_end; only from SCALE_FIBRES fibres on. (Moving fibres
+ * advanced every few points made CVODES fail its error test after a release: docs/performance.md.) */
 #define MECH_HORIZON 8.0
 static int advance_due(const cosim_ctx *c, size_t i, double t, double v)
 {
