@@ -9,24 +9,63 @@
 #include <string.h>
 #include <strings.h>
 
-#define NAME_MAX_LEN 64
+/* A linear combination of saved vectors: how a terminal current is computed at each point. */
+typedef struct lin {
+    long *idx;
+    double *c;
+    size_t n, cap;
+} lin;
 
-#define KCL_MAX 16 /* elements at the node a diode's current is derived from */
+/* The current into an element from one node, within one group of its terminals (a transmission
+ * line's two ports are two groups; every other element is one). */
+typedef struct slot {
+    int node, group;
+    int known;
+    lin cur;
+    long rep[4];      /* ngspice's own current(s) for this slot (sum), if rep_n > 0 */
+    double rep_sign[4];
+    size_t rep_n;
+} slot;
+
+enum { MAX_TERM = 8, MAX_GROUP = 2 };
 
 typedef struct entry {
     hasel_audit_element e;
-    /* A diode's current from Kirchhoff's current law at one of its nodes (see kcl_setup). */
-    long kcl_index[KCL_MAX];
-    double kcl_sign[KCL_MAX];
-    size_t kcl_n;
-    char node[2][NAME_MAX_LEN]; /* the two nodes of the branch whose power counts (v(n1) - v(n2)) i */
-    long iv[2], ii;             /* vector indices of the nodes (-1: ground) and of the current */
+    char *full;                  /* the whole name (e.name may be cut) */
+    int nterm;
+    int term[MAX_TERM];          /* node index, -1 for ground */
+    int tgroup[MAX_TERM];
+    char tsuffix[MAX_TERM][12];  /* saved current per terminal: "[id]", "#i1", "" for none */
+    double tsign[MAX_TERM];      /* sign of that vector as the current into the terminal */
+    int ngroups;
+    char extra_suffix[12];       /* an implicit terminal at ground (a 3-node BJT's substrate) */
+    lin extra;                   /* its current, joined to the group's Kirchhoff sum */
+    int hard;                    /* the saved currents agree with the converged voltages */
+    int zero_ok;                 /* unresolved ports may be taken as drawing no current (A) */
+    int excluded;
+    slot *s;
+    size_t ns;
     double p_last, i_last;
 } entry;
+
+typedef struct anode {
+    char *name;
+    long iv;      /* vector index, -1 for ground or an event-driven (digital) node */
+    int poisoned; /* an element of unknown terminals touches it: no Kirchhoff sum here */
+} anode;
+
+typedef struct model {
+    char *name, *type;
+    int level;
+} model;
 
 struct hasel_audit {
     entry *el;
     size_t n, cap;
+    anode *nodes;
+    size_t nn, ncap;
+    model *models;
+    size_t nm, mcap;
     char *unaudited;
     size_t unaudited_len;
     int indexed;
@@ -37,9 +76,10 @@ struct hasel_audit {
 
 const char *hasel_audit_kind_name(int kind)
 {
-    static const char *const names[] = {"resistor", "capacitor", "inductor", "source",
-                                        "controlled source", "switch", "diode", "fibre capacitor"};
-    return (kind >= 0 && kind <= HASEL_AUDIT_FIBRE_CAPACITOR) ? names[kind] : "unknown";
+    static const char *const names[] = {"resistor",  "capacitor", "inductor", "source",    "controlled source",
+                                        "switch",    "diode",     "fibre capacitor", "bjt", "mosfet",
+                                        "jfet",      "transmission line", "code model"};
+    return (kind >= 0 && kind <= HASEL_AUDIT_CODE_MODEL) ? names[kind] : "unknown";
 }
 
 /* The kind of an element by its first letter; -1 for elements the audit cannot account for. */
@@ -59,29 +99,113 @@ static int kind_of(char letter)
     case 's':
     case 'w': return HASEL_AUDIT_SWITCH;
     case 'd': return HASEL_AUDIT_DIODE;
+    case 'q': return HASEL_AUDIT_BJT;
+    case 'm': return HASEL_AUDIT_MOSFET;
+    case 'j':
+    case 'z': return HASEL_AUDIT_JFET;
+    case 't':
+    case 'o':
+    case 'u': return HASEL_AUDIT_LINE;
+    case 'a': return HASEL_AUDIT_CODE_MODEL;
     default: return -1;
     }
 }
 
+static void lin_free(lin *l)
+{
+    free(l->idx);
+    free(l->c);
+    memset(l, 0, sizeof *l);
+}
+
+/* dst += f * (vector i); merges a repeated index. */
+static int lin_term(lin *dst, long i, double f)
+{
+    if (i < 0 || f == 0.0) return HASEL_OK;
+    for (size_t k = 0; k < dst->n; ++k)
+        if (dst->idx[k] == i) {
+            dst->c[k] += f;
+            return HASEL_OK;
+        }
+    if (dst->n == dst->cap) {
+        size_t cap = dst->cap ? 2 * dst->cap : 4;
+        long *idx = realloc(dst->idx, cap * sizeof *idx);
+        if (idx == NULL) return HASEL_ENOMEM;
+        dst->idx = idx;
+        double *c = realloc(dst->c, cap * sizeof *c);
+        if (c == NULL) return HASEL_ENOMEM;
+        dst->c = c;
+        dst->cap = cap;
+    }
+    dst->idx[dst->n] = i;
+    dst->c[dst->n++] = f;
+    return HASEL_OK;
+}
+
+static int lin_add(lin *dst, const lin *src, double f)
+{
+    for (size_t k = 0; k < src->n; ++k)
+        if (lin_term(dst, src->idx[k], f * src->c[k]) != HASEL_OK) return HASEL_ENOMEM;
+    return HASEL_OK;
+}
+
+static double lin_eval(const lin *l, const double *v)
+{
+    double x = 0.0;
+    for (size_t k = 0; k < l->n; ++k) x += l->c[k] * v[l->idx[k]];
+    return x;
+}
+
+static int is_ground(const char *node) { return strcmp(node, "0") == 0 || strcasecmp(node, "gnd") == 0; }
+
+static char *dup_lower(const char *s, size_t n)
+{
+    char *d = malloc(n + 1);
+    if (d == NULL) return NULL;
+    for (size_t i = 0; i < n; ++i) d[i] = (char)tolower((unsigned char)s[i]);
+    d[n] = '\0';
+    return d;
+}
+
+/* The node's index (added if new), -1 for ground, -2 out of memory. */
+static int node_id(hasel_audit *a, const char *name)
+{
+    if (is_ground(name)) return -1;
+    for (size_t i = 0; i < a->nn; ++i)
+        if (strcasecmp(a->nodes[i].name, name) == 0) return (int)i;
+    if (a->nn == a->ncap) {
+        size_t cap = a->ncap ? 2 * a->ncap : 32;
+        anode *grown = realloc(a->nodes, cap * sizeof *grown);
+        if (grown == NULL) return -2;
+        a->nodes = grown;
+        a->ncap = cap;
+    }
+    anode *x = &a->nodes[a->nn];
+    memset(x, 0, sizeof *x);
+    x->name = dup_lower(name, strlen(name));
+    if (x->name == NULL) return -2;
+    x->iv = -1;
+    return (int)a->nn++;
+}
+
 /* Which fibre an expanded name "<type>.<instance>.<name>" belongs to, or -1. Sets *port when the
  * element is part of the fibre's variable capacitor: its control source (vcap) and the G/L/B
- * elements ngspice makes of `Cf ... Q=` (gcf, lcf, bcf). */
+ * elements ngspice makes of `Cf ... Q=` (gcf, lcf, bcf). An instance name may itself hold dots,
+ * so the instance is matched as a whole prefix and the rest must be one plain name (haselsim's
+ * fibre subcircuit has no nested instances). */
 static long fibre_of(const char *name, const hasel_netlist *nl, int *port)
 {
     *port = 0;
-    const char *d1 = strchr(name, '.');
-    if (d1 == NULL) return -1;
-    const char *d2 = strchr(d1 + 1, '.');
-    if (d2 == NULL) return -1;
-    size_t len = (size_t)(d2 - d1 - 1);
+    if (name[0] == '\0' || name[1] != '.') return -1;
     for (size_t i = 0; nl != NULL && i < nl->n_fibres; ++i) {
         const char *inst = nl->fibres[i].instance;
-        if (strlen(inst) == len && strncasecmp(inst, d1 + 1, len) == 0) {
-            const char *base = d2 + 1;
-            *port = strcmp(base, "vcap") == 0 || strcmp(base, "gcf") == 0 || strcmp(base, "lcf") == 0 ||
-                    strcmp(base, "bcf") == 0;
-            return (long)i;
-        }
+        const size_t len = strlen(inst);
+        if (strncasecmp(name + 2, inst, len) != 0 || name[2 + len] != '.') continue;
+        const char *base = name + 3 + len;
+        if (strchr(base, '.') != NULL) continue;
+        *port = strcmp(base, "vcap") == 0 || strcmp(base, "gcf") == 0 || strcmp(base, "lcf") == 0 ||
+                strcmp(base, "bcf") == 0;
+        return (long)i;
     }
     return -1;
 }
@@ -101,14 +225,107 @@ static int add_unaudited(hasel_audit *a, const char *name, hasel_error *err)
     return HASEL_OK;
 }
 
-static int add_element(hasel_audit *a, const char *card, const hasel_netlist *nl, hasel_error *err)
+/* Splits a card into whitespace-separated tokens in place (at most max). */
+static size_t tokens(char *line, char **tok, size_t max)
 {
-    char name[NAME_MAX_LEN], n1[NAME_MAX_LEN], n2[NAME_MAX_LEN];
-    if (sscanf(card, "%63s %63s %63s", name, n1, n2) != 3) return HASEL_OK; /* not a two-node card */
-    for (char *p = name; *p; ++p) *p = (char)tolower((unsigned char)*p);
-    if (name[0] == 'k') return HASEL_OK; /* coupling of inductors: no branch of its own */
-    const int kind = kind_of(name[0]);
-    if (kind < 0) return add_unaudited(a, name, err);
+    size_t n = 0;
+    for (char *p = line; *p != '\0' && n < max;) {
+        while (isspace((unsigned char)*p)) ++p;
+        if (*p == '\0') break;
+        tok[n++] = p;
+        while (*p != '\0' && !isspace((unsigned char)*p)) ++p;
+        if (*p != '\0') *p++ = '\0';
+    }
+    return n;
+}
+
+static const model *model_find(const hasel_audit *a, const char *name)
+{
+    for (size_t i = 0; i < a->nm; ++i)
+        if (strcasecmp(a->models[i].name, name) == 0) return &a->models[i];
+    return NULL;
+}
+
+static int add_model(hasel_audit *a, char **tok, size_t nt, const char *rest, hasel_error *err)
+{
+    if (nt < 3) return HASEL_OK;
+    if (a->nm == a->mcap) {
+        size_t cap = a->mcap ? 2 * a->mcap : 16;
+        model *grown = realloc(a->models, cap * sizeof *grown);
+        if (grown == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+        a->models = grown;
+        a->mcap = cap;
+    }
+    model *m = &a->models[a->nm];
+    size_t tl = strcspn(tok[2], "(");
+    m->name = dup_lower(tok[1], strlen(tok[1]));
+    m->type = dup_lower(tok[2], tl);
+    m->level = 1;
+    /* "level=8", "level = 49" anywhere in the card */
+    for (const char *p = rest; (p = strstr(p, "level")) != NULL; p += 5) {
+        const char *q = p + 5;
+        while (*q == ' ' || *q == '=') ++q;
+        if (q > p + 5 && isdigit((unsigned char)*q)) {
+            m->level = atoi(q);
+            break;
+        }
+    }
+    if (m->name == NULL || m->type == NULL) {
+        free(m->name);
+        free(m->type);
+        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+    }
+    a->nm++;
+    return HASEL_OK;
+}
+
+/* What ngspice 39 saves for a device (ask parameters that answer in a transient), by model. The
+ * lists were read off `display` with `.options savecurrents` for each model family. */
+static const char *const *device_currents(const entry *x, const model *m, size_t *n)
+{
+    static const char *const bjt[] = {"[ic]", "[ib]", "[ie]", "[is]"};
+    static const char *const mos[] = {"[id]", "[ig]", "[is]", "[ib]"};
+    static const char *const bsim[] = {"[id]"};
+    static const char *const jfet[] = {"[id]", "[ig]", "[is]"};
+    static const char *const diode[] = {"[id]"};
+    *n = 0;
+    const char t = x->full[0];
+    if (t == 'd') return *n = 1, diode;
+    if (m == NULL) return NULL;
+    if (t == 'q' && (m->level == 1 || m->level == 4 || m->level == 9)) return *n = 4, bjt;
+    if (t == 'j' && (m->level == 1 || m->level == 2)) return *n = 3, jfet;
+    if (t == 'm') {
+        if (strncmp(m->type, "vdmos", 5) == 0) return *n = 3, jfet; /* drain, gate, source */
+        const int l = m->level;
+        if (l == 1 || l == 2 || l == 3 || l == 6 || l == 9) return *n = 4, mos;
+        if (l == 8 || l == 49 || l == 14 || l == 54) return *n = 1, bsim;
+    }
+    return NULL;
+}
+
+static int is_a_port_word(const char *t)
+{
+    return t[0] == '%' || strcmp(t, "[") == 0 || strcmp(t, "]") == 0 || strcasecmp(t, "null") == 0;
+}
+
+static int add_element(hasel_audit *a, char *card, const hasel_netlist *nl, hasel_error *err)
+{
+    char *tok[64];
+    size_t nt = tokens(card, tok, 64);
+    if (nt < 3) return HASEL_OK; /* not an element card */
+    for (char *p = tok[0]; *p; ++p) *p = (char)tolower((unsigned char)*p);
+    const char letter = tok[0][0];
+    if (letter == 'k') return HASEL_OK; /* coupling of inductors: no branch of its own */
+    const int kind = kind_of(letter);
+    if (kind < 0) {
+        /* Unknown terminals: no Kirchhoff sum at any node it may touch. */
+        for (size_t k = 1; k < nt; ++k) {
+            int id = node_id(a, tok[k]);
+            if (id == -2) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+            if (id >= 0) a->nodes[id].poisoned = 1;
+        }
+        return add_unaudited(a, tok[0], err);
+    }
     if (a->n == a->cap) {
         size_t cap = a->cap ? 2 * a->cap : 32;
         entry *grown = realloc(a->el, cap * sizeof *grown);
@@ -116,14 +333,82 @@ static int add_element(hasel_audit *a, const char *card, const hasel_netlist *nl
         a->el = grown;
         a->cap = cap;
     }
-    entry *x = &a->el[a->n++];
+    entry *x = &a->el[a->n];
     memset(x, 0, sizeof *x);
-    snprintf(x->e.name, sizeof x->e.name, "%s", name);
+    x->full = dup_lower(tok[0], strlen(tok[0]));
+    if (x->full == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+    a->n++;
+    snprintf(x->e.name, sizeof x->e.name, "%s", x->full);
     int port;
-    x->e.fibre = fibre_of(name, nl, &port);
+    x->e.fibre = fibre_of(x->full, nl, &port);
     x->e.kind = port ? HASEL_AUDIT_FIBRE_CAPACITOR : kind;
-    snprintf(x->node[0], sizeof x->node[0], "%s", n1);
-    snprintf(x->node[1], sizeof x->node[1], "%s", n2);
+    x->ngroups = 1;
+
+    /* The node tokens: up to the model name for semiconductors and lossy lines, fixed counts for
+     * the others; the control nodes of E, G, S are not terminals (they draw no current). */
+    const char *nodes[MAX_TERM];
+    size_t nn = 0;
+    const model *m = NULL;
+    if (letter == 'a') {
+        /* A name [%v] n1 [ n2 n3 ] ... model: the last token is the model. */
+        for (size_t k = 1; k + 1 < nt && nn < MAX_TERM; ++k) {
+            char *t = tok[k];
+            while (*t == '[' || *t == '~') ++t;
+            size_t l = strcspn(t, "[]");
+            t[l] = '\0';
+            if (*t == '\0' || is_a_port_word(t)) continue;
+            nodes[nn++] = t;
+        }
+        x->zero_ok = 1;
+    } else if (strchr("dqmjzou", letter) != NULL) {
+        static const char *const letters = "dqmjzou";
+        static const size_t fallback[] = {2, 3, 4, 3, 3, 4, 3};
+        size_t k = 1;
+        while (k < nt && k <= MAX_TERM && (m = model_find(a, tok[k])) == NULL) ++k;
+        const size_t want = m != NULL ? k - 1 : fallback[strchr(letters, letter) - letters];
+        for (size_t j = 1; j <= want && j < nt; ++j) nodes[nn++] = tok[j];
+    } else if (letter == 't') {
+        for (size_t j = 1; j <= 4 && j < nt; ++j) nodes[nn++] = tok[j];
+    } else {
+        nodes[nn++] = tok[1];
+        nodes[nn++] = tok[2];
+    }
+    x->nterm = (int)nn;
+    for (size_t j = 0; j < nn; ++j) {
+        x->term[j] = node_id(a, nodes[j]);
+        if (x->term[j] == -2) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+    }
+
+    /* Saved currents per terminal. */
+    if (strchr("rclvibefghsw", letter) != NULL && nn == 2) {
+        x->hard = 1;
+        const char *suf = strchr("veh", letter) != NULL ? "#branch" : letter == 'i' ? "[current]" : "[i]";
+        snprintf(x->tsuffix[0], sizeof x->tsuffix[0], "%s", suf);
+        snprintf(x->tsuffix[1], sizeof x->tsuffix[1], "%s", suf);
+        x->tsign[0] = 1.0;
+        x->tsign[1] = -1.0;
+    } else if ((letter == 't' || letter == 'o') && nn == 4) {
+        /* Two ports, each obeying Kirchhoff on its own: branch currents i1 and i2 are the MNA
+         * unknowns of the line's ports (exact), flowing into the + node of each port. */
+        x->hard = 1;
+        x->ngroups = 2;
+        x->tgroup[2] = x->tgroup[3] = 1;
+        snprintf(x->tsuffix[0], sizeof x->tsuffix[0], "#i1");
+        snprintf(x->tsuffix[1], sizeof x->tsuffix[1], "#i1");
+        snprintf(x->tsuffix[2], sizeof x->tsuffix[2], "#i2");
+        snprintf(x->tsuffix[3], sizeof x->tsuffix[3], "#i2");
+        x->tsign[0] = x->tsign[2] = 1.0;
+        x->tsign[1] = x->tsign[3] = -1.0;
+    } else {
+        size_t nc;
+        const char *const *cur = device_currents(x, m, &nc);
+        for (size_t j = 0; j < nn && j < nc; ++j) {
+            snprintf(x->tsuffix[j], sizeof x->tsuffix[j], "%s", cur[j]);
+            x->tsign[j] = 1.0;
+        }
+        if (letter == 'd') x->tsign[1] = -1.0, snprintf(x->tsuffix[1], sizeof x->tsuffix[1], "[id]");
+        if (letter == 'q' && nn == 3 && nc == 4) snprintf(x->extra_suffix, sizeof x->extra_suffix, "[is]");
+    }
     return HASEL_OK;
 }
 
@@ -133,25 +418,40 @@ int hasel_audit_alloc(const char *listing, const hasel_netlist *nl, hasel_audit 
     hasel_audit *a = calloc(1, sizeof *a);
     if (a == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
     int s = HASEL_OK;
-    /* Cards look like "   95 : rlag ctl ctlf 1k"; the title, analysis and dot lines are skipped. */
-    for (const char *l = listing; s == HASEL_OK && l != NULL && *l != '\0';) {
-        const char *end = strchr(l, '\n');
-        size_t len = end ? (size_t)(end - l) : strlen(l);
-        char line[1024];
-        if (len >= sizeof line) len = sizeof line - 1;
-        memcpy(line, l, len);
-        line[len] = '\0';
-        l = end ? end + 1 : NULL;
-        char *p = line;
-        while (isspace((unsigned char)*p)) ++p;
-        if (!isdigit((unsigned char)*p)) continue;
-        while (isdigit((unsigned char)*p)) ++p;
-        while (isspace((unsigned char)*p)) ++p;
-        if (*p != ':') continue;
-        ++p;
-        while (isspace((unsigned char)*p)) ++p;
-        if (!isalpha((unsigned char)*p)) continue;
-        s = add_element(a, p, nl, err);
+    /* Cards look like "   95 : rlag ctl ctlf 1k"; the title and analysis lines are skipped, the
+     * .model cards read first (an element's node count depends on its model). */
+    for (int pass = 0; pass < 2 && s == HASEL_OK; ++pass) {
+        for (const char *l = listing; s == HASEL_OK && l != NULL && *l != '\0';) {
+            const char *end = strchr(l, '\n');
+            size_t len = end ? (size_t)(end - l) : strlen(l);
+            char *line = malloc(len + 1);
+            if (line == NULL) {
+                s = hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+                break;
+            }
+            memcpy(line, l, len);
+            line[len] = '\0';
+            l = end ? end + 1 : NULL;
+            char *p = line;
+            while (isspace((unsigned char)*p)) ++p;
+            if (isdigit((unsigned char)*p)) {
+                while (isdigit((unsigned char)*p)) ++p;
+                while (isspace((unsigned char)*p)) ++p;
+                if (*p == ':') {
+                    ++p;
+                    while (isspace((unsigned char)*p)) ++p;
+                    if (pass == 0 && strncasecmp(p, ".model", 6) == 0 && isspace((unsigned char)p[6])) {
+                        char *copy = strdup(p), *tok[3];
+                        if (copy == NULL) s = hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+                        else s = add_model(a, tok, tokens(copy, tok, 3), p, err);
+                        free(copy);
+                    } else if (pass == 1 && isalpha((unsigned char)*p)) {
+                        s = add_element(a, p, nl, err);
+                    }
+                }
+            }
+            free(line);
+        }
     }
     if (s == HASEL_OK && a->n == 0) s = hasel_error_set(err, HASEL_EINVAL, "the circuit listing holds no element to audit");
     if (s != HASEL_OK) {
@@ -162,12 +462,90 @@ int hasel_audit_alloc(const char *listing, const hasel_netlist *nl, hasel_audit 
     return HASEL_OK;
 }
 
+static void entry_free(entry *x)
+{
+    for (size_t k = 0; k < x->ns; ++k) lin_free(&x->s[k].cur);
+    free(x->s);
+    lin_free(&x->extra);
+    free(x->full);
+}
+
 void hasel_audit_free(hasel_audit *a)
 {
     if (a == NULL) return;
+    for (size_t k = 0; k < a->n; ++k) entry_free(&a->el[k]);
+    for (size_t k = 0; k < a->nn; ++k) free(a->nodes[k].name);
+    for (size_t k = 0; k < a->nm; ++k) {
+        free(a->models[k].name);
+        free(a->models[k].type);
+    }
     free(a->el);
+    free(a->nodes);
+    free(a->models);
     free(a->unaudited);
     free(a);
+}
+
+/* Appends "@<name><suffix>" (or "<name><suffix>" for a branch) to a growing .save card list. */
+static int save_add(char ***lines, size_t *n, size_t *in_line, const char *name, const char *suffix)
+{
+    const int at = suffix[0] == '[';
+    if (suffix[0] == '#') return HASEL_OK; /* branches and line currents come with `all` */
+    if (*in_line == 0 || *in_line >= 16) {
+        char **grown = realloc(*lines, (*n + 1) * sizeof *grown);
+        if (grown == NULL) return HASEL_ENOMEM;
+        *lines = grown;
+        if (((*lines)[*n] = strdup(".save")) == NULL) return HASEL_ENOMEM;
+        ++*n;
+        *in_line = 0;
+    }
+    char *l = (*lines)[*n - 1];
+    const size_t len = strlen(l), add = strlen(name) + strlen(suffix) + 3;
+    char *grown = realloc(l, len + add);
+    if (grown == NULL) return HASEL_ENOMEM;
+    snprintf(grown + len, add, " %s%s%s", at ? "@" : "", name, suffix);
+    (*lines)[*n - 1] = grown;
+    ++*in_line;
+    return HASEL_OK;
+}
+
+int hasel_audit_save_lines(const hasel_audit *a, char ***lines, size_t *n, hasel_error *err)
+{
+    *lines = NULL;
+    *n = 0;
+    /* savecurrents asks every M, Q and J for its family's full list ([id] [ig] [is] [ib]; [ic]
+     * [ib] [ie] [is]; [id] [ig] [is]): safe only where device_currents says the model answers all */
+    int safe = 1;
+    for (size_t k = 0; k < a->n && safe; ++k) {
+        const entry *x = &a->el[k];
+        const char t = x->full[0];
+        if (t != 'm' && t != 'q' && t != 'j') continue;
+        size_t have = x->extra_suffix[0] != '\0';
+        for (int j = 0; j < x->nterm; ++j) have += x->tsuffix[j][0] != '\0';
+        safe = have >= (t == 'j' ? 3u : 4u);
+    }
+    if (safe) return HASEL_OK;
+    int s = HASEL_OK;
+    char **l = malloc(sizeof *l);
+    if (l == NULL || (l[0] = strdup(".save all")) == NULL) s = HASEL_ENOMEM;
+    size_t nl = l != NULL && s == HASEL_OK ? 1 : 0, in_line = 16;
+    for (size_t k = 0; s == HASEL_OK && k < a->n; ++k) {
+        const entry *x = &a->el[k];
+        for (int j = 0; s == HASEL_OK && j < x->nterm; ++j) {
+            int dup = 0;
+            for (int q = 0; q < j; ++q) dup |= strcmp(x->tsuffix[q], x->tsuffix[j]) == 0;
+            if (x->tsuffix[j][0] != '\0' && !dup) s = save_add(&l, &nl, &in_line, x->full, x->tsuffix[j]);
+        }
+        if (s == HASEL_OK && x->extra_suffix[0] != '\0') s = save_add(&l, &nl, &in_line, x->full, x->extra_suffix);
+    }
+    if (s != HASEL_OK) {
+        for (size_t k = 0; k < nl; ++k) free(l[k]);
+        free(l);
+        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit's save list");
+    }
+    *lines = l;
+    *n = nl;
+    return HASEL_OK;
 }
 
 static long find(const char *const *names, size_t n, const char *want)
@@ -177,78 +555,182 @@ static long find(const char *const *names, size_t n, const char *want)
     return -1;
 }
 
-static int is_ground(const char *node) { return strcmp(node, "0") == 0 || strcmp(node, "gnd") == 0; }
-
-/* ngspice reports a device's current as evaluated at the last Newton iterate, whose voltages may
- * differ from the converged ones by the voltage tolerance; through a diode's exponential that is
- * a large error (at a 10 kV rectifier, kilowatts where there is a watt). A diode's current is
- * therefore taken from Kirchhoff's current law at one of its nodes where every other element is
- * linear or a source, whose reported currents agree with the converged voltages. When no such node
- * exists the reported current stays; Tellegen's check then shows the disagreement. */
-static void kcl_setup(hasel_audit *a)
+/* The vector "@<name><suffix>" or "<name><suffix>", -1 if absent. */
+static long find_current(const char *const *names, size_t n, const char *name, const char *suffix)
 {
-    for (size_t k = 0; k < a->n; ++k) {
-        entry *d = &a->el[k];
-        d->kcl_n = 0;
-        if (d->e.kind != HASEL_AUDIT_DIODE) continue;
-        for (int j = 0; j < 2 && d->kcl_n == 0; ++j) {
-            const char *node = d->node[j];
-            if (is_ground(node) || a->unaudited_len > 0) continue; /* unknown connections: no KCL */
-            size_t n = 0;
-            int ok = 1;
-            for (size_t m = 0; m < a->n && ok; ++m) {
-                if (m == k) continue;
-                const entry *x = &a->el[m];
-                for (int q = 0; q < 2 && ok; ++q) {
-                    if (strcmp(x->node[q], node) != 0) continue;
-                    if (x->e.kind == HASEL_AUDIT_DIODE || n == KCL_MAX) {
-                        ok = 0;
-                        break;
-                    }
-                    /* Leaving the node through x counts +, entering -; the diode's current
-                     * leaves at its node 0 and enters at its node 1. */
-                    d->kcl_index[n] = x->ii;
-                    d->kcl_sign[n++] = (q == 0 ? -1.0 : 1.0) * (j == 0 ? 1.0 : -1.0);
-                }
-            }
-            if (ok && n > 0) d->kcl_n = n;
+    const size_t len = strlen(name) + strlen(suffix) + 2;
+    char *want = malloc(len);
+    if (want == NULL) return -1;
+    snprintf(want, len, "%s%s%s", suffix[0] == '[' ? "@" : "", name, suffix);
+    long i = find(names, n, want);
+    free(want);
+    return i;
+}
+
+/* Builds the element's slots: one per (terminal group, non-ground node). */
+static int make_slots(entry *x, const char *const *names, size_t n)
+{
+    x->s = calloc((size_t)x->nterm + 1, sizeof *x->s);
+    if (x->s == NULL) return HASEL_ENOMEM;
+    x->ns = 0;
+    for (int j = 0; j < x->nterm; ++j) {
+        if (x->term[j] < 0) continue;
+        size_t k = 0;
+        while (k < x->ns && !(x->s[k].node == x->term[j] && x->s[k].group == x->tgroup[j])) ++k;
+        slot *sl = &x->s[k];
+        if (k == x->ns) {
+            sl->node = x->term[j];
+            sl->group = x->tgroup[j];
+            sl->rep_n = 0;
+            x->ns++;
+        }
+        long v = x->tsuffix[j][0] != '\0' ? find_current(names, n, x->full, x->tsuffix[j]) : -1;
+        if (v < 0 || sl->rep_n == (size_t)-1) {
+            sl->rep_n = (size_t)-1; /* a terminal here without a saved current */
+        } else if (sl->rep_n < 4) {
+            sl->rep[sl->rep_n] = v;
+            sl->rep_sign[sl->rep_n++] = x->tsign[j];
         }
     }
+    for (size_t k = 0; k < x->ns; ++k)
+        if (x->s[k].rep_n == (size_t)-1) x->s[k].rep_n = 0;
+    if (x->extra_suffix[0] != '\0') lin_term(&x->extra, find_current(names, n, x->full, x->extra_suffix), 1.0);
+    return HASEL_OK;
+}
+
+static int slot_fill_reported(slot *sl)
+{
+    for (size_t r = 0; r < sl->rep_n; ++r)
+        if (lin_term(&sl->cur, sl->rep[r], sl->rep_sign[r]) != HASEL_OK) return HASEL_ENOMEM;
+    sl->known = 1;
+    return HASEL_OK;
+}
+
+/* Whether group g of x has a terminal at ground (then its own Kirchhoff sum is not usable:
+ * the ground current is not known). */
+static int group_grounded(const entry *x, int g)
+{
+    for (int j = 0; j < x->nterm; ++j)
+        if (x->tgroup[j] == g && x->term[j] < 0) return 1;
+    return 0;
+}
+
+/* Kirchhoff's current law fills the terminal currents ngspice gives not at all (lines, code
+ * models, MESFETs, some MOSFET levels) or only at the last Newton iterate (diodes, transistors:
+ * through an exponential the iterate's current can be kilowatts off at a 10 kV rectifier): at a
+ * node where every other current is known, and over a device whose other terminals are known.
+ * Exact currents (branch unknowns, linear elements) are used first; a device's own reported
+ * current only where the sums leave no other way, one terminal at a time; an XSPICE port that
+ * is still unresolved then is an input that draws no current. Elements left with an unknown
+ * terminal are left out and named in unaudited; Tellegen's check shows any remaining error. */
+static int resolve(hasel_audit *a, hasel_error *err)
+{
+    for (;;) {
+        int progress = 0;
+        /* node sums */
+        for (size_t nd = 0; nd < a->nn; ++nd) {
+            if (a->nodes[nd].poisoned) continue;
+            slot *unknown = NULL;
+            size_t nu = 0;
+            for (size_t k = 0; k < a->n && nu < 2; ++k) {
+                entry *x = &a->el[k];
+                if (x->excluded) continue;
+                for (size_t q = 0; q < x->ns; ++q)
+                    if (x->s[q].node == (int)nd && !x->s[q].known) {
+                        unknown = &x->s[q];
+                        ++nu;
+                    }
+            }
+            if (nu != 1) continue;
+            for (size_t k = 0; k < a->n; ++k) {
+                entry *x = &a->el[k];
+                if (x->excluded) continue;
+                for (size_t q = 0; q < x->ns; ++q)
+                    if (x->s[q].node == (int)nd && &x->s[q] != unknown &&
+                        lin_add(&unknown->cur, &x->s[q].cur, -1.0) != HASEL_OK)
+                        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+            }
+            unknown->known = 1;
+            progress = 1;
+        }
+        /* device sums */
+        for (size_t k = 0; k < a->n; ++k) {
+            entry *x = &a->el[k];
+            if (x->excluded || x->zero_ok) continue;
+            for (int g = 0; g < x->ngroups; ++g) {
+                if (group_grounded(x, g)) continue;
+                slot *unknown = NULL;
+                size_t nu = 0;
+                for (size_t q = 0; q < x->ns; ++q)
+                    if (x->s[q].group == g && !x->s[q].known) unknown = &x->s[q], ++nu;
+                if (nu != 1) continue;
+                int st = g == 0 ? lin_add(&unknown->cur, &x->extra, -1.0) : HASEL_OK;
+                for (size_t q = 0; q < x->ns && st == HASEL_OK; ++q)
+                    if (x->s[q].group == g && &x->s[q] != unknown) st = lin_add(&unknown->cur, &x->s[q].cur, -1.0);
+                if (st != HASEL_OK) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+                unknown->known = 1;
+                progress = 1;
+            }
+        }
+        if (progress) continue;
+        /* stuck: one reported current, then one code-model port taken as an input */
+        for (int pass = 0; pass < 2 && !progress; ++pass)
+            for (size_t k = 0; k < a->n && !progress; ++k) {
+                entry *x = &a->el[k];
+                if (x->excluded) continue;
+                for (size_t q = 0; q < x->ns && !progress; ++q) {
+                    slot *sl = &x->s[q];
+                    if (sl->known) continue;
+                    if (pass == 0 && sl->rep_n > 0) {
+                        if (slot_fill_reported(sl) != HASEL_OK)
+                            return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+                        progress = 1;
+                    } else if (pass == 1 && x->zero_ok) {
+                        sl->known = 1;
+                        progress = 1;
+                    }
+                }
+            }
+        if (!progress) break;
+    }
+    for (size_t k = 0; k < a->n; ++k) {
+        entry *x = &a->el[k];
+        for (size_t q = 0; q < x->ns && !x->excluded; ++q)
+            if (!x->s[q].known) {
+                x->excluded = 1;
+                if (add_unaudited(a, x->full, err) != HASEL_OK) return HASEL_ENOMEM;
+            }
+    }
+    return HASEL_OK;
 }
 
 int hasel_audit_index(hasel_audit *a, const char *const *names, size_t n, hasel_error *err)
 {
+    for (size_t i = 0; i < a->nn; ++i) a->nodes[i].iv = find(names, n, a->nodes[i].name);
     for (size_t k = 0; k < a->n; ++k) {
         entry *x = &a->el[k];
-        for (int j = 0; j < 2; ++j) {
-            if (strcmp(x->node[j], "0") == 0 || strcmp(x->node[j], "gnd") == 0) {
-                x->iv[j] = -1;
+        for (int j = 0; j < x->nterm; ++j) {
+            if (x->term[j] < 0 || a->nodes[x->term[j]].iv >= 0) continue;
+            if (x->zero_ok) { /* an event-driven (digital) port: no analog power */
+                x->term[j] = -1;
                 continue;
             }
-            x->iv[j] = find(names, n, x->node[j]);
-            if (x->iv[j] < 0)
-                return hasel_error_set(err, HASEL_EINTERNAL, "audit: no voltage vector for node '%s' of %s", x->node[j],
-                                       x->e.name);
+            return hasel_error_set(err, HASEL_EINTERNAL, "audit: no voltage vector for node '%s' of %s",
+                                   a->nodes[x->term[j]].name, x->full);
         }
-        /* Branch elements (V, E, H, L, B as a voltage) carry "<name>#branch"; with savecurrents
-         * every other element has "@<name>[i]" (diodes "@<name>[id]"). */
-        char want[NAME_MAX_LEN + 8];
-        snprintf(want, sizeof want, "@%s[i]", x->e.name);
-        x->ii = find(names, n, want);
-        if (x->ii < 0) { /* diodes save their current as [id] */
-            snprintf(want, sizeof want, "@%s[id]", x->e.name);
-            x->ii = find(names, n, want);
+        if (make_slots(x, names, n) != HASEL_OK) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+        if (!x->hard) continue;
+        for (size_t q = 0; q < x->ns; ++q) {
+            if (x->s[q].rep_n == 0)
+                return hasel_error_set(err, HASEL_EINVAL,
+                                       "audit: the current of %s is not saved (the circuit needs .options savecurrents)",
+                                       x->full);
+            if (slot_fill_reported(&x->s[q]) != HASEL_OK)
+                return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
         }
-        if (x->ii < 0) {
-            snprintf(want, sizeof want, "%s#branch", x->e.name);
-            x->ii = find(names, n, want);
-        }
-        if (x->ii < 0)
-            return hasel_error_set(err, HASEL_EINVAL,
-                                   "audit: the current of %s is not saved (the circuit needs .options savecurrents)",
-                                   x->e.name);
     }
-    kcl_setup(a);
+    int s = resolve(a, err);
+    if (s != HASEL_OK) return s;
     a->indexed = 1;
     return HASEL_OK;
 }
@@ -262,14 +744,18 @@ void hasel_audit_accept(hasel_audit *a, double t, const double *values)
     double sum = 0.0, scale = 0.0;
     for (size_t k = 0; k < a->n; ++k) {
         entry *x = &a->el[k];
-        /* SPICE's branch current flows from the first node through the element to the second,
-         * so (v1 - v2) i is the power the element absorbs, for sources too. */
-        double i = at(values, x->ii);
-        if (x->kcl_n > 0) {
-            i = 0.0;
-            for (size_t m = 0; m < x->kcl_n; ++m) i += x->kcl_sign[m] * at(values, x->kcl_index[m]);
+        if (x->excluded) continue;
+        /* p = sum over nodes of v_node * (current into the element from that node): for a
+         * two-terminal branch (v1 - v2) i, for sources too. The element's current is the one
+         * into its first terminal (from ground: minus the others). */
+        double p = 0.0, i = 0.0, i_ground = 0.0;
+        for (size_t q = 0; q < x->ns; ++q) {
+            const double c = lin_eval(&x->s[q].cur, values);
+            p += at(values, a->nodes[x->s[q].node].iv) * c;
+            if (x->s[q].group == 0) i_ground -= c;
+            if (x->term[0] >= 0 && x->s[q].node == x->term[0] && x->s[q].group == 0) i = c;
         }
-        const double p = (at(values, x->iv[0]) - at(values, x->iv[1])) * i;
+        if (x->term[0] < 0) i = i_ground;
         sum += p;
         scale += fabs(p);
         if (a->npoints > 0) {
@@ -291,15 +777,17 @@ void hasel_audit_accept(hasel_audit *a, double t, const double *values)
 size_t hasel_audit_terminal(const hasel_audit *a, long fibre, const char *node, long *index, double *sign, size_t max)
 {
     size_t n = 0;
-    for (size_t k = 0; a != NULL && a->indexed && k < a->n && n < max; ++k) {
+    for (size_t k = 0; a != NULL && a->indexed && k < a->n; ++k) {
         const entry *x = &a->el[k];
-        if (x->e.fibre != fibre) continue;
-        /* The branch current flows in at the first node and out at the second. */
-        for (int j = 0; j < 2 && n < max; ++j)
-            if (strcasecmp(x->node[j], node) == 0) {
-                index[n] = x->ii;
-                sign[n++] = j == 0 ? 1.0 : -1.0;
+        if (x->e.fibre != fibre || x->excluded) continue;
+        for (size_t q = 0; q < x->ns; ++q) {
+            if (strcasecmp(a->nodes[x->s[q].node].name, node) != 0) continue;
+            const lin *l = &x->s[q].cur;
+            for (size_t m = 0; m < l->n && n < max; ++m) {
+                index[n] = l->idx[m];
+                sign[n++] = l->c[m];
             }
+        }
     }
     return n;
 }

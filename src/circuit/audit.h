@@ -24,28 +24,45 @@ enum hasel_audit_kind {
     HASEL_AUDIT_CONTROLLED,     /* B, E, F, G, H: behavioural and controlled sources */
     HASEL_AUDIT_SWITCH,         /* S, W */
     HASEL_AUDIT_DIODE,          /* D */
-    HASEL_AUDIT_FIBRE_CAPACITOR /* a fibre's variable capacitor (with ngspice's internal helpers) */
+    HASEL_AUDIT_FIBRE_CAPACITOR, /* a fibre's variable capacitor (with ngspice's internal helpers) */
+    HASEL_AUDIT_BJT,            /* Q: sum over collector, base, emitter (and substrate) */
+    HASEL_AUDIT_MOSFET,         /* M: every level, BSIM, VDMOS */
+    HASEL_AUDIT_JFET,           /* J, and the MESFET Z */
+    HASEL_AUDIT_LINE,           /* T, O (LTRA), U (URC): transmission lines, port by port */
+    HASEL_AUDIT_CODE_MODEL      /* A: XSPICE code models, over their analog ports */
 };
 
 typedef struct hasel_audit_element {
-    char name[64];    /* ngspice's name, lower case: "rbleed", "r.x1.rleak" */
+    char name[128];   /* ngspice's name, lower case: "rbleed", "r.x1.rleak" (longer names cut) */
     int kind;         /* enum hasel_audit_kind */
     long fibre;       /* index of the netlist fibre it belongs to, -1 for the driver's own */
     double absorbed;  /* J: integral of the power flowing into it, where positive */
     double delivered; /* J: integral of the power flowing out of it, where positive */
-    double peak_current; /* A, largest |i| */
+    double peak_current; /* A, largest |i| (multi-terminal devices: the current into their first
+                          * terminal, a transistor's collector or drain) */
     double i2;        /* A^2 s, integral of i^2 (RMS = sqrt(i2 / duration)) */
 } hasel_audit_element;
 
 typedef struct hasel_audit hasel_audit;
 
-/* Parses the listing; elements the audit cannot account for (multi-terminal devices, code
- * models) are listed by hasel_audit_unaudited. HASEL_EINVAL if the listing holds no element. */
+/* Parses the listing (elements and .model cards); elements the audit cannot account for (ngspice
+ * kinds it does not know: P, Y, N) are listed by hasel_audit_unaudited. HASEL_EINVAL if the
+ * listing holds no element. */
 int hasel_audit_alloc(const char *listing, const hasel_netlist *nl, hasel_audit **out, hasel_error *err);
 void hasel_audit_free(hasel_audit *a);
 
-/* Looks up each element's node voltages and current among the plot's vector names.
- * HASEL_EINVAL naming the element if its current is not saved (no `.options savecurrents`). */
+/* `.save` cards to load the circuit with instead of `.options savecurrents`, or none (*n = 0)
+ * when savecurrents is safe for this circuit. ngspice 39's savecurrents asks every M for [id],
+ * [ig], [is] and [ib] whatever its model; BSIM and VDMOS models answer only some, the others
+ * stay empty vectors, and libngspice's per-point data callback then reads before their start and
+ * crashes (docs/cosimulation.md, "The audit"). The cards save all nodes and branches and exactly
+ * the device currents the audit uses. The caller frees each line and the array. */
+int hasel_audit_save_lines(const hasel_audit *a, char ***lines, size_t *n, hasel_error *err);
+
+/* Looks up each element's node voltages and currents among the plot's vector names, and derives
+ * the terminal currents ngspice does not give (or gives only at the last Newton iterate: diodes,
+ * transistors) from Kirchhoff's current law. HASEL_EINVAL naming the element if a two-terminal
+ * element's current is not saved (no `.options savecurrents`). */
 int hasel_audit_index(hasel_audit *a, const char *const *names, size_t n, hasel_error *err);
 
 /* One accepted point (values in the order of the names given to hasel_audit_index). Trapezoids

@@ -468,36 +468,51 @@ int hasel_cosim_spice_options_check(const char *options, hasel_error *err)
     return spice_options_line(options, line, sizeof line, err);
 }
 
-/* The prepared netlist with `.options savecurrents` before its .end, so that every element's
- * current reaches the audit, and the caller's ngspice options after the netlist's own. */
+/* The prepared netlist with the parameter overrides, the audit's cards (`.options savecurrents`
+ * or its `.save` list) and the caller's ngspice options before its .end: later .param and
+ * .options lines win in ngspice. */
+static int load_lines(cosim_ctx *c, char **params, size_t np, const char *const *cards, size_t nc,
+                      const char *options, hasel_error *err)
+{
+    const size_t n = c->nl->n_lines, extra = nc + (options[0] != '\0' ? 1 : 0);
+    const char **lines = malloc((n + np + extra) * sizeof *lines);
+    if (lines == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    size_t k = 0;
+    for (size_t i = 0; i + 1 < n; ++i) lines[k++] = c->nl->lines[i];
+    for (size_t i = 0; i < np; ++i) lines[k++] = params[i];
+    for (size_t i = 0; i < nc; ++i) lines[k++] = cards[i];
+    if (options[0] != '\0') lines[k++] = options;
+    lines[k++] = c->nl->lines[n - 1];
+    int s = hasel_spice_load(c->spice, lines, k, err);
+    free(lines);
+    return s;
+}
+
+/* Loads the circuit so that every element's current reaches the audit: with `.options
+ * savecurrents`, and again with the audit's own `.save` list where savecurrents would leave
+ * empty vectors that crash libngspice (BSIM and VDMOS models; hasel_audit_save_lines). */
 static int load_circuit(cosim_ctx *c, hasel_error *err)
 {
-    const size_t n = c->nl->n_lines;
     char **params = NULL;
     size_t np = 0;
     char options[SPICE_OPTIONS_LINE] = "";
     int s = c->o->spice_options != NULL ? spice_options_line(c->o->spice_options, options, sizeof options, err) : HASEL_OK;
     if (s == HASEL_OK && c->o->params != NULL) s = hasel_netlist_params_lines(c->nl, c->o->params, &params, &np, err);
     if (s != HASEL_OK) return s;
-    /* Later .param and .options lines win in ngspice: the overrides go last, before .end. */
-    const size_t extra = c->o->spice_options != NULL ? 2 : 1;
-    const char **lines = malloc((n + np + extra) * sizeof *lines);
-    if (lines == NULL) s = hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-    if (s == HASEL_OK) {
-        for (size_t i = 0; i + 1 < n; ++i) lines[i] = c->nl->lines[i];
-        for (size_t i = 0; i < np; ++i) lines[n - 1 + i] = params[i];
-        lines[n - 1 + np] = ".options savecurrents";
-        if (extra == 2) lines[n + np] = options;
-        lines[n - 1 + np + extra] = c->nl->lines[n - 1];
-        s = hasel_spice_load(c->spice, lines, n + np + extra, err);
-    }
-    free(lines);
-    for (size_t i = 0; i < np; ++i) free(params[i]);
-    free(params);
+    static const char *const savecurrents[] = {".options savecurrents"};
+    s = load_lines(c, params, np, savecurrents, 1, options, err);
     char *listing = NULL;
     if (s == HASEL_OK) s = hasel_spice_listing(c->spice, &listing, err);
     if (s == HASEL_OK) s = hasel_audit_alloc(listing, c->nl, &c->r->audit, err);
     free(listing);
+    char **saves = NULL;
+    size_t ns = 0;
+    if (s == HASEL_OK) s = hasel_audit_save_lines(c->r->audit, &saves, &ns, err);
+    if (s == HASEL_OK && ns > 0) s = load_lines(c, params, np, (const char *const *)saves, ns, options, err);
+    for (size_t i = 0; i < ns; ++i) free(saves[i]);
+    free(saves);
+    for (size_t i = 0; i < np; ++i) free(params[i]);
+    free(params);
     return s;
 }
 
