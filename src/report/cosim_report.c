@@ -48,6 +48,7 @@ void hasel_cosim_books_get(const hasel_cosim_result *r, hasel_cosim_books *b)
         case HASEL_AUDIT_INDUCTOR: b->driver_stored += net; break;
         case HASEL_AUDIT_SOURCE:
         case HASEL_AUDIT_CONTROLLED:
+        case HASEL_AUDIT_CODE_MODEL: /* an XSPICE output port is a controlled source */
             if (net < 0.0) b->supply -= net;
             else b->driver_losses += net;
             break;
@@ -80,6 +81,9 @@ void hasel_cosim_books_get(const hasel_cosim_result *r, hasel_cosim_books *b)
     const double went = b->driver_losses + b->driver_stored + b->fibre_branches +
                         (r->fibre != NULL && r->nfibres > 0 && r->fibre[0]->n > 0 ? fibre_side : b->into_fibres);
     b->closure_rel = rel(b->supply, went);
+    b->flagged = !(b->closure_rel <= HASEL_BOOKS_FLAG_REL && b->circuit_closure_rel <= HASEL_BOOKS_FLAG_REL &&
+                   b->fibre_closure_rel <= HASEL_BOOKS_FLAG_REL) ||
+                 hasel_audit_unaudited(a)[0] != '\0';
 }
 
 /* The smallest margin over all fibres of one region, and where. */
@@ -178,7 +182,9 @@ void hasel_report_cosim_json_fill(void *object, const hasel_scene *s, const hase
                                         "circuit_closure_rel", "fibre_closure_rel", "closure_rel"};
     const double bvals[] = {b.field,        b.work,     b.kinetic,          b.elastic,          b.fibre_losses,
                             b.tellegen_rel, b.circuit_closure_rel, b.fibre_closure_rel, b.closure_rel};
-    nums(cJSON_AddObjectToObject(root, "books"), bkeys, bvals, sizeof bvals / sizeof bvals[0]);
+    cJSON *bo = cJSON_AddObjectToObject(root, "books");
+    nums(bo, bkeys, bvals, sizeof bvals / sizeof bvals[0]);
+    cJSON_AddBoolToObject(bo, "flagged", b.flagged);
     elements_json(root, r, tot.duration);
     cJSON *ch = cJSON_AddObjectToObject(root, "charge");
     num(ch, "delivered_C", r->charge_delivered);
@@ -251,6 +257,11 @@ void hasel_report_cosim_text(FILE *fp, const hasel_scene *s, const hasel_cosim_r
             b.closure_rel, b.circuit_closure_rel, b.tellegen_rel, b.fibre_closure_rel);
     if (hasel_audit_unaudited(r->audit)[0] != '\0')
         fprintf(fp, "  not in the audit: %s\n", hasel_audit_unaudited(r->audit));
+    if (b.flagged)
+        fprintf(fp, "  << BOOKS FLAGGED: %s (bar %.0e; docs/cosimulation.md, \"The audit\")\n",
+                hasel_audit_unaudited(r->audit)[0] != '\0' ? "elements left out of the audit"
+                                                           : "a closure worse than the bar",
+                HASEL_BOOKS_FLAG_REL);
     fprintf(fp, "charge: delivered %.4g uC, recovered %.4g uC; fibre current peak %.4g uA, rms %.4g uA\n",
             1e6 * r->charge_delivered, 1e6 * r->charge_recovered, 1e6 * r->peak_fibre_current,
             1e6 * r->rms_fibre_current);
@@ -358,7 +369,7 @@ int hasel_report_cosim_energy_plot(const hasel_cosim_result *r, const char *titl
     size_t nsrc = 0;
     for (size_t k = 0; k < hasel_audit_count(a); ++k) {
         const hasel_audit_element *e = hasel_audit_get(a, k);
-        if (e->fibre < 0 && (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED) &&
+        if (e->fibre < 0 && (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED || e->kind == HASEL_AUDIT_CODE_MODEL) &&
             e->delivered - e->absorbed > 1e-6 * b.supply) {
             fprintf(g, " \"%s\"", e->name);
             ++nsrc;
@@ -372,7 +383,7 @@ int hasel_report_cosim_energy_plot(const hasel_cosim_result *r, const char *titl
     fprintf(g, "\n\"from the sources\"");
     for (size_t k = 0; k < hasel_audit_count(a); ++k) {
         const hasel_audit_element *e = hasel_audit_get(a, k);
-        if (e->fibre < 0 && (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED) &&
+        if (e->fibre < 0 && (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED || e->kind == HASEL_AUDIT_CODE_MODEL) &&
             e->delivered - e->absorbed > 1e-6 * b.supply)
             fprintf(g, " %.9g", 1e3 * (e->delivered - e->absorbed));
     }

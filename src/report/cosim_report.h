@@ -22,7 +22,11 @@ typedef struct hasel_cosim_books {
     double circuit_closure_rel; /* |delivered - absorbed| / delivered over all elements */
     double fibre_closure_rel;   /* largest over fibres |circuit side - mechanical side| / energy in */
     double closure_rel;         /* |supply - everything it went into| / supply */
+    int flagged;                /* a closure above HASEL_BOOKS_FLAG_REL, or an element left out of the audit */
 } hasel_cosim_books;
+
+/* The bar the books must close to (the 1e-3), above which a run's books are flagged. */
+#define HASEL_BOOKS_FLAG_REL 1e-3
 
 void hasel_cosim_books_get(const hasel_cosim_result *r, hasel_cosim_books *b);
 

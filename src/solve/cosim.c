@@ -167,7 +167,7 @@ static int index_vectors(cosim_ctx *c, hasel_error *err)
         if (s == HASEL_OK) s = node_index(names, n, c->nl->fibres[i].node_n, &f->in, err);
         if (s != HASEL_OK) break;
         /* ngspice builds `Cf ... Q=` from a G, an L and a B; the L's current is the charge. */
-        char qname[80];
+        char qname[300];
         snprintf(qname, sizeof qname, "l.%s.lcf#branch", c->nl->fibres[i].instance);
         f->iq = find_vector(names, n, qname);
         f->nt = hasel_audit_terminal(c->r->audit, (long)i, c->nl->fibres[i].node_p, f->ti, f->ts, TERMINAL_MAX);
@@ -219,7 +219,8 @@ static void track_margins(cosim_ctx *c, size_t i, double t, double v, double alp
 
 static int is_supply(const hasel_audit_element *e)
 {
-    return e->fibre < 0 && (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED);
+    return e->fibre < 0 &&
+           (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED || e->kind == HASEL_AUDIT_CODE_MODEL);
 }
 
 /* Power the driver's sources deliver at the last accepted point, W. */
