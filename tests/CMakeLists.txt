@@ -40,8 +40,12 @@ set_tests_properties(test_cosim_circuit PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 # The fixed-angle test compares with the ngspice program itself, run as a separate process.
 find_program(NGSPICE_EXECUTABLE ngspice)
+hasel_add_test(test_audit_devices circuit/test_audit_devices.c)
+set_tests_properties(test_audit_devices PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 if(NGSPICE_EXECUTABLE)
   target_compile_definitions(test_cosim_circuit PRIVATE HASEL_NGSPICE_EXE="${NGSPICE_EXECUTABLE}")
+  target_compile_definitions(test_audit_devices PRIVATE HASEL_NGSPICE_EXE="${NGSPICE_EXECUTABLE}")
 endif()
 
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:haselsim_cli>
