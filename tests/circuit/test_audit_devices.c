@@ -77,7 +77,11 @@ static const device_case cases[] = {
      "Vcc vcc 0 PWL(0 0 0.1m 20)\nVg g 0 PULSE(0 -3 0.3m 10u 10u 0.6m 2m)\nRg g g1 1k\nZ1 d g1 0 zm\n"
      ".model zm nmf vto=-2 beta=1m\nR1 vcc d 10k\nRf d f 1k\n%s\n",
      "z1", "v(d)*(@r1[i]-@rf[i])+v(g1)*@rg[i]"},
-    {"transmission lines T and LTRA (two ports each)",
+    {"lossy line LTRA (two ports)",
+     "Vin in 0 PULSE(0 10 20u 1u 1u 100u 200u)\nRs in a 50\nO1 a 0 b 0 ltra1\n"
+     ".model ltra1 ltra r=0.1 l=1u c=400p len=300\nRt b f 50\n%s\n",
+     "o1", "v(a)*@rs[i]-v(b)*@rt[i]"},
+    {"lossless line T (two ports)",
      "Vin in 0 PULSE(0 10 20u 1u 1u 100u 200u)\nRs in a 50\nT1 a 0 b 0 z0=50 td=10u\nRt b f 50\n%s\n",
      "t1", "v(a)*@rs[i]-v(b)*@rt[i]"},
     {"XSPICE gain block (output port by KCL, input draws nothing)",
@@ -94,8 +98,14 @@ static const device_case cases[] = {
 
 /* Both runs on fine steps with tight tolerances, so that each integral is converged and their
  * own time grids (which differ: haselsim sets its analysis line itself) do not matter. */
-static const char *tran_of(const device_case *c) { return strstr(c->body, "T1 ") ? ".tran 0.1u 400u 0 0.1u" : ".tran 0.2u 2m 0 0.2u"; }
-static const char tight[] = "reltol=1e-5 abstol=1e-14 vntol=1e-8";
+static int is_line(const device_case *c) { return strstr(c->body, "T1 ") != NULL || strstr(c->body, "O1 ") != NULL; }
+static const char *tran_of(const device_case *c) { return is_line(c) ? ".tran 0.1u 400u 0 0.1u" : ".tran 0.2u 2m 0 0.2u"; }
+static const char tight[] = "reltol=1e-6 abstol=1e-15 vntol=1e-9";
+/* The JFET card stalls (timestep too small at its gate's switching edge) below reltol 1e-5. */
+static const char *tolerances(const device_case *c)
+{
+    return strstr(c->body, "J1 ") != NULL ? "reltol=1e-5 abstol=1e-14 vntol=1e-8" : tight;
+}
 
 /* The ngspice program's INTEG of the power expression, J. */
 static double reference_energy(const device_case *c, double cap)
@@ -107,7 +117,7 @@ static double reference_energy(const device_case *c, double cap)
     snprintf(body, sizeof body,
              "* reference\n%s.options savecurrents %s\n%s\n.control\nrun\nlet p = %s\nmeas tran eref integ p\n"
              "echo ENERGY $&eref\nquit\n.endc\n.end\n",
-             circuit, tight, tran_of(c), c->power);
+             circuit, tolerances(c), tran_of(c), c->power);
     snprintf(path, sizeof path, "%s/ref.cir", g_dir);
     write_text(path, body);
     snprintf(cmd, sizeof cmd, "cd %s && %s -b ref.cir 2>&1", g_dir, HASEL_NGSPICE_EXE);
@@ -186,8 +196,8 @@ static void test_every_device_class(void **state)
         const double ref = reference_energy(c, cap);
         char body[2000];
         snprintf(body, sizeof body, c->body, "X1 f 0 hasel_fibre rleak=1e20");
-        const int line = strstr(c->body, "T1 ") != NULL;
-        hasel_cosim_result *r = run_fixed(&m, body, tran_of(c), line ? 400e-6 : 2e-3, line ? 0.1e-6 : 0.2e-6, &fp, tight);
+        const int line = is_line(c);
+        hasel_cosim_result *r = run_fixed(&m, body, tran_of(c), line ? 400e-6 : 2e-3, line ? 0.1e-6 : 0.2e-6, &fp, tolerances(c));
         const hasel_audit_element *e = NULL;
         for (size_t j = 0; j < hasel_audit_count(r->audit); ++j)
             if (strcmp(hasel_audit_get(r->audit, j)->name, c->element) == 0) e = hasel_audit_get(r->audit, j);
