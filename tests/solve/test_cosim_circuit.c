@@ -17,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <unistd.h>
 
 #include <gsl/gsl_errno.h>
@@ -328,14 +329,28 @@ static void check_books(const char *example, double t_end)
     free(s);
 }
 
+/* Every shipped example with a netlist drive (examples/netlist-*.ini, read from the folder so that
+ * a new netlist is covered without editing this list), over its scene's t_end; the switching
+ * converter only to the end of its charge phase (its full cycle takes seconds). */
 static void test_books_every_netlist(void **state)
 {
     (void)state;
-    check_books("netlist-ideal-ramp.ini", 150e-3);
-    check_books("netlist-hv-dcdc.ini", 200e-3);
-    check_books("netlist-polarity-reversal.ini", 200e-3);
-    /* The switching converter to the end of the charge phase: its full cycle takes seconds. */
-    check_books("netlist-switching-boost.ini", 60e-3);
+    char dir[600];
+    snprintf(dir, sizeof dir, "%s/examples", HASEL_SOURCE_DIR);
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    size_t n = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+        const size_t len = strlen(e->d_name);
+        if (strncmp(e->d_name, "netlist-", 8) != 0 || len < 4 || strcmp(e->d_name + len - 4, ".ini") != 0) continue;
+        hasel_scene *s = scene_of(e->d_name);
+        const double t_end = strstr(e->d_name, "switching") != NULL ? 60e-3 : s->t_end;
+        free(s);
+        check_books(e->d_name, t_end);
+        ++n;
+    }
+    closedir(d);
+    assert_true(n >= 6); /* the four original netlists and the two datasheet ones */
 }
 
 /* ---- (4) 80 fibres on one bus ---- */
