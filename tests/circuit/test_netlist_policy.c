@@ -5,6 +5,7 @@
 #define _XOPEN_SOURCE 700 /* symlink, mkdtemp, mkfifo */
 #include "testutil.h"
 
+#include <dirent.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -101,19 +102,27 @@ static void expect_refused(const fixture *f, const char *body, ...)
     va_end(ap);
 }
 
+/* Every netlist shipped in netlists/ (read from the folder, so a new one is covered). */
 static void test_shipped_netlists_pass(void **state)
 {
     (void)state;
-    const char *names[] = {"ideal-ramp.cir", "hv-dcdc-optocoupler.cir", "polarity-reversal.cir", "switching-boost.cir"};
     const char *const roots[] = {HASEL_SOURCE_DIR "/netlists", NULL};
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
+    DIR *d = opendir(HASEL_SOURCE_DIR "/netlists");
+    assert_non_null(d);
+    size_t n = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+        const size_t len = strlen(e->d_name);
+        if (len < 5 || strcmp(e->d_name + len - 4, ".cir") != 0) continue;
         char path[512];
-        snprintf(path, sizeof path, "%s/netlists/%s", HASEL_SOURCE_DIR, names[i]);
+        snprintf(path, sizeof path, "%s/netlists/%s", HASEL_SOURCE_DIR, e->d_name);
         hasel_error err = {0};
         int st = hasel_netlist_policy_check_file(path, roots, &err);
         if (st != HASEL_OK) print_error("%s\n", err.message);
         assert_int_equal(st, HASEL_OK);
+        ++n;
     }
+    closedir(d);
+    assert_true(n >= 6);
 }
 
 static void test_control_blocks(void **state)
