@@ -20,7 +20,7 @@ typedef struct lin {
  * line's two ports are two groups; every other element is one). */
 typedef struct slot {
     int node, group;
-    int known;
+    int known, rank;
     lin cur;
     long rep[4];      /* ngspice's own current(s) for this slot (sum), if rep_n > 0 */
     double rep_sign[4];
@@ -36,6 +36,7 @@ typedef struct entry {
     int term[MAX_TERM];          /* node index, -1 for ground */
     int tgroup[MAX_TERM];
     char tsuffix[MAX_TERM][12];  /* saved current per terminal: "[id]", "#i1", "" for none */
+    int trank[MAX_TERM];         /* XSPICE: how likely the port draws no current (lower: likelier) */
     double tsign[MAX_TERM];      /* sign of that vector as the current into the terminal */
     int ngroups;
     char extra_suffix[12];       /* an implicit terminal at ground (a 3-node BJT's substrate) */
@@ -351,13 +352,25 @@ static int add_element(hasel_audit *a, char *card, const hasel_netlist *nl, hase
     const model *m = NULL;
     if (letter == 'a') {
         /* A name [%v] n1 [ n2 n3 ] ... model: the last token is the model. */
+        /* Ports are ranked for the case where Kirchhoff leaves two of them unknown on one node:
+         * code models list inputs before outputs, and a port typed %g, %gd, %h, %hd, %i or %id
+         * carries current by its type. */
+        int carries = 0;
         for (size_t k = 1; k + 1 < nt && nn < MAX_TERM; ++k) {
             char *t = tok[k];
-            while (*t == '[' || *t == '~') ++t;
-            size_t l = strcspn(t, "[]");
-            t[l] = '\0';
+            if (t[0] == '%') { /* a port type, alone ("%vd") or with its first node ("%vd(f") */
+                carries = t[1] == 'g' || t[1] == 'h' || t[1] == 'i';
+                char *paren = strchr(t, '(');
+                if (paren == NULL) continue;
+                t = paren + 1;
+            }
+            while (*t == '[' || *t == '~' || *t == '(') ++t;
+            t[strcspn(t, "[]()")] = '\0';
             if (*t == '\0' || is_a_port_word(t)) continue;
+            x->trank[nn] = (int)nn + (carries ? 100 : 0);
             nodes[nn++] = t;
+            if (strchr(tok[k], ')') != NULL || (tok[k][0] != '%' && strchr(tok[k], '(') == NULL && strchr(tok[k], '[') == NULL))
+                carries = carries && strchr(tok[k], ')') == NULL && tok[k][0] == '%';
         }
         x->zero_ok = 1;
     } else if (strchr("dqmjzou", letter) != NULL) {
@@ -582,6 +595,7 @@ static int make_slots(entry *x, const char *const *names, size_t n)
             sl->node = x->term[j];
             sl->group = x->tgroup[j];
             sl->rep_n = 0;
+            sl->rank = x->trank[j];
             x->ns++;
         }
         long v = x->tsuffix[j][0] != '\0' ? find_current(names, n, x->full, x->tsuffix[j]) : -1;
@@ -673,24 +687,24 @@ static int resolve(hasel_audit *a, hasel_error *err)
             }
         }
         if (progress) continue;
-        /* stuck: one reported current, then one code-model port taken as an input */
-        for (int pass = 0; pass < 2 && !progress; ++pass)
-            for (size_t k = 0; k < a->n && !progress; ++k) {
-                entry *x = &a->el[k];
-                if (x->excluded) continue;
-                for (size_t q = 0; q < x->ns && !progress; ++q) {
-                    slot *sl = &x->s[q];
-                    if (sl->known) continue;
-                    if (pass == 0 && sl->rep_n > 0) {
-                        if (slot_fill_reported(sl) != HASEL_OK)
-                            return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
-                        progress = 1;
-                    } else if (pass == 1 && x->zero_ok) {
-                        sl->known = 1;
-                        progress = 1;
-                    }
-                }
+        /* stuck: one reported current, then the code-model port likeliest to be an input */
+        for (size_t k = 0; k < a->n && !progress; ++k) {
+            entry *x = &a->el[k];
+            for (size_t q = 0; q < x->ns && !progress && !x->excluded; ++q) {
+                slot *sl = &x->s[q];
+                if (sl->known || sl->rep_n == 0) continue;
+                if (slot_fill_reported(sl) != HASEL_OK)
+                    return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+                progress = 1;
             }
+        }
+        slot *input = NULL;
+        for (size_t k = 0; k < a->n && !progress; ++k) {
+            entry *x = &a->el[k];
+            for (size_t q = 0; q < x->ns && x->zero_ok && !x->excluded; ++q)
+                if (!x->s[q].known && (input == NULL || x->s[q].rank < input->rank)) input = &x->s[q];
+        }
+        if (input != NULL) input->known = progress = 1;
         if (!progress) break;
     }
     for (size_t k = 0; k < a->n; ++k) {
@@ -756,6 +770,11 @@ void hasel_audit_accept(hasel_audit *a, double t, const double *values)
             if (x->term[0] >= 0 && x->s[q].node == x->term[0] && x->s[q].group == 0) i = c;
         }
         if (x->term[0] < 0) i = i_ground;
+        if (x->zero_ok) /* a code model: its first port is often an input; the busiest port */
+            for (size_t q = 0; q < x->ns; ++q) {
+                const double c = lin_eval(&x->s[q].cur, values);
+                if (q == 0 || fabs(c) > fabs(i)) i = c;
+            }
         sum += p;
         scale += fabs(p);
         if (a->npoints > 0) {

@@ -46,7 +46,7 @@ static int hold_path(void *user, size_t fibre, double t, double *alpha, double *
 
 typedef struct {
     const char *what;
-    const char *body;    /* the circuit; %s is the fibre's card between nodes f and 0 */
+    const char *body;    /* the circuit, a format: %s is the fibre's card between nodes f and 0 */
     const char *element; /* the audited device, as ngspice names it */
     const char *power;   /* its power in the ngspice program's vectors */
 } device_case;
@@ -88,6 +88,11 @@ static const device_case cases[] = {
      "Vin in 0 PULSE(0 1 0.1m 10u 10u 0.5m 1m)\nRin in a 1k\nRa a 0 1meg\nA1 a b ga\n.model ga gain(gain=10)\n"
      "Rb b f 10k\n%s\n",
      "a1", "-v(b)*@rb[i]"},
+    {"XSPICE aswitch and summer sharing a node (port ranks)",
+     "Vin in 0 PWL(0 0 0.2m 10)\nRin in f 10k\nVc c 0 PULSE(0 10 0.5m 10u 10u 0.5m 2m)\n"
+     "A2 %%vd(c 0) %%gd(f 0) sw1\n.model sw1 aswitch(cntl_off=0 cntl_on=10 r_off=1e9 r_on=1k)\n"
+     "A3 [f 0] y3 sm\n.model sm summer\nRy y3 0 1k\n%s\n",
+     "a2", "v(f)*(@rin[i]-@c1[i])"},
     {"optocoupler in a subcircuit (LED, F, NPN)",
      ".subckt opto a k c e\nVsense a a1 0\nD1 a1 k dled\n.model dled d is=1e-18 n=1.8 rs=2 cjo=20p\n"
      "F1 0 b Vsense 0.005\nQ1 c b e qpt\n.model qpt npn is=1e-14 bf=500 cjc=10p cje=5p tf=10n\n.ends\n"
