@@ -11,6 +11,7 @@ function(hasel_add_test name)
 endfunction()
 
 hasel_add_test(test_units test_units.c)
+hasel_add_test(test_sandbox sys/test_sandbox.c)
 hasel_add_test(test_geometry fibre/test_geometry.c)
 hasel_add_test(test_capacitance fibre/test_capacitance.c)
 hasel_add_test(test_force_energy fibre/test_force_energy.c)
@@ -18,7 +19,9 @@ hasel_add_test(test_muscle muscle/test_muscle.c)
 hasel_add_test(test_frechet muscle/test_frechet.c)
 hasel_add_test(test_modelfile scene/test_modelfile.c)
 hasel_add_test(test_scene scene/test_scene.c)
+hasel_add_test(test_plot report/test_plot.c)
 hasel_add_test(test_curve analysis/test_curve.c)
+hasel_add_test(test_spice_export analysis/test_spice_export.c)
 hasel_add_test(test_ringdown analysis/test_ringdown.c)
 hasel_add_test(test_severity analysis/test_severity.c)
 set_tests_properties(test_severity PROPERTIES
@@ -34,6 +37,7 @@ set_tests_properties(test_ngspice_bridge PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 hasel_add_test(test_netlist circuit/test_netlist.c)
 hasel_add_test(test_netlist_policy circuit/test_netlist_policy.c)
+hasel_add_test(test_netlist_cards circuit/test_netlist_cards.c)
 hasel_add_test(test_transient solve/test_transient.c)
 hasel_add_test(test_cosim_circuit solve/test_cosim_circuit.c)
 set_tests_properties(test_cosim_circuit PROPERTIES
@@ -46,12 +50,49 @@ set_tests_properties(test_audit_devices PROPERTIES
 if(NGSPICE_EXECUTABLE)
   target_compile_definitions(test_cosim_circuit PRIVATE HASEL_NGSPICE_EXE="${NGSPICE_EXECUTABLE}")
   target_compile_definitions(test_audit_devices PRIVATE HASEL_NGSPICE_EXE="${NGSPICE_EXECUTABLE}")
+  # The exported fibre (curve --format spice) in the ngspice program against the co-simulation.
+  add_test(NAME cli_spice_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_spice_export.sh
+    $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR} ${NGSPICE_EXECUTABLE} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(cli_spice_export PROPERTIES
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 endif()
 
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:haselsim_cli>
   ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 # It runs netlists too: ngspice's own leaks are suppressed as for the bridge tests.
 set_tests_properties(cli_errors PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
+# The netlist policy against what ngspice itself opens and runs (strace; skipped without it).
+hasel_add_test(policy_vs_ngspice circuit/policy_vs_ngspice.c)
+set_tests_properties(policy_vs_ngspice PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
+# The netlist policy's refusals through the command (issue 11's routes), and include folders.
+add_test(NAME cli_netlist_policy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_netlist_policy.sh
+  $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_netlist_policy PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
+
+# The confined children through the CLI: hang classes end, crashes are one line, nothing escapes.
+add_test(NAME cli_confinement COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_confinement.sh
+  $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_confinement PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
+
+# Stored answers of every example (tests/examples/answers/; refresh: build/tests/answers build/haselsim . --refresh).
+# Normal build only: the sanitizer build runs the same code paths through the unit and CLI tests.
+add_executable(answers examples/answers.c)
+target_link_libraries(answers PRIVATE PkgConfig::CJSON m hasel_warnings)
+if(NOT HASEL_SANITIZE)
+  add_test(NAME examples_answers COMMAND answers $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR})
+endif()
+
+add_test(NAME cli_outdir COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_outdir.sh $<TARGET_FILE:haselsim_cli>
+  ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# SPICE conventions of netlist drives through the CLI (.tran, .meas, parameters, refused keys, sweeps).
+add_test(NAME cli_conventions COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_conventions.sh $<TARGET_FILE:haselsim_cli>
+  ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_conventions PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 
 # Fuzz harnesses: replayed on their seeds and saved crashes in every build, fuzzed with HASEL_FUZZ.

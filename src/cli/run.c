@@ -1,9 +1,12 @@
 /* `haselsim run SCENE`: loads a scene and runs its analysis (curve, transient or sweep) into the
  * output folder. Only what the scene's analysis needs runs: a curve never starts an integrator. */
+#include <errno.h>
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cjson/cJSON.h>
@@ -28,18 +31,23 @@
 #include "../report/sweep_report.h"
 #include "../scene/scene.h"
 #include "../solve/cosim.h"
+#include "../units.h"
 #include "cli.h"
+#include "../units.h"
 
 static const char run_usage[] =
     "usage: haselsim run SCENE [--out DIR] [--force] [--json] [--quiet] [--trust-netlist]\n"
+    "                          [--include-dir DIR]...\n"
     "\n"
     "Runs the analysis a scene file asks for (docs/scenes.md) and writes its results into DIR\n"
     "(default: the scene's [output] dir):\n"
     "  curve      curve.csv, summary.json, curve.png\n"
     "  transient  timeseries.csv, summary.json, waveforms.png, energy.png\n"
-    "             with [drive] kind = netlist also circuit.csv, circuit.raw (ngspice raw),\n"
-    "             fibre-<instance>.csv and the electrical audit in summary.json\n"
-    "  sweep      sweep.csv, summary.json, sweep.png (progress on a terminal)\n"
+    "             with [drive] kind = netlist also circuit.csv, circuit.raw (ngspice raw;\n"
+    "             none with [output] raw = off), fibre-<instance>.csv, the electrical audit and\n"
+    "             the netlist's .meas results in summary.json (progress on a terminal)\n"
+    "  sweep      sweep.csv, summary.json, sweep.png (progress on a terminal); with a netlist\n"
+    "             drive over one of its parameters ([sweep] parameter = netlist:NAME)\n"
     "  severity   severity.json, severity.md, stiffness.png (exit 0 whatever the verdicts)\n"
     "  muscle     force_length.csv, fibres.csv, summary.json, force-length.png, spread.png\n"
     "  optimize   best-design.ini, history.csv, population-{initial,final}.csv, summary.json,\n"
@@ -52,13 +60,23 @@ static const char run_usage[] =
     "  --json      print summary.json on stdout\n"
     "  --trust-netlist  run a netlist drive even if it has a .control block or includes files\n"
     "              outside the scene's folder and netlists/ (netlists are code: docs/netlists.md)\n"
+    "  --wall-limit S  wall-clock limit of each simulation, seconds (overrides [solver] wall_limit,\n"
+    "              default 600): a run that would take longer ends with exit 1\n"
+    "  --include-dir DIR  a folder a netlist drive may also include from (repeatable, up to 4;\n"
+    "              added to the scene's [drive] include_path)\n"
     "  -q, --quiet no summary text and no progress bar\n"
     "  -h, --help  this text\n"
-    "Exit status: 0 success, 1 the run failed, 2 bad input.\n";
+    "Exit status: 0 success, 1 the run failed, 2 bad input (also: the output folder is in use);\n"
+    "130, 143, 153 stopped by SIGINT, SIGTERM, SIGXFSZ (unfinished files removed, docs/cli.md).\n";
+
+#define RUN_INCLUDE_DIRS_MAX 4
 
 typedef struct {
     const char *scene, *out;
     int json, quiet, trust_netlist, force;
+    double wall_limit; /* s, 0: the scene's */
+    const char *include_dir[RUN_INCLUDE_DIRS_MAX]; /* --include-dir, each an existing folder */
+    size_t n_include_dir;
 } run_args;
 
 static int parse(int argc, char **argv, run_args *a, int *done)
@@ -66,7 +84,8 @@ static int parse(int argc, char **argv, run_args *a, int *done)
     static const struct option opts[] = {{"out", required_argument, NULL, 'o'}, {"json", no_argument, NULL, 'j'},
                                          {"quiet", no_argument, NULL, 'q'},     {"help", no_argument, NULL, 'h'},
                                          {"trust-netlist", no_argument, NULL, 't'}, {"force", no_argument, NULL, 'f'},
-                                         {NULL, 0, NULL, 0}};
+                                         {"wall-limit", required_argument, NULL, 'w'},
+                                         {"include-dir", required_argument, NULL, 'I'}, {NULL, 0, NULL, 0}};
     *done = 0;
     opterr = 0;
     optind = 1;
@@ -79,6 +98,28 @@ static int parse(int argc, char **argv, run_args *a, int *done)
         case 'q': a->quiet = 1; break;
         case 't': a->trust_netlist = 1; break;
         case 'f': a->force = 1; break;
+        case 'w': {
+            hasel_error e = {0};
+            if (hasel_units_parse_range(optarg, "--wall-limit", 1e-3, 0, 1e7, &a->wall_limit, &e) != HASEL_OK) {
+                fprintf(stderr, "haselsim: run: %s\n", e.message);
+                return HASEL_EXIT_USAGE;
+            }
+            break;
+        }
+        case 'I': {
+            struct stat st;
+            if (a->n_include_dir == RUN_INCLUDE_DIRS_MAX) {
+                fprintf(stderr, "haselsim: run: --include-dir: more than %d folders\n", RUN_INCLUDE_DIRS_MAX);
+                return HASEL_EXIT_USAGE;
+            }
+            const int found = stat(optarg, &st) == 0;
+            if (!found || !S_ISDIR(st.st_mode)) {
+                fprintf(stderr, "haselsim: run: --include-dir %s: %s\n", optarg, found ? "not a folder" : strerror(errno));
+                return HASEL_EXIT_USAGE;
+            }
+            a->include_dir[a->n_include_dir++] = optarg;
+            break;
+        }
         case ':': fprintf(stderr, "haselsim: run: option '%s' needs a value\n", argv[optind - 1]); return HASEL_EXIT_USAGE;
         default: fprintf(stderr, "haselsim: run: unknown option '%s' (try 'haselsim run --help')\n", argv[optind - 1]);
             return HASEL_EXIT_USAGE;
@@ -188,7 +229,7 @@ static int run_transient(const hasel_scene *sc, hasel_outdir *dir, const run_arg
     if (s != HASEL_OK) return s;
     hasel_transient_result *r = hasel_transient_alloc();
     if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-    const hasel_transient_options o = {sc->rtol, sc->atol, sc->max_step, sc->t_end, 2001};
+    const hasel_transient_options o = {sc->rtol, sc->atol, sc->max_step, sc->t_end, 2001, sc->wall_limit};
     s = hasel_transient_run(&m, &o, r, err);
     char path[HASEL_PATH_MAX];
     if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE) {
@@ -210,44 +251,92 @@ static int run_transient(const hasel_scene *sc, hasel_outdir *dir, const run_arg
     return s;
 }
 
-/* Netlists are code (circuit/netlist_policy.h): without --trust-netlist, only the scene's folder
- * and the shipped netlists/ (in the source tree and where installed) may be included. */
-/* The allowed folders, NULL-terminated, into roots (scene_dir holds the first). */
-static void netlist_roots(const hasel_scene *sc, char *scene_dir, size_t size, const char *roots[4])
-{
-    hasel_ini_dirname(sc->path, scene_dir, size);
-    roots[0] = scene_dir;
-    roots[1] = HASEL_NETLISTS_DIR;
-    roots[2] = HASEL_INSTALLED_NETLISTS_DIR;
-    roots[3] = NULL;
-}
+/* Netlists are code (circuit/netlist_policy.h): without --trust-netlist, only the scene's folder,
+ * its [drive] include_path, the --include-dir folders and the shipped netlists/ (in the source
+ * tree and where installed) may be included. The same list goes to the co-simulation as its
+ * policy_roots (what its confinement allows to be read). */
+#define NETLIST_ROOTS_MAX (3 + HASEL_SCENE_INCLUDE_MAX + RUN_INCLUDE_DIRS_MAX + 1)
 
-static int check_netlist(const hasel_scene *sc, hasel_error *err)
+/* The allowed folders, NULL-terminated, into roots (scene_dir holds the first). */
+static void netlist_roots(const hasel_scene *sc, const run_args *a, char *scene_dir, size_t size,
+                          const char *roots[NETLIST_ROOTS_MAX])
 {
-    char scene_dir[HASEL_PATH_MAX];
-    const char *roots[4];
-    netlist_roots(sc, scene_dir, sizeof scene_dir, roots);
-    return hasel_netlist_policy_check_file(sc->netlist, roots, err);
+    size_t n = 0;
+    hasel_ini_dirname(sc->path, scene_dir, size);
+    roots[n++] = scene_dir;
+    roots[n++] = HASEL_NETLISTS_DIR;
+    roots[n++] = HASEL_INSTALLED_NETLISTS_DIR;
+    for (size_t i = 0; i < sc->include_path_count; ++i) roots[n++] = sc->include_path[i];
+    for (size_t i = 0; i < a->n_include_dir; ++i) roots[n++] = a->include_dir[i];
+    roots[n] = NULL;
 }
 
 /* A netlist drive: the circuit in ngspice, each fibre's mechanics in lock-step (solve/cosim.c). */
 static int circuit_csv(FILE *fp, const void *a, const void *b, hasel_error *err)
 {
-    (void)b;
-    return hasel_report_cosim_csv(fp, a, err);
+    return hasel_report_cosim_csv(fp, a, *(const double *)b, err);
+}
+
+/* A fibre's samples at least interval apart (the first and the last always), for its CSV: the
+ * rows are solved points, not interpolated ones. thin->samples is malloc'ed (NULL: r itself). */
+static int thin_samples(const hasel_transient_result *r, double interval, hasel_transient_result *thin, hasel_error *err)
+{
+    *thin = *r;
+    thin->samples = NULL;
+    if (!(interval > 0.0) || r->n < 3) return HASEL_OK;
+    thin->samples = malloc(r->n * sizeof *thin->samples);
+    if (thin->samples == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    size_t n = 0;
+    double next = -HUGE_VAL;
+    for (size_t k = 0; k < r->n; ++k)
+        if (r->samples[k].time >= next || k + 1 == r->n) {
+            thin->samples[n++] = r->samples[k];
+            next = r->samples[k].time + interval;
+        }
+    thin->n = n;
+    return HASEL_OK;
+}
+
+/* The CLI's display of a long co-simulation: simulated time over the run's end on one line. */
+static void cosim_progress(void *user, double t, double t_end, int done)
+{
+    (void)user;
+    if (done) {
+        fputs("\r\033[K", stderr);
+    } else {
+        double ts;
+        const char *p = hasel_units_prefix(t_end, &ts);
+        fprintf(stderr, "\r  circuit %.4g / %.4g %ss (%3.0f %%)", ts * t, ts * t_end, p, t_end > 0.0 ? 100 * t / t_end : 0.0);
+    }
+    fflush(stderr);
+}
+
+/* Every .meas that gave no value: one warning line each (summary.json has null). */
+static void measurement_warnings(const hasel_scene *sc, const hasel_cosim_result *r)
+{
+    for (size_t k = 0; k < r->nmeasurements; ++k)
+        if (!r->measurements[k].ok)
+            fprintf(stderr, "haselsim: warning: %s: .meas %s gave no value (ngspice could not measure it in this run, "
+                            "or it measures another analysis than tran); null in summary.json\n",
+                    sc->netlist, r->measurements[k].name);
 }
 
 static int cosim_outputs(const hasel_scene *sc, hasel_outdir *dir, const hasel_cosim_result *r, int per_fibre,
                          hasel_error *err)
 {
     char path[HASEL_PATH_MAX];
-    const csv_job circuit = {circuit_csv, r, NULL};
+    const csv_job circuit = {circuit_csv, r, &sc->csv_interval};
     int s = write_csv(dir, "circuit.csv", &circuit, err);
     for (size_t i = 0; s == HASEL_OK && per_fibre && i < r->nfibres; ++i) {
-        char name[64];
-        snprintf(name, sizeof name, "fibre-%s.csv", r->fibre_name[i]);
-        const csv_job job = {timeseries_csv, r->fibre[i], NULL};
-        s = write_csv(dir, name, &job, err);
+        char name[HASEL_OUTDIR_NAME_MAX];
+        const int n = snprintf(name, sizeof name, "fibre-%s.csv", r->fibre_name[i]);
+        if (n < 0 || (size_t)n >= sizeof name)
+            return hasel_error_set(err, HASEL_EINVAL, "fibre instance '%s': name too long for a file name", r->fibre_name[i]);
+        hasel_transient_result thin;
+        s = thin_samples(r->fibre[i], sc->csv_interval, &thin, err);
+        const csv_job job = {timeseries_csv, thin.samples != NULL ? &thin : r->fibre[i], NULL};
+        if (s == HASEL_OK) s = write_csv(dir, name, &job, err);
+        free(thin.samples);
     }
     if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE) {
         char title[160];
@@ -268,18 +357,14 @@ static int run_cosim(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
     hasel_cosim_result *r = hasel_cosim_alloc();
     if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     char raw[HASEL_PATH_MAX];
-    s = join(raw, sizeof raw, dir, "circuit.raw", NULL, err);
+    if (sc->raw) s = join(raw, sizeof raw, dir, "circuit.raw", NULL, err);
     hasel_cosim_options o;
     hasel_cosim_options_from_scene(&o, sc);
-    o.raw_path = raw;
-    o.trust_netlist = a->trust_netlist;
-    /* Checked again on the very netlist object that runs (the check before the output folder was
-     * opened read the file once already). */
-    char scene_dir[HASEL_PATH_MAX];
-    const char *roots[4];
-    netlist_roots(sc, scene_dir, sizeof scene_dir, roots);
-    o.policy_roots = roots;
+    o.raw_path = sc->raw ? raw : NULL;
+    /* The policy is checked again on the very netlist object that runs, against the scene's
+     * netlist_roots (the check before the output folder was opened read the file once already). */
     if (s == HASEL_OK) s = hasel_cosim_run(&m, sc->netlist, &o, r, err);
+    if (s == HASEL_OK) measurement_warnings(sc, r);
     if (s == HASEL_OK) s = cosim_outputs(sc, dir, r, 1, err);
     if (s == HASEL_OK) {
         cJSON *root = cJSON_CreateObject();
@@ -307,7 +392,14 @@ static int run_sweep(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
     hasel_sweep_result *r = malloc(sizeof *r);
     if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     const int show = !a->quiet && isatty(STDERR_FILENO);
-    int s = hasel_sweep_run(sc, r, show ? progress_bar : NULL, NULL, err);
+    int s;
+    if (sc->sweep_parameter == HASEL_SWEEP_NETLIST) {
+        hasel_cosim_options base;
+        hasel_cosim_options_from_scene(&base, sc); /* the scene's allowed folders and trust */
+        s = hasel_sweep_netlist_run(sc, &base, r, show ? progress_bar : NULL, NULL, err);
+    } else {
+        s = hasel_sweep_run(sc, r, show ? progress_bar : NULL, NULL, err);
+    }
     char path[HASEL_PATH_MAX];
     if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE && (s = join(path, sizeof path, dir, "sweep", plot_ext(sc), err)) == HASEL_OK) {
         hasel_muscle mu = hasel_muscle_default();
@@ -327,7 +419,12 @@ static int run_sweep(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
         printf("scene %s: sweep of %zu values written to %s/sweep.csv\n", sc->name, r->n, dir->dir);
         for (size_t i = 0; i < r->n; ++i) {
             const hasel_sweep_point *p = &r->points[i];
-            if (sc->sweep_record == HASEL_RECORD_ACCURACY)
+            if (sc->sweep_parameter == HASEL_SWEEP_NETLIST)
+                printf("  %s = %-10.4g stroke %.3f %%, supply %.4g mJ, driver losses %.4g mJ, fibre losses %.4g mJ, "
+                       "margins film %.3g liquid %.3g air %.3g, charge time %.4g ms\n",
+                       sc->sweep_netlist_param, p->value, 100 * p->stroke, 1e3 * p->supply_J, 1e3 * p->driver_losses_J,
+                       1e3 * p->fibre_losses_J, p->margin_film, p->margin_liquid, p->margin_air, 1e3 * p->charge_time);
+            else if (sc->sweep_record == HASEL_RECORD_ACCURACY)
                 printf("  %10.4g: strain error %.3g, force error %.3g (relative L2 against rtol 1e-11), %ld steps, %.4g s\n",
                        p->value, p->error_l2, p->error_force, p->steps, p->wall_s);
             else if (sc->sweep_record == HASEL_RECORD_RINGDOWN)
@@ -460,7 +557,7 @@ static int run_optimize(const hasel_scene *sc, hasel_outdir *dir, const run_args
     const int root = hasel_mpi_rank() == 0, show = root && !a->quiet && isatty(STDERR_FILENO);
     int s = hasel_optimize_run(sc, r, show ? progress_bar : NULL, "generation", err);
     if (s == HASEL_OK && root && (s = list_optimize_files(dir, sc, err)) == HASEL_OK)
-        s = hasel_report_optimize_write(dir->dir, sc->plots == HASEL_PLOTS_NONE ? NULL : plot_ext(sc), sc, r, err);
+        s = hasel_report_optimize_write(dir->stage, sc->plots == HASEL_PLOTS_NONE ? NULL : plot_ext(sc), sc, r, err);
     if (s == HASEL_OK && root) {
         cJSON *root_json = cJSON_CreateObject();
         hasel_report_optimize_json_fill(root_json, sc, r);
@@ -474,14 +571,20 @@ static int run_optimize(const hasel_scene *sc, hasel_outdir *dir, const run_args
         char sub[HASEL_PATH_MAX];
         hasel_scene *best = malloc(sizeof *best);
         hasel_outdir *subdir = malloc(sizeof *subdir);
-        const run_args quiet = {a->scene, NULL, 0, 1, a->trust_netlist, 0};
-        s = best && subdir ? join(sub, sizeof sub, dir, "best-circuit", NULL, err)
+        run_args quiet = *a; /* the same netlist flags and include folders, no output of its own */
+        quiet.out = NULL;
+        quiet.json = 0;
+        quiet.quiet = 1;
+        quiet.force = 0;
+        s = best && subdir ? hasel_outdir_subdir(dir, "best-circuit", sub, sizeof sub, err)
                            : hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-        if (s == HASEL_OK) s = hasel_outdir_open(subdir, sub, 0, err);
-        if (s == HASEL_OK && (s = hasel_circuit_scene(sc, &r->best_fibre, best, err)) == HASEL_OK) {
-            s = run_cosim(best, subdir, &quiet, err);
-            hasel_circuit_scene_done(sc, best);
-            if (s != HASEL_OK) hasel_outdir_discard(subdir);
+        if (s == HASEL_OK && (s = hasel_outdir_open(subdir, sub, 0, err)) == HASEL_OK) {
+            if ((s = hasel_circuit_scene(sc, &r->best_fibre, best, err)) == HASEL_OK) {
+                s = run_cosim(best, subdir, &quiet, err);
+                hasel_circuit_scene_done(sc, best);
+            }
+            if (s == HASEL_OK) s = hasel_outdir_commit(subdir, err);
+            hasel_outdir_discard(subdir); /* after a failure; nothing after the commit */
         }
         free(subdir);
         free(best);
@@ -507,6 +610,7 @@ int hasel_cli_run(int argc, char **argv)
         return hasel_cli_fail(&err);
     }
     int s = hasel_scene_load(a.scene, sc, &err);
+    if (s == HASEL_OK && a.wall_limit > 0.0) sc->wall_limit = a.wall_limit;
     /* Input first, so that bad input (a design the model refuses, a refused netlist) leaves the
      * output folder as it was: the same checks the run makes, before the folder is touched. */
     if (s == HASEL_OK && sc->analysis == HASEL_ANALYSIS_CURVE) {
@@ -518,7 +622,25 @@ int hasel_cli_run(int argc, char **argv)
         hasel_model m;
         s = hasel_model_assemble(&m, sc, &err);
     }
-    if (s == HASEL_OK && sc->drive_kind == HASEL_DRIVE_NETLIST && !a.trust_netlist) s = check_netlist(sc, &err);
+    if (s == HASEL_OK && a.n_include_dir > 0 && sc->drive_kind != HASEL_DRIVE_NETLIST)
+        s = hasel_error_set(&err, HASEL_EINVAL, "--include-dir %s: the scene %s has no netlist drive to include into",
+                            a.include_dir[0], a.scene);
+    /* One list of allowed folders for the whole run: every co-simulation of the scene takes it
+     * (and --trust-netlist) from the scene. */
+    char scene_dir[HASEL_PATH_MAX];
+    const char *roots[NETLIST_ROOTS_MAX];
+    if (s == HASEL_OK) {
+        netlist_roots(sc, &a, scene_dir, sizeof scene_dir, roots);
+        sc->netlist_roots = roots;
+        sc->trust_netlist = a.trust_netlist;
+        /* The terminal decides; the co-simulations only call back (in their child processes). A
+         * sweep or an optimisation shows its own progress over many short runs instead. */
+        if (!a.quiet && !a.json && isatty(STDERR_FILENO) && sc->analysis != HASEL_ANALYSIS_SWEEP &&
+            sc->analysis != HASEL_ANALYSIS_OPTIMIZE)
+            sc->cosim_progress = cosim_progress;
+    }
+    if (s == HASEL_OK && sc->drive_kind == HASEL_DRIVE_NETLIST && !a.trust_netlist)
+        s = hasel_netlist_policy_check_file(sc->netlist, roots, &err);
     hasel_outdir *dir = malloc(sizeof *dir);
     if (s == HASEL_OK && dir == NULL) s = hasel_error_set(&err, HASEL_ENOMEM, "out of memory");
     /* Only rank 0 writes (an optimisation runs on every rank; the other analyses on rank 0 alone). */
@@ -539,7 +661,16 @@ int hasel_cli_run(int argc, char **argv)
         default: s = run_sweep(sc, dir, &a, &err); break;
         }
     }
-    if (opened && s != HASEL_OK && !keep) hasel_outdir_discard(dir); /* no partial set of results */
+    /* The new set goes into place whole, or the previous one stays (report/outdir.h). */
+    if (opened && (s == HASEL_OK || keep)) {
+        hasel_error cerr = {0};
+        const int c = hasel_outdir_commit(dir, &cerr);
+        if (c != HASEL_OK && s == HASEL_OK) {
+            s = c;
+            err = cerr;
+        }
+    }
+    if (opened) hasel_outdir_discard(dir);
     free(dir);
     free(sc);
     if (s != HASEL_OK && hasel_mpi_rank() != 0) return hasel_status_is_input_error(err.status) ? HASEL_EXIT_USAGE : HASEL_EXIT_FAILURE;

@@ -5,11 +5,15 @@
 #include "../circuit/netlist.h"
 #include "../solve/cosim.h"
 
+#include <ctype.h>
+#include <errno.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
 
 #define SCENE_KEYS_MAX 128
 #define CAPACITANCE_NAMES_MAX 16
@@ -33,10 +37,12 @@ typedef struct scene_file {
     int capacitance;
     double from, to;
     int points;
+    char sweep_parameter[80]; /* [sweep] parameter as written: a name of parameter_names or netlist:NAME */
     hasel_ini_key keys[SCENE_KEYS_MAX]; /* scene_keys, then the [optimize] keys */
     size_t nkeys;
     unsigned seen[SCENE_KEYS_MAX]; /* line of each key given, 0 if absent */
     const char *capacitance_names[CAPACITANCE_NAMES_MAX + 1];
+    char include_path[256]; /* [drive] include_path as written */
 } scene_file;
 
 static const char *const analysis_names[] = {"curve", "transient", "sweep", "severity", "muscle", "optimize", NULL};
@@ -82,6 +88,7 @@ static const hasel_ini_key scene_keys[] = {
     NUM("drive", "series_resistance", s.series_resistance, 0.0, 0, R_MAX, 0),
     TEXT("drive", "netlist", HASEL_INI_PATH, s.netlist),
     TEXT("drive", "parameters", HASEL_INI_STRING, s.netlist_params),
+    TEXT("drive", "include_path", HASEL_INI_STRING, include_path),
 
     NUM("load", "force", s.load_force, 0.0, 0, FORCE_MAX, 0),
     NUM("load", "mass", s.load_mass, 0.0, 0, MASS_MAX, 0),
@@ -102,7 +109,7 @@ static const hasel_ini_key scene_keys[] = {
     NUM("effects", "leakage_resistance", s.leakage_resistance, 1.0, 0, R_MAX, 0),
     NUM("effects", "breakdown_threshold", s.breakdown_threshold, 0.0, 1, 1e3, 0),
 
-    CHOICE("sweep", "parameter", s.sweep_parameter, parameter_names),
+    TEXT("sweep", "parameter", HASEL_INI_STRING, sweep_parameter),
     {FIELD("sweep", "values", HASEL_INI_LIST, s.sweep_values), .size = sizeof(((hasel_scene *)0)->sweep_values),
      .count_offset = offsetof(scene_file, s.sweep_count), .lo = 0.0, .hi = HUGE_VAL},
     NONNEG("sweep", "from", from),
@@ -132,9 +139,14 @@ static const hasel_ini_key scene_keys[] = {
     NUM("solver", "voltage_step", s.voltage_step, 0.0, 0, 1e6, 0),
     TEXT("solver", "spice_options", HASEL_INI_STRING, s.spice_options),
     NUM("solver", "t_end", s.t_end, 1e-9, 0, 1e6, 0),
+    NUM("solver", "wall_limit", s.wall_limit, 1e-3, 0, 1e7, 0),
+    NUM("solver", "memory_limit", s.memory_limit, 1e7, 0, 1e13, 0),
+    NUM("solver", "node_limit", s.node_limit, 1.0, 0, 1e12, 0),
 
     TEXT("output", "dir", HASEL_INI_PATH, s.output_dir),
     CHOICE("output", "plots", s.plots, plots_names),
+    SWITCH("output", "raw", s.raw),
+    NUM("output", "csv_interval", s.csv_interval, 0.0, 0, 1e6, 0),
 };
 #define NKEYS (sizeof scene_keys / sizeof scene_keys[0])
 _Static_assert(NKEYS <= SCENE_KEYS_MAX, "raise SCENE_KEYS_MAX");
@@ -246,10 +258,31 @@ void hasel_scene_defaults(hasel_scene *s)
     s->atol = 1e-9;
     s->max_step = 0.0;
     s->coupling_tol = 1e-3;
+    s->wall_limit = 600.0;
+    s->memory_limit = 4e9;
+    s->node_limit = 1e6;
     s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
     snprintf(s->output_dir, sizeof s->output_dir, "out/%s", s->name);
     s->plots = HASEL_PLOTS_PNG;
+    s->raw = 1;
     hasel_optimize_config_defaults(&s->optimize);
+}
+
+int hasel_scene_name_check(const char *name, hasel_error *err)
+{
+    const size_t n = strlen(name);
+    if (n == 0) return hasel_error_set(err, HASEL_EINVAL, "is empty");
+    if (n > HASEL_SCENE_NAME_MAX)
+        return hasel_error_set(err, HASEL_EINVAL, "'%.20s...' is longer than %d bytes", name, HASEL_SCENE_NAME_MAX);
+    /* It becomes a folder name (out/<name>) and a title: one plain name, nothing a path or a
+     * terminal would read as more. */
+    if (name[0] == '.' || strchr(name, '/') != NULL || strstr(name, "..") != NULL)
+        return hasel_error_set(err, HASEL_EINVAL, "'%s' is not a plain name (no '/', no '..', no leading '.')", name);
+    const size_t bad = hasel_utf8_first_unprintable(name, n);
+    if (bad < n)
+        return hasel_error_set(err, HASEL_EINVAL, "has a byte 0x%02x that is not printable UTF-8 at byte %zu",
+                               (unsigned char)name[bad], bad + 1);
+    return HASEL_OK;
 }
 
 /* The file name without its folder and a trailing ".ini". */
@@ -319,6 +352,39 @@ static int build_design(scene_file *f, const char *path, hasel_error *err)
     return s;
 }
 
+/* Keys of one drive kind have no effect with the other: refused, saying where the value belongs. */
+static int drive_keys_used(const scene_file *f, const char *path, hasel_error *err)
+{
+    const hasel_scene *s = &f->s;
+    const int netlist = s->drive_kind == HASEL_DRIVE_NETLIST;
+    static const struct {
+        const char *section, *name;
+        int netlist;  /* the key belongs to this drive: 1 netlist, 0 ideal */
+        int analyses; /* bit per enum hasel_analysis where the key is used with the OTHER drive too */
+        const char *instead;
+    } keys[] = {
+        {"drive", "ramp", 0, 1 << HASEL_ANALYSIS_SEVERITY, "the netlist's sources set the timing (a PWL or PULSE source)"},
+        {"drive", "hold", 0, 1 << HASEL_ANALYSIS_SEVERITY, "the netlist's sources set the timing (a PWL or PULSE source)"},
+        {"drive", "fall", 0, 0, "the netlist's sources set the timing (a PWL or PULSE source)"},
+        {"drive", "voltage", 0, ~((1 << HASEL_ANALYSIS_TRANSIENT) | (1 << HASEL_ANALYSIS_SWEEP)),
+         "the netlist's sources set the voltage (or a .param of the netlist: [drive] parameters)"},
+        {"fibre", "stray_capacitance", 0, 0,
+         "put a capacitor across the fibre's nodes in the netlist (C_stray fp 0 1p)"},
+        {"solver", "coupling_tol", 1, 0, "the ideal drive has no circuit to couple"},
+        {"solver", "voltage_step", 1, 0, "the ideal drive has no circuit steps"},
+        {"output", "raw", 1, 0, "the ideal drive has no circuit waveforms"},
+        {"output", "csv_interval", 1, 0, "the ideal drive writes timeseries.csv on its fixed grid"},
+    };
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; ++i) {
+        if (keys[i].netlist == netlist || !given(f, keys[i].section, keys[i].name)) continue;
+        if (keys[i].analyses & (1 << s->analysis)) continue;
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [%s] %s has no effect with [drive] kind = %s: %s",
+                               at(f, path, keys[i].section, keys[i].name, NULL, NULL).text, keys[i].section,
+                               keys[i].name, netlist ? "netlist" : "ideal", keys[i].instead);
+    }
+    return HASEL_OK;
+}
+
 static int check_drive(const scene_file *f, const char *path, hasel_error *err)
 {
     const hasel_scene *s = &f->s;
@@ -328,25 +394,47 @@ static int check_drive(const scene_file *f, const char *path, hasel_error *err)
     if (s->drive_kind == HASEL_DRIVE_NETLIST && !given(f, "drive", "netlist"))
         return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] kind = netlist needs [drive] netlist",
                                at(f, path, "drive", "kind", NULL, NULL).text);
-    if (s->drive_kind == HASEL_DRIVE_NETLIST && s->analysis == HASEL_ANALYSIS_SWEEP)
+    if (s->drive_kind == HASEL_DRIVE_NETLIST && s->analysis == HASEL_ANALYSIS_SWEEP &&
+        s->sweep_parameter != HASEL_SWEEP_NETLIST)
         return hasel_error_set(err, HASEL_EINVAL,
-                               "%s: [drive] kind = netlist runs as analysis = transient (sweeps over a netlist: not yet)",
-                               at(f, path, "drive", "kind", NULL, NULL).text);
+                               "%s: [sweep] parameter = %s with [drive] kind = netlist: a netlist drive sweeps its own "
+                               "parameters (parameter = netlist:NAME, a .param of the netlist)",
+                               at(f, path, "sweep", "parameter", "drive", "kind").text, f->sweep_parameter);
+    if (s->drive_kind != HASEL_DRIVE_NETLIST && s->analysis == HASEL_ANALYSIS_SWEEP &&
+        s->sweep_parameter == HASEL_SWEEP_NETLIST)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [sweep] parameter = %s needs [drive] kind = netlist",
+                               at(f, path, "sweep", "parameter", NULL, NULL).text, f->sweep_parameter);
+    int st = drive_keys_used(f, path, err);
+    if (st != HASEL_OK) return st;
+    if (given(f, "output", "raw") && s->analysis != HASEL_ANALYSIS_TRANSIENT)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [output] raw has no effect with analysis = %s (only a transient "
+                               "writes circuit.raw)",
+                               at(f, path, "output", "raw", NULL, NULL).text, analysis_names[s->analysis]);
+    if (given(f, "output", "csv_interval") && s->analysis != HASEL_ANALYSIS_TRANSIENT && s->analysis != HASEL_ANALYSIS_MUSCLE)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [output] csv_interval has no effect with analysis = %s (it thins "
+                               "circuit.csv and fibre-*.csv of a transient or a muscle)",
+                               at(f, path, "output", "csv_interval", NULL, NULL).text, analysis_names[s->analysis]);
     if (given(f, "drive", "parameters")) {
         if (s->drive_kind != HASEL_DRIVE_NETLIST)
             return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] parameters is for kind = netlist",
                                    at(f, path, "drive", "parameters", NULL, NULL).text);
-        int st = hasel_netlist_params_check(s->netlist_params, err);
+        st = hasel_netlist_params_check(s->netlist_params, err);
         if (st != HASEL_OK) {
             hasel_error_prefix(err, "%s: [drive] parameters", at(f, path, "drive", "parameters", NULL, NULL).text);
             return st;
         }
     }
+    static const char *const child_keys[] = {"memory_limit", "node_limit"};
+    for (size_t k = 0; k < sizeof child_keys / sizeof child_keys[0]; ++k)
+        if (given(f, "solver", child_keys[k]) && s->drive_kind != HASEL_DRIVE_NETLIST)
+            return hasel_error_set(err, HASEL_EINVAL,
+                                   "%s: [solver] %s bounds the confined ngspice child: it is for [drive] kind = netlist",
+                                   at(f, path, "solver", child_keys[k], NULL, NULL).text, child_keys[k]);
     if (given(f, "solver", "spice_options")) {
         if (s->drive_kind != HASEL_DRIVE_NETLIST)
             return hasel_error_set(err, HASEL_EINVAL, "%s: [solver] spice_options is for [drive] kind = netlist",
                                    at(f, path, "solver", "spice_options", NULL, NULL).text);
-        int st = hasel_cosim_spice_options_check(s->spice_options, err);
+        st = hasel_cosim_spice_options_check(s->spice_options, err);
         if (st != HASEL_OK) {
             hasel_error_prefix(err, "%s: [solver] spice_options", at(f, path, "solver", "spice_options", NULL, NULL).text);
             return st;
@@ -356,6 +444,45 @@ static int check_drive(const scene_file *f, const char *path, hasel_error *err)
         return hasel_error_set(err, HASEL_EINVAL,
                                "%s: [drive] series_resistance is for kind = ideal; with a netlist put it in the circuit",
                                at(f, path, "drive", "series_resistance", NULL, NULL).text);
+    return HASEL_OK;
+}
+
+/* [drive] include_path: each folder, relative to the scene file, must exist (the netlist policy
+ * allows includes from it as from the netlist's own folder). */
+static int resolve_include_path(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    s->include_path_count = 0;
+    if (!given(f, "drive", "include_path")) return HASEL_OK;
+    const char *where = at(f, path, "drive", "include_path", NULL, NULL).text;
+    if (s->drive_kind != HASEL_DRIVE_NETLIST)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] include_path is for kind = netlist", where);
+    char dir[HASEL_PATH_MAX];
+    hasel_ini_dirname(path, dir, sizeof dir);
+    for (const char *p = f->include_path; *p != '\0';) {
+        size_t n = strcspn(p, ",");
+        const char *a = p, *b = p + n;
+        while (a < b && isspace((unsigned char)*a)) ++a;
+        while (b > a && isspace((unsigned char)b[-1])) --b;
+        p += n + (p[n] == ',');
+        if (a == b) return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] include_path: an empty folder name", where);
+        if (s->include_path_count == HASEL_SCENE_INCLUDE_MAX)
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] include_path: more than %d folders", where,
+                                   HASEL_SCENE_INCLUDE_MAX);
+        char name[HASEL_PATH_MAX];
+        snprintf(name, sizeof name, "%.*s", (int)(b - a), a);
+        char *out = s->include_path[s->include_path_count];
+        if (hasel_ini_resolve(dir, name, out, HASEL_PATH_MAX, err) != HASEL_OK) {
+            hasel_error_prefix(err, "%s: [drive] include_path", where);
+            return HASEL_EINVAL;
+        }
+        struct stat st;
+        if (stat(out, &st) != 0)
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] include_path: '%s': %s", where, name, strerror(errno));
+        if (!S_ISDIR(st.st_mode))
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] include_path: '%s' is not a folder", where, name);
+        s->include_path_count++;
+    }
     return HASEL_OK;
 }
 
@@ -451,6 +578,23 @@ static int check_sweep(scene_file *f, const char *path, hasel_error *err)
             return hasel_error_set(err, HASEL_ERANGE, "%s: [sweep] value %zu = %g: parameter = voltage needs values <= 1e+06",
                                    at(f, path, "sweep", "values", "sweep", "from").text, k + 1, x);
     }
+    if (s->sweep_parameter == HASEL_SWEEP_NETLIST) {
+        static const char *const fixed[] = {"record", "reference_strain"};
+        for (size_t i = 0; i < 2; ++i)
+            if (given(f, "sweep", fixed[i]))
+                return hasel_error_set(err, HASEL_EINVAL,
+                                       "%s: [sweep] %s has no effect with parameter = netlist:%s (a netlist sweep records "
+                                       "stroke, energies, margins and charge time for every value)",
+                                       at(f, path, "sweep", fixed[i], NULL, NULL).text, fixed[i], s->sweep_netlist_param);
+        /* The same name in [drive] parameters would be overridden twice. */
+        const size_t len = strlen(s->sweep_netlist_param);
+        for (const char *q = s->netlist_params; *q != '\0'; ++q)
+            if ((q == s->netlist_params || isspace((unsigned char)q[-1])) && strncasecmp(q, s->sweep_netlist_param, len) == 0 &&
+                q[len] == '=')
+                return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] parameters sets %s, which [sweep] parameter sweeps",
+                                       at(f, path, "drive", "parameters", NULL, NULL).text, s->sweep_netlist_param);
+        return HASEL_OK;
+    }
     const int knob = s->sweep_parameter == HASEL_SWEEP_RTOL || s->sweep_parameter == HASEL_SWEEP_MAX_STEP;
     if (s->sweep_record == HASEL_RECORD_ACCURACY && !knob)
         return hasel_error_set(err, HASEL_EINVAL, "%s: [sweep] record = accuracy needs parameter = rtol or max_step",
@@ -487,6 +631,92 @@ static int check_analysis_sections(scene_file *f, const char *path, hasel_error 
     return st;
 }
 
+/* [sweep] parameter: one of parameter_names, or netlist:NAME for a .param of the driver netlist. */
+static int sweep_parameter(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    if (!given(f, "sweep", "parameter")) return HASEL_OK;
+    const char *v = f->sweep_parameter;
+    for (int i = 0; parameter_names[i] != NULL; ++i)
+        if (strcmp(v, parameter_names[i]) == 0) {
+            s->sweep_parameter = i;
+            return HASEL_OK;
+        }
+    if (strncmp(v, "netlist:", 8) == 0) {
+        const char *name = v + 8;
+        int ok = (isalpha((unsigned char)name[0]) || name[0] == '_') && strlen(name) < sizeof s->sweep_netlist_param;
+        for (const char *c = name; ok && *c; ++c) ok = isalnum((unsigned char)*c) || *c == '_';
+        if (!ok)
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [sweep] parameter = '%s': NAME in netlist:NAME is a .param name "
+                                   "(letters, digits and _, starting with a letter)",
+                                   at(f, path, "sweep", "parameter", NULL, NULL).text, v);
+        s->sweep_parameter = HASEL_SWEEP_NETLIST;
+        snprintf(s->sweep_netlist_param, sizeof s->sweep_netlist_param, "%s", name);
+        return HASEL_OK;
+    }
+    char list[160] = "";
+    for (int i = 0; parameter_names[i] != NULL; ++i)
+        snprintf(list + strlen(list), sizeof list - strlen(list), "%s, ", parameter_names[i]);
+    return hasel_error_set(err, HASEL_EINVAL, "%s: [sweep] parameter = '%s': must be one of %snetlist:NAME",
+                           at(f, path, "sweep", "parameter", NULL, NULL).text, v, list);
+}
+
+/* A netlist drive's length and step cap come from its `.tran tstep tstop [tstart [tmax]]` unless the
+ * scene gives [solver] t_end / max_step (SPICE's convention: the analysis card sets the run). */
+static int netlist_timing(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    const int t_end = given(f, "solver", "t_end") != 0, max_step = given(f, "solver", "max_step") != 0;
+    if (s->drive_kind != HASEL_DRIVE_NETLIST || (t_end && max_step)) return HASEL_OK;
+    struct stat st;
+    if (stat(s->netlist, &st) == 0 && !S_ISREG(st.st_mode))
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] netlist = '%s': not a regular file",
+                               at(f, path, "drive", "netlist", NULL, NULL).text, s->netlist);
+    hasel_netlist *nl = NULL;
+    hasel_netlist_tran tr;
+    int rc = hasel_netlist_read(s->netlist, &nl, err);
+    if (rc == HASEL_OK) rc = hasel_netlist_tran_find(nl, &tr, err);
+    hasel_netlist_free(nl);
+    /* With t_end given only a tmax is looked for: a netlist that cannot be read is the run's error. */
+    if (rc == HASEL_ENOENT && t_end) {
+        hasel_error_clear(err);
+        return HASEL_OK;
+    }
+    if (rc != HASEL_OK) {
+        hasel_error_prefix(err, "%s: [drive] netlist", at(f, path, "drive", "netlist", NULL, NULL).text);
+        return rc;
+    }
+    if (!t_end && !tr.present)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [drive] netlist %s has no .tran: give [solver] t_end (or a `.tran tstep tstop` card)",
+                               at(f, path, "drive", "netlist", NULL, NULL).text, s->netlist);
+    if (!t_end) s->t_end = tr.tstop;
+    if (!max_step && tr.present && tr.has_tmax) s->max_step = tr.tmax;
+    return HASEL_OK;
+}
+
+/* [drive] parameters must name .param cards the netlist has, within their *@range: checked here
+ * too, so that the message names the scene's line (the run checks the netlist it runs again). */
+static int netlist_params_known(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    if (s->drive_kind != HASEL_DRIVE_NETLIST || !given(f, "drive", "parameters")) return HASEL_OK;
+    hasel_netlist *nl = NULL;
+    char **lines = NULL;
+    size_t n = 0;
+    int rc = hasel_netlist_read(s->netlist, &nl, err);
+    if (rc == HASEL_ENOENT) { /* the missing netlist is the run's error */
+        hasel_error_clear(err);
+        return HASEL_OK;
+    }
+    if (rc == HASEL_OK) rc = hasel_netlist_params_lines(nl, s->netlist_params, &lines, &n, err);
+    for (size_t i = 0; i < n; ++i) free(lines[i]);
+    free(lines);
+    hasel_netlist_free(nl);
+    if (rc != HASEL_OK) hasel_error_prefix(err, "%s: [drive] parameters", at(f, path, "drive", "parameters", NULL, NULL).text);
+    return rc;
+}
+
 static int load(scene_file *f, const char *path, hasel_error *err)
 {
     hasel_scene *s = &f->s;
@@ -509,12 +739,20 @@ static int load(scene_file *f, const char *path, hasel_error *err)
             f->keys[i].names = f->capacitance_names;
 
     int st = hasel_ini_load(path, f->keys, f->nkeys, f, f->seen, err);
+    if (st == HASEL_OK) st = sweep_parameter(f, path, err);
     if (st != HASEL_OK) return st;
 
     if (!given(f, "scene", "name")) {
         if ((st = default_name(path, s->name, sizeof s->name, err))) return st;
+        if ((st = hasel_scene_name_check(s->name, err))) {
+            hasel_error_prefix(err, "%s: the file name makes the scene's name: give [scene] name; the file name", path);
+            return st;
+        }
     } else if (s->name[0] == '\0') {
-        return hasel_error_set(err, HASEL_EINVAL, "%s: [scene] name is empty", path);
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [scene] name is empty", at(f, path, "scene", "name", NULL, NULL).text);
+    } else if ((st = hasel_scene_name_check(s->name, err))) {
+        hasel_error_prefix(err, "%s: [scene] name", at(f, path, "scene", "name", NULL, NULL).text);
+        return st;
     }
     if ((st = build_design(f, path, err))) return st;
     if (!given(f, "drive", "voltage")) s->voltage = s->design.fibre.voltage;
@@ -534,6 +772,7 @@ static int load(scene_file *f, const char *path, hasel_error *err)
             return hasel_error_set(err, HASEL_ERANGE, "%s: [drive] %s = %g s: must be 0 (a step) or at least %g s",
                                    at(f, path, "drive", times[i], NULL, NULL).text, times[i], tv[i], T_MIN);
     if ((st = check_drive(f, path, err))) return st;
+    if ((st = resolve_include_path(f, path, err))) return st;
     if ((st = check_sweep(f, path, err))) return st;
     if ((st = check_effects(f, path, err))) return st;
     if ((st = check_analysis_sections(f, path, err))) return st;
@@ -541,7 +780,10 @@ static int load(scene_file *f, const char *path, hasel_error *err)
                                            s->drive_kind == HASEL_DRIVE_NETLIST, err)))
         return st;
 
-    if (!given(f, "solver", "t_end")) s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
+    if (!given(f, "solver", "t_end") && s->drive_kind != HASEL_DRIVE_NETLIST)
+        s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
+    if ((st = netlist_timing(f, path, err))) return st;
+    if ((st = netlist_params_known(f, path, err))) return st;
     if (!given(f, "output", "dir")) snprintf(s->output_dir, sizeof s->output_dir, "out/%s", s->name);
     return HASEL_OK;
 }

@@ -10,6 +10,7 @@
 #include "scene_optimize.h"
 
 #define HASEL_SWEEP_MAX 256
+#define HASEL_SCENE_INCLUDE_MAX 4 /* folders in [drive] include_path */
 
 enum hasel_analysis {
     HASEL_ANALYSIS_CURVE = 0,
@@ -40,7 +41,8 @@ enum hasel_sweep_parameter {
     HASEL_SWEEP_MASS,           /* [load] mass, kg */
     HASEL_SWEEP_SCALE,          /* all lengths of the design times the value (size sweep), 1 */
     HASEL_SWEEP_RTOL,           /* [solver] rtol, 1 (an accuracy sweep) */
-    HASEL_SWEEP_MAX_STEP        /* [solver] max_step, s (an accuracy sweep) */
+    HASEL_SWEEP_MAX_STEP,       /* [solver] max_step, s (an accuracy sweep) */
+    HASEL_SWEEP_NETLIST         /* a .param of the driver netlist (parameter = netlist:NAME) */
 };
 
 /* What a sweep records per value. */
@@ -51,9 +53,13 @@ enum hasel_sweep_record {
     HASEL_RECORD_ACCURACY             /* error against a tight reference run, wall time and steps */
 };
 
+/* The longest [scene] name, in bytes. */
+#define HASEL_SCENE_NAME_MAX 63
+
 typedef struct hasel_scene {
     char path[HASEL_PATH_MAX]; /* the scene file as given */
-    char name[64];             /* [scene] name (default: the file name without .ini) */
+    char name[HASEL_SCENE_NAME_MAX + 1]; /* [scene] name (default: the file name without .ini);
+                                          * a plain name (hasel_scene_name_check) */
     int analysis;              /* enum hasel_analysis */
 
     /* [fibre] */
@@ -70,6 +76,17 @@ typedef struct hasel_scene {
     double series_resistance;  /* ohm, between source and fibres (default 0: ideal source) */
     char netlist[HASEL_PATH_MAX]; /* kind = netlist: the driver netlist (resolved path) */
     char netlist_params[256];  /* kind = netlist: "name=value ..." overriding the netlist's .param values */
+    /* kind = netlist: extra folders the netlist may include from (include_path = DIR[, DIR...],
+     * relative to the scene file; each an existing folder) */
+    char include_path[HASEL_SCENE_INCLUDE_MAX][HASEL_PATH_MAX];
+    size_t include_path_count;
+    /* Set by the caller after loading, not by the scene file: every co-simulation of the scene
+     * (transient, severity, muscle, the optimiser's circuit tier) takes them through
+     * hasel_cosim_options_from_scene. */
+    const char *const *netlist_roots; /* NULL-terminated folders a netlist may read (policy and confinement) */
+    int trust_netlist;                 /* --trust-netlist: the policy is lifted (not the confinement) */
+    void (*cosim_progress)(void *user, double t, double t_end, int done); /* a terminal's progress line
+                                          (solve/cosim.h hasel_cosim_progress), or NULL */
 
     /* [load] (all default 0) */
     double load_force;         /* N, constant, opposing contraction */
@@ -96,6 +113,7 @@ typedef struct hasel_scene {
 
     /* [sweep] (analysis = sweep) */
     int sweep_parameter;       /* enum hasel_sweep_parameter */
+    char sweep_netlist_param[64]; /* parameter = netlist:NAME: NAME (a .param of the driver netlist) */
     double sweep_values[HASEL_SWEEP_MAX];
     size_t sweep_count;
     int sweep_record;          /* enum hasel_sweep_record */
@@ -124,19 +142,31 @@ typedef struct hasel_scene {
     /* [solver] */
     double rtol;               /* default 1e-6 */
     double atol;               /* default 1e-9, scaled per state by solve/ */
-    double max_step;           /* s, 0 = no limit (default 0) */
+    double max_step;           /* s, 0 = no limit (default 0; netlist drive: the .tran tmax if it has one) */
     double coupling_tol;       /* rad, netlist drives: largest predicted change of alpha per circuit step (1e-3) */
     double voltage_step;       /* V, netlist drives: largest predicted change of a fibre's voltage per step
                                   (0, the default: 0.5 % of the design's voltage) */
-    double t_end;              /* s (default ramp + hold + fall + 40 ms) */
+    double t_end;              /* s (default: ideal drive ramp + hold + fall + 40 ms; netlist drive the
+                                  netlist's .tran tstop) */
     char spice_options[128];   /* netlist drives: ngspice options, "reltol=1e-4 ..." (default "": ngspice's own) */
+    double wall_limit;         /* s, wall-clock limit of each simulation (default 600) */
+    double memory_limit;       /* bytes, resident ceiling of the confined ngspice child (default 4e9) */
+    double node_limit;         /* V, netlist drives: a node beyond it is a runaway (default 1e6) */
 
     /* [output] */
     char output_dir[HASEL_PATH_MAX]; /* default "out/<name>" relative to the working directory */
     int plots;                 /* enum hasel_plots (default png) */
+    int raw;                   /* netlist drives: write circuit.raw (on | off, default on) */
+    double csv_interval;       /* s, netlist drives: circuit.csv and fibre-*.csv rows at least this far
+                                  apart (0, the default: every accepted circuit point) */
 } hasel_scene;
 
 /* Reads and checks a scene. On error, err names file:line (or the file and the keys in conflict). */
+/* Whether name can name a scene: 1 to HASEL_SCENE_NAME_MAX bytes of printable UTF-8
+ * (hasel_utf8_printable), no '/', no "..", not starting with '.'. It names the default output
+ * folder and the figures' titles. The message says what is wrong, for the caller to prefix. */
+int hasel_scene_name_check(const char *name, hasel_error *err);
+
 int hasel_scene_load(const char *path, hasel_scene *scene, hasel_error *err);
 
 /* The defaults of every key, with the paper's optimum as the design; analysis = transient (so
