@@ -190,7 +190,7 @@ static int index_vectors(cosim_ctx *c, hasel_error *err)
         if (s != HASEL_OK) break;
         /* A hasel_fibre defined in an included file (an exported table fibre, docs/spice-export.md)
          * would stand in for haselsim's own: its control source would be missing. */
-        char vname[80];
+        char vname[300]; /* instance names of any length (the audit's test: 70 characters) */
         snprintf(vname, sizeof vname, "%s#branch", c->nl->fibres[i].source);
         if (find_vector(names, n, vname) < 0)
             return hasel_error_set(err, HASEL_EINVAL,

@@ -146,7 +146,7 @@ static hasel_cosim_result *run_fixed(const hasel_model *m, const char *body, con
     write_text(path, text);
     hasel_cosim_options o;
     memset(&o, 0, sizeof o);
-    o.mech = (hasel_transient_options){1e-8, 1e-12, 0.0, t_end, 2};
+    o.mech = (hasel_transient_options){1e-8, 1e-12, 0.0, t_end, 2, 0.0};
     o.coupling_tol = 1e-3;
     o.max_step = max_step;
     o.voltage_step = 40.0;
