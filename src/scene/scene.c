@@ -42,9 +42,14 @@ typedef struct scene_file {
     unsigned seen[SCENE_KEYS_MAX]; /* line of each key given, 0 if absent */
     const char *capacitance_names[CAPACITANCE_NAMES_MAX + 1];
     char include_path[256]; /* [drive] include_path as written */
+    char points_text[4096]; /* [drive] points as written */
+    double fr_from, fr_to;
+    int fr_points;
 } scene_file;
 
-static const char *const analysis_names[] = {"curve", "transient", "sweep", "severity", "muscle", "optimize", NULL};
+static const char *const analysis_names[] = {"curve",  "transient", "sweep", "severity", "muscle", "optimize",
+                                             "frequency_response", NULL};
+static const char *const waveform_names[] = {"ramp", "sine", "square", "pwl", "file", NULL};
 static const char *const drive_names[] = {"ideal", "netlist", NULL};
 static const char *const precision_names[] = {"double", "single", "approx", NULL};
 static const char *const parameter_names[] = {"load_force", "voltage", "mass", "scale", "rtol", "max_step", NULL};
@@ -88,6 +93,13 @@ static const hasel_ini_key scene_keys[] = {
     TEXT("drive", "netlist", HASEL_INI_PATH, s.netlist),
     TEXT("drive", "parameters", HASEL_INI_STRING, s.netlist_params),
     TEXT("drive", "include_path", HASEL_INI_STRING, include_path),
+    CHOICE("drive", "waveform", s.waveform, waveform_names),
+    NUM("drive", "frequency", s.frequency, 0.0, 1, 1e9, 0),
+    NUM("drive", "amplitude", s.amplitude, 0.0, 0, 1e6, 0),
+    NUM("drive", "offset", s.offset, -1e6, 0, 1e6, 0),
+    NUM("drive", "duty", s.duty, 0.0, 1, 1.0, 1),
+    TEXT("drive", "points", HASEL_INI_STRING, points_text),
+    TEXT("drive", "file", HASEL_INI_PATH, s.drive_file),
 
     NUM("load", "force", s.load_force, 0.0, 0, FORCE_MAX, 0),
     NUM("load", "mass", s.load_mass, 0.0, 0, MASS_MAX, 0),
@@ -141,6 +153,15 @@ static const hasel_ini_key scene_keys[] = {
     NUM("solver", "wall_limit", s.wall_limit, 1e-3, 0, 1e7, 0),
     NUM("solver", "memory_limit", s.memory_limit, 1e7, 0, 1e13, 0),
     NUM("solver", "node_limit", s.node_limit, 1.0, 0, 1e12, 0),
+
+    {FIELD("frequency_response", "frequencies", HASEL_INI_LIST, s.fr_frequencies),
+     .size = sizeof(((hasel_scene *)0)->fr_frequencies), .count_offset = offsetof(scene_file, s.fr_count), .lo = 0.0,
+     .lo_open = 1, .hi = 1e6},
+    NUM("frequency_response", "from", fr_from, 0.0, 1, 1e6, 0),
+    NUM("frequency_response", "to", fr_to, 0.0, 1, 1e6, 0),
+    INT("frequency_response", "count", fr_points, 2, HASEL_SWEEP_MAX),
+    NUM("frequency_response", "tolerance", s.fr_tolerance, 0.0, 1, 0.1, 0),
+    INT("frequency_response", "max_periods", s.fr_max_periods, 3, 100000),
 
     TEXT("output", "dir", HASEL_INI_PATH, s.output_dir),
     CHOICE("output", "plots", s.plots, plots_names),
@@ -243,6 +264,9 @@ void hasel_scene_defaults(hasel_scene *s)
     s->sweep_parameter = HASEL_SWEEP_LOAD_FORCE;
     s->sweep_record = HASEL_RECORD_STATIC_STRAIN;
     s->reference_strain = 0.05;
+    s->duty = 0.5;
+    s->fr_tolerance = 1e-4;
+    s->fr_max_periods = 400;
     s->required_strain = 0.05;
     s->safety_factor = 1.5;
     s->max_strain_loss = 0.1;
@@ -452,6 +476,115 @@ static int resolve_include_path(scene_file *f, const char *path, hasel_error *er
     return HASEL_OK;
 }
 
+/* [drive] waveform: each waveform's own keys and no other's; the points of pwl and file read. */
+static int check_waveform(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    static const struct { const char *key, *owner; unsigned waveforms; } keys[] = {
+        {"voltage", "ramp", 1u << HASEL_WAVE_RAMP},
+        {"ramp", "ramp", 1u << HASEL_WAVE_RAMP},
+        {"hold", "ramp", 1u << HASEL_WAVE_RAMP},
+        {"fall", "ramp", 1u << HASEL_WAVE_RAMP},
+        {"frequency", "sine or square", 1u << HASEL_WAVE_SINE | 1u << HASEL_WAVE_SQUARE},
+        {"amplitude", "sine or square", 1u << HASEL_WAVE_SINE | 1u << HASEL_WAVE_SQUARE},
+        {"offset", "sine or square", 1u << HASEL_WAVE_SINE | 1u << HASEL_WAVE_SQUARE},
+        {"duty", "square", 1u << HASEL_WAVE_SQUARE},
+        {"points", "pwl", 1u << HASEL_WAVE_PWL},
+        {"file", "file", 1u << HASEL_WAVE_FILE},
+    };
+    const int fr = s->analysis == HASEL_ANALYSIS_FREQUENCY_RESPONSE;
+    if (s->drive_kind == HASEL_DRIVE_NETLIST) {
+        for (size_t i = 0; i < sizeof keys / sizeof keys[0]; ++i)
+            if (i >= 4 && given(f, "drive", keys[i].key))
+                return hasel_error_set(err, HASEL_EINVAL,
+                                       "%s: [drive] %s is for kind = ideal (with a netlist the circuit makes the waveform)",
+                                       at(f, path, "drive", keys[i].key, NULL, NULL).text, keys[i].key);
+        if (given(f, "drive", "waveform"))
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] waveform is for kind = ideal",
+                                   at(f, path, "drive", "waveform", NULL, NULL).text);
+        if (fr)
+            return hasel_error_set(err, HASEL_EINVAL, "%s: analysis = frequency_response drives the ideal source (kind = ideal)",
+                                   at(f, path, "drive", "kind", NULL, NULL).text);
+        return HASEL_OK;
+    }
+    if (fr && !given(f, "drive", "waveform")) s->waveform = HASEL_WAVE_SINE;
+    const char *wave = waveform_names[s->waveform];
+    if (fr && s->waveform != HASEL_WAVE_SINE)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] waveform = %s: analysis = frequency_response drives a sine",
+                               at(f, path, "drive", "waveform", NULL, NULL).text, wave);
+    if (s->waveform != HASEL_WAVE_RAMP && s->analysis != HASEL_ANALYSIS_TRANSIENT && !fr)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] waveform = %s is for analysis = transient (this is %s)",
+                               at(f, path, "drive", "waveform", NULL, NULL).text, wave, analysis_names[s->analysis]);
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; ++i)
+        if (given(f, "drive", keys[i].key) && !(keys[i].waveforms & 1u << s->waveform))
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] %s is for waveform = %s (this scene's waveform is %s)",
+                                   at(f, path, "drive", keys[i].key, NULL, NULL).text, keys[i].key, keys[i].owner, wave);
+    if (fr && given(f, "drive", "frequency"))
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [drive] frequency: analysis = frequency_response sets it from [frequency_response] "
+                               "frequencies (or from, to, count)",
+                               at(f, path, "drive", "frequency", NULL, NULL).text);
+    const char *need = NULL;
+    if ((s->waveform == HASEL_WAVE_SINE || s->waveform == HASEL_WAVE_SQUARE) && !fr && !given(f, "drive", "frequency"))
+        need = "frequency";
+    else if ((s->waveform == HASEL_WAVE_SINE || s->waveform == HASEL_WAVE_SQUARE) && !given(f, "drive", "amplitude"))
+        need = "amplitude";
+    else if (fr && !given(f, "drive", "offset")) need = "offset";
+    else if (s->waveform == HASEL_WAVE_PWL && !given(f, "drive", "points")) need = "points";
+    else if (s->waveform == HASEL_WAVE_FILE && !given(f, "drive", "file")) need = "file";
+    if (need != NULL)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] waveform = %s needs [drive] %s%s",
+                               at(f, path, "drive", "waveform", "scene", "analysis").text, wave, need,
+                               fr ? " (the operating point and the swing of the frequency response)" : "");
+    if (fr && (s->offset == 0.0 || !(s->amplitude > 0.0)))
+        return hasel_error_set(err, HASEL_ERANGE,
+                               "%s: [drive] offset = %g V, amplitude = %g V: a frequency response needs an amplitude > 0 "
+                               "and an offset != 0 (the force goes with V^2: about 0 V the response is all at twice "
+                               "the drive frequency)",
+                               at(f, path, "drive", "offset", "drive", "amplitude").text, s->offset, s->amplitude);
+    hasel_error local = {0};
+    if (s->waveform == HASEL_WAVE_PWL &&
+        hasel_drive_parse_points(f->points_text, s->drive_points, HASEL_DRIVE_POINTS_MAX, &s->drive_npoints, &local) != HASEL_OK)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] points: %s", at(f, path, "drive", "points", NULL, NULL).text,
+                               local.message);
+    if (s->waveform == HASEL_WAVE_FILE &&
+        hasel_drive_read_csv(s->drive_file, s->drive_points, HASEL_DRIVE_POINTS_MAX, &s->drive_npoints, &local) != HASEL_OK)
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] file: %s", at(f, path, "drive", "file", NULL, NULL).text,
+                               local.message);
+    return HASEL_OK;
+}
+
+/* [frequency_response]: the frequencies, a list or a log range, increasing. */
+static int check_frequency_response(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    if (s->analysis != HASEL_ANALYSIS_FREQUENCY_RESPONSE) return HASEL_OK;
+    static const char *const range[] = {"from", "to", "count"};
+    int nrange = 0;
+    for (size_t i = 0; i < 3; ++i) nrange += given(f, "frequency_response", range[i]) != 0;
+    const char *where = at(f, path, "frequency_response", "frequencies", "frequency_response", "from").text;
+    if (given(f, "frequency_response", "frequencies") && nrange > 0)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [frequency_response] give either frequencies or from, to and count, not both", where);
+    if (!given(f, "frequency_response", "frequencies") && nrange < 3)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: analysis = frequency_response needs [frequency_response] frequencies (or from, to "
+                               "and count, log spaced)",
+                               at(f, path, "frequency_response", "from", "scene", "analysis").text);
+    if (nrange == 3) {
+        const size_t n = (size_t)f->fr_points;
+        for (size_t k = 0; k < n; ++k)
+            s->fr_frequencies[k] = f->fr_from * pow(f->fr_to / f->fr_from, (double)k / (double)(n - 1));
+        s->fr_frequencies[n - 1] = f->fr_to;
+        s->fr_count = n;
+    }
+    for (size_t k = 1; k < s->fr_count; ++k)
+        if (!(s->fr_frequencies[k] > s->fr_frequencies[k - 1]))
+            return hasel_error_set(err, HASEL_ERANGE, "%s: [frequency_response] frequency %zu = %g Hz: the frequencies must "
+                                   "increase", where, k + 1, s->fr_frequencies[k]);
+    return HASEL_OK;
+}
+
 static int check_effects(const scene_file *f, const char *path, hasel_error *err)
 {
     const hasel_scene *s = &f->s;
@@ -560,7 +693,8 @@ static int check_analysis_sections(scene_file *f, const char *path, hasel_error 
 {
     hasel_scene *s = &f->s;
     static const struct { const char *section; int analysis; } owners[] = {
-        {"severity", HASEL_ANALYSIS_SEVERITY}, {"muscle", HASEL_ANALYSIS_MUSCLE}};
+        {"severity", HASEL_ANALYSIS_SEVERITY}, {"muscle", HASEL_ANALYSIS_MUSCLE},
+        {"frequency_response", HASEL_ANALYSIS_FREQUENCY_RESPONSE}};
     for (size_t i = 0; i < NKEYS; ++i)
         for (size_t j = 0; j < sizeof owners / sizeof owners[0]; ++j)
             if (f->seen[i] && strcmp(scene_keys[i].section, owners[j].section) == 0 && s->analysis != owners[j].analysis)
@@ -634,6 +768,8 @@ static int load(scene_file *f, const char *path, hasel_error *err)
             return hasel_error_set(err, HASEL_ERANGE, "%s: [drive] %s = %g s: must be 0 (a step) or at least %g s",
                                    at(f, path, "drive", times[i], NULL, NULL).text, times[i], tv[i], T_MIN);
     if ((st = check_drive(f, path, err))) return st;
+    if ((st = check_waveform(f, path, err))) return st;
+    if ((st = check_frequency_response(f, path, err))) return st;
     if ((st = resolve_include_path(f, path, err))) return st;
     if ((st = check_sweep(f, path, err))) return st;
     if ((st = check_effects(f, path, err))) return st;
@@ -642,7 +778,13 @@ static int load(scene_file *f, const char *path, hasel_error *err)
                                            s->drive_kind == HASEL_DRIVE_NETLIST, err)))
         return st;
 
-    if (!given(f, "solver", "t_end")) s->t_end = s->ramp + s->hold + s->fall + T_END_MARGIN;
+    if (!given(f, "solver", "t_end")) {
+        /* A settled waveform: its last kink and the ring-down; a periodic one: five periods. */
+        const hasel_drive d = {.waveform = s->waveform, .ramp = s->ramp, .hold = s->hold, .fall = s->fall,
+                               .points = s->drive_points, .npoints = s->drive_npoints};
+        const int periodic = s->waveform == HASEL_WAVE_SINE || s->waveform == HASEL_WAVE_SQUARE;
+        s->t_end = periodic && s->frequency > 0.0 ? 5.0 / s->frequency : hasel_drive_last_breakpoint(&d) + T_END_MARGIN;
+    }
     if (!given(f, "output", "dir")) snprintf(s->output_dir, sizeof s->output_dir, "out/%s", s->name);
     return HASEL_OK;
 }

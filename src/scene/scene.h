@@ -6,6 +6,7 @@
 #define HASEL_SCENE_H
 
 #include "../fibre/capacitance.h"
+#include "../solve/drive.h"
 #include "modelfile.h"
 #include "scene_optimize.h"
 
@@ -18,7 +19,8 @@ enum hasel_analysis {
     HASEL_ANALYSIS_SWEEP = 2,
     HASEL_ANALYSIS_SEVERITY = 3, /* failure modes of the design under its scene (docs/severity.md) */
     HASEL_ANALYSIS_MUSCLE = 4,   /* N fibres of M pouches on a tendon bar (docs/muscle.md) */
-    HASEL_ANALYSIS_OPTIMIZE = 5  /* the evolution strategy of [optimize] (docs/optimisation.md) */
+    HASEL_ANALYSIS_OPTIMIZE = 5, /* the evolution strategy of [optimize] (docs/optimisation.md) */
+    HASEL_ANALYSIS_FREQUENCY_RESPONSE = 6 /* a sine drive over [frequency_response] frequencies (docs/dynamics.md) */
 };
 enum hasel_drive_kind { HASEL_DRIVE_IDEAL = 0, HASEL_DRIVE_NETLIST = 1 };
 enum hasel_plots { HASEL_PLOTS_NONE = 0, HASEL_PLOTS_PNG = 1, HASEL_PLOTS_SVG = 2 };
@@ -73,6 +75,15 @@ typedef struct hasel_scene {
     double hold;               /* s, at voltage (default 60 ms) */
     double fall;               /* s, voltage -> 0, linear (default 40 ms); 0 = a step down */
     double series_resistance;  /* ohm, between source and fibres (default 0: ideal source) */
+    /* kind = ideal: the waveform (docs/dynamics.md "Drive waveforms"); each waveform's keys only */
+    int waveform;              /* enum hasel_waveform (default ramp: voltage, ramp, hold, fall) */
+    double frequency;          /* Hz, sine and square */
+    double amplitude;          /* V, sine and square: the swing about the offset */
+    double offset;             /* V, sine and square (default 0) */
+    double duty;               /* 1, square: the high part of each period (default 0.5) */
+    hasel_drive_point drive_points[HASEL_DRIVE_POINTS_MAX]; /* pwl (points) and file (file): time s, voltage V */
+    size_t drive_npoints;
+    char drive_file[HASEL_PATH_MAX]; /* file: the CSV (resolved path) */
     char netlist[HASEL_PATH_MAX]; /* kind = netlist: the driver netlist (resolved path) */
     char netlist_params[256];  /* kind = netlist: "name=value ..." overriding the netlist's .param values */
     /* kind = netlist: extra folders the netlist may include from (include_path = DIR[, DIR...],
@@ -131,6 +142,12 @@ typedef struct hasel_scene {
                                   (0, the default: the end of the run) */
     hasel_muscle muscle_reference; /* reference = FILE (default: built-in triceps surae) */
     hasel_design compare_design;   /* compare_design = FILE (default: the paper's FE validation geometry) */
+
+    /* [frequency_response] (analysis = frequency_response; docs/dynamics.md) */
+    double fr_frequencies[HASEL_SWEEP_MAX]; /* Hz, increasing: frequencies, or from, to, count (log spaced) */
+    size_t fr_count;
+    double fr_tolerance;       /* 1: steady when the fundamental changes less than this over a period (1e-4) */
+    int fr_max_periods;        /* periods a frequency may take to settle (default 400) */
 
     /* [optimize] (analysis = optimize; scene_optimize.h) */
     hasel_optimize_config optimize;

@@ -24,7 +24,9 @@ int hasel_model_assemble(hasel_model *m, const hasel_scene *s, hasel_error *err)
     m->precision = s->precision;
     m->count = s->count;
     m->stray_capacitance = s->stray_capacitance;
-    m->drive = (hasel_drive){s->voltage, s->ramp, s->hold, s->fall};
+    m->drive = (hasel_drive){s->voltage, s->ramp, s->hold, s->fall, s->waveform, s->frequency, s->amplitude, s->offset,
+                             s->duty, s->drive_points, s->drive_npoints};
+    if (m->drive.waveform != HASEL_WAVE_RAMP) m->drive.voltage = hasel_drive_peak(&m->drive);
     m->series_resistance = s->series_resistance;
     m->load_force = s->load_force;
     m->load_stiffness = s->load_stiffness;

@@ -156,6 +156,14 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
     return 1; /* recoverable for CVODES: it retries with a smaller step */
 }
 
+static void rates(const run_ctx *c, const eval_t *e, double *yd)
+{
+    yd[0] = e->alpha_rate;
+    if (c->iy >= 0) yd[c->iy] = e->v;
+    if (c->iv >= 0) yd[c->iv] = e->load_accel;
+    if (c->iq >= 0) yd[c->iq] = e->current - e->conductance * e->vc;
+}
+
 static int rhs(double t, N_Vector yv, N_Vector ydotv, void *user)
 {
     run_ctx *c = user;
@@ -165,10 +173,7 @@ static int rhs(double t, N_Vector yv, N_Vector ydotv, void *user)
     eval_t e;
     int s = evaluate(c, t, y, &e);
     if (s != 0) return s;
-    yd[0] = e.alpha_rate;
-    if (c->iy >= 0) yd[c->iy] = e.v;
-    if (c->iv >= 0) yd[c->iv] = e.load_accel;
-    if (c->iq >= 0) yd[c->iq] = e.current - e.conductance * e.vc;
+    rates(c, &e, yd);
     return 0;
 }
 
@@ -282,7 +287,7 @@ static void track(const run_ctx *c, double t, const eval_t *e, hasel_transient_r
     if (!(isfinite(e->x) && isfinite(e->current) && isfinite(e->vc))) return;
     if (e->x / h0 > r->max_strain) r->max_strain = e->x / h0;
     if (fabs(e->current) > r->peak_current) r->peak_current = fabs(e->current);
-    if (c->m->monitor_breakdown && e->vc > 0.0) {
+    if (c->m->monitor_breakdown && e->vc != 0.0) {
         hasel_breakdown b;
         hasel_breakdown_eval(&c->m->pouch, fabs(e->vc), &b);
         double lowest = 0.0;
@@ -416,8 +421,6 @@ struct hasel_transient_stepper {
     integrator in;
     hasel_error *err;
     double t, h0, x_init, elastic_init, contact_loss, t0_wall;
-    double bp[3];
-    int nbp, ibp;
     double last_t, last_v; /* the last point track_step saw: time and load velocity */
     int pending;           /* an event at root_t (state root_y, root_q) beyond the last target */
     double root_t;
@@ -566,7 +569,6 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
         const double stretch_init = e_init.k.contraction - e_init.x;
         st->elastic_init = 0.5 * m->film_stiffness * stretch_init * stretch_init;
     }
-    st->nbp = m->input != NULL ? 0 : hasel_drive_breakpoints(&m->drive, st->bp);
     if (status == HASEL_OK) status = start_integrator(in, c, o, 0.0, 1);
     if (status == HASEL_OK) status = record(c, 0.0, y, q, r, st->h0);
     if (status == HASEL_OK) mark(st);
@@ -597,8 +599,8 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
             st->t = t_target;
             break;
         }
-        while (st->ibp < st->nbp && st->bp[st->ibp] <= st->t) ++st->ibp;
-        const double t_next_bp = st->ibp < st->nbp && st->bp[st->ibp] < st->o.t_end ? st->bp[st->ibp] : st->o.t_end;
+        const double bp = m->input != NULL ? INFINITY : hasel_drive_next_breakpoint(&m->drive, st->t);
+        const double t_next_bp = bp < st->o.t_end ? bp : st->o.t_end;
         const double t_bp = fmin(t_next_bp, t_target);
         /* The integrator may step past t_target and interpolate back (cheap), but never past a
          * drive breakpoint, nor past t_target when the input is external: beyond it the
@@ -683,7 +685,6 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
             status = start_integrator(in, c, &st->o, st->t, 0);
             if (status == HASEL_OK) mark(st);
             r->stats.restarts++;
-            ++st->ibp;
             if (status == HASEL_OK && !(record_end && st->t >= t_target)) status = record(c, st->t, y, q, r, st->h0);
         }
     }
@@ -767,4 +768,24 @@ int hasel_transient_run(const hasel_model *m, const hasel_transient_options *o, 
     if (status == HASEL_OK) status = hasel_transient_end(st);
     hasel_transient_stepper_free(st);
     return status;
+}
+
+size_t hasel_transient_nstates(const hasel_model *m)
+{
+    return 1u + (m->elastic_films != 0) + (m->inertial != 0) + (m->series_resistance > 0.0);
+}
+
+int hasel_transient_rhs(const hasel_model *m, double t, const double *y, double *ydot, double *contraction,
+                        double *current, hasel_error *err)
+{
+    run_ctx c = {m, HASEL_MODE_FREE, -1, -1, -1, 1, Q_EFFECTS + m->neffects, 0.0, 0.0, {0}, {0}, err, 0.0, 0, 0};
+    if (m->elastic_films) c.iy = c.n++;
+    if (m->inertial) c.iv = c.n++;
+    if (m->series_resistance > 0.0) c.iq = c.n++;
+    eval_t e;
+    if (evaluate(&c, t, y, &e) != 0) return evaluation_failed(&c);
+    rates(&c, &e, ydot);
+    *contraction = e.x;
+    *current = e.current;
+    return HASEL_OK;
 }

@@ -91,6 +91,14 @@ int hasel_transient_state(const hasel_transient_stepper *st, double *alpha, doub
 double hasel_transient_time(const hasel_transient_stepper *st);
 void hasel_transient_stepper_free(hasel_transient_stepper *st);
 
+/* The model's equations off the stops, for linearisations (analysis/freqresp.c): the states are
+ * y = (alpha; the load coordinate if film_compliance; the load velocity if inertial; the charge if
+ * a series resistance), nstates of them; ydot their rates, and the load's contraction (m) and the
+ * source current (A) at (t, y). */
+size_t hasel_transient_nstates(const hasel_model *m);
+int hasel_transient_rhs(const hasel_model *m, double t, const double *y, double *ydot, double *contraction,
+                        double *current, hasel_error *err);
+
 /* Integrates m from rest at t = 0 to opt->t_end into r (reset first): begin, advance over
  * opt->samples evenly spaced times, end. */
 int hasel_transient_run(const hasel_model *m, const hasel_transient_options *opt, hasel_transient_result *r,
