@@ -659,6 +659,15 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
                                    c->model_failure.message);
         if (interpolated) CVodeGetQuadDky(in->mem, tret, 0, in->q);
         else if (flag != CV_ROOT_RETURN) CVodeGetQuad(in->mem, &tret, in->q);
+        if (flag == CV_ROOT_RETURN && m->input == NULL && t_next_bp <= t_target && tret <= t_next_bp &&
+            t_next_bp - tret <= 1e-9 * t_next_bp && CVodeGetDky(in->mem, t_next_bp, 0, in->y) == CV_SUCCESS &&
+            CVodeGetQuadDky(in->mem, t_next_bp, 0, in->q) == CV_SUCCESS) {
+            /* A root within rounding of a drive breakpoint is the source's step, seen by the root
+             * function at the step's end: the breakpoint handles it (the jump booked, a held fibre
+             * released) rather than an event a hair before the step. */
+            tret = t_next_bp;
+            flag = CV_SUCCESS;
+        }
         st->t = tret;
         if (flag == CV_ROOT_RETURN) {
             if (++r->stats.events > MAX_EVENTS)
@@ -681,6 +690,13 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
             eval_t e;
             if (evaluate(c, st->t, y, &e) != 0) return evaluation_failed(c);
             source_jump(m, e.C, vb, va, q);
+            /* A step of the source can pull a held fibre off its stop at once: the release root
+             * needs a sign change, and there is none at a restart. */
+            if ((c->mode == HASEL_MODE_HELD_REST && e.f_cons > c->force_hair) ||
+                (c->mode == HASEL_MODE_HELD_END && e.f_cons < -c->force_hair)) {
+                y[0] = stop_alpha(c);
+                c->mode = HASEL_MODE_FREE;
+            }
             accumulate_stats(in, &r->stats);
             status = start_integrator(in, c, &st->o, st->t, 0);
             if (status == HASEL_OK) mark(st);
