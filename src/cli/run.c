@@ -12,6 +12,7 @@
 
 #include "../analysis/bundle.h"
 #include "../analysis/curve.h"
+#include "../analysis/freqresp.h"
 #include "../analysis/muscle_circuit.h"
 #include "../analysis/optimize.h"
 #include "../analysis/severity.h"
@@ -21,6 +22,7 @@
 #include "../optimize/distribute.h"
 #include "../report/cosim_report.h"
 #include "../report/curve_report.h"
+#include "../report/freqresp_report.h"
 #include "../report/muscle_report.h"
 #include "../report/optimize_report.h"
 #include "../report/outdir.h"
@@ -44,6 +46,7 @@ static const char run_usage[] =
     "             with [drive] kind = netlist also circuit.csv, circuit.raw (ngspice raw),\n"
     "             fibre-<instance>.csv and the electrical audit in summary.json\n"
     "  sweep      sweep.csv, summary.json, sweep.png (progress on a terminal)\n"
+    "  frequency_response  frequency_response.csv, summary.json, bode.png (progress on a terminal)\n"
     "  severity   severity.json, severity.md, stiffness.png (exit 0 whatever the verdicts)\n"
     "  muscle     force_length.csv, fibres.csv, summary.json, force-length.png, spread.png\n"
     "  optimize   best-design.ini, history.csv, population-{initial,final}.csv, summary.json,\n"
@@ -381,6 +384,34 @@ static int run_sweep(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
     return s;
 }
 
+static int freqresp_csv(FILE *fp, const void *a, const void *b, hasel_error *err)
+{
+    return hasel_report_freqresp_csv(fp, a, b, err);
+}
+
+/* A sine drive over the scene's frequencies, against the linearised model (analysis/freqresp.h). */
+static int run_freqresp(const hasel_scene *sc, hasel_outdir *dir, const run_args *a, hasel_error *err)
+{
+    hasel_freqresp_result *r = malloc(sizeof *r);
+    if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    const int show = !a->quiet && isatty(STDERR_FILENO);
+    int s = hasel_freqresp_run(sc, r, show ? progress_bar : NULL, (void *)"frequency", err);
+    char path[HASEL_PATH_MAX];
+    if (s == HASEL_OK && sc->plots != HASEL_PLOTS_NONE && (s = join(path, sizeof path, dir, "bode", plot_ext(sc), err)) == HASEL_OK)
+        s = hasel_report_freqresp_plot(sc, r, path, err);
+    const csv_job job = {freqresp_csv, sc, r};
+    if (s == HASEL_OK) s = write_csv(dir, "frequency_response.csv", &job, err);
+    if (s == HASEL_OK) {
+        cJSON *root = cJSON_CreateObject();
+        hasel_report_freqresp_json_fill(root, sc, r);
+        s = write_json(dir, root, a->json, err);
+        cJSON_Delete(root);
+    }
+    if (s == HASEL_OK && !a->quiet && !a->json) hasel_report_freqresp_text(stdout, sc, r, dir->dir);
+    free(r);
+    return s;
+}
+
 static int severity_md(FILE *fp, const void *a, const void *b, hasel_error *err)
 {
     return hasel_report_severity_md(fp, a, b, err);
@@ -590,6 +621,7 @@ int hasel_cli_run(int argc, char **argv)
             break;
         case HASEL_ANALYSIS_SEVERITY: s = run_severity(sc, dir, &a, &err); break;
         case HASEL_ANALYSIS_MUSCLE: s = run_muscle(sc, dir, &a, &err); break;
+        case HASEL_ANALYSIS_FREQUENCY_RESPONSE: s = run_freqresp(sc, dir, &a, &err); break;
         default: s = run_sweep(sc, dir, &a, &err); break;
         }
     }
