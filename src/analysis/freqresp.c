@@ -138,6 +138,13 @@ int hasel_linearise(const hasel_model *m, double V0, hasel_linear_model *lin, ha
         if (fm > 0.0) lo = mid;
         else hi = mid;
     }
+    /* Within 1 % of the stroke from a stop, the swing (and the start from rest) reaches the stop. */
+    if (hi - a0 < 1e-2 * (a1 - a0) || a1 - lo < 1e-2 * (a1 - a0))
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "the operating point at %g V is on the %s stop (within 1 %% of the stroke): a frequency "
+                               "response needs an equilibrium inside the stroke ([load] force or stiffness against the "
+                               "fibre's pull)",
+                               V0, hi - a0 < 1e-2 * (a1 - a0) ? "rest" : "end");
     double *y = lin->y0;
     y[0] = 0.5 * (lo + hi);
     hasel_kinematics k;

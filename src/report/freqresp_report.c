@@ -97,6 +97,7 @@ int hasel_report_freqresp_plot(const hasel_scene *s, const hasel_freqresp_result
     fputs("EOD\nset multiplot layout 2,1 title ", g);
     hasel_plot_put_textf(g, "%s: stroke per volt, %.4g V +- %.4g V", s->name, s->offset, s->amplitude);
     fputs(" noenhanced\nset grid\nset logscale x\nset format x '%g'\n", g);
+    fprintf(g, "set xrange [%.9g:%.9g]\n", lo, hi);
     fprintf(g, "set ylabel 'gain (dB re static)'\n");
     if (isfinite(r->bandwidth_linear))
         fprintf(g, "set arrow from %.9g, graph 0 to %.9g, graph 1 nohead dt 2\n", r->bandwidth_linear, r->bandwidth_linear);

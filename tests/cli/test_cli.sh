@@ -210,5 +210,40 @@ awk -F, 'NR == 2 { e1 = $14 } NR == 3 { e2 = $14 } END { exit !(e1 > 10 * e2 && 
 printf '[scene]\nanalysis = sweep\n[sweep]\nparameter = mass\nvalues = 1m\nrecord = accuracy\n' >acc-bad.ini
 expect 2 "acc-bad.ini:6: \[sweep\] record = accuracy needs parameter = rtol or max_step" -- run acc-bad.ini
 
+# [drive] waveform: each waveform's keys only, the points and CSV files checked with file:line.
+printf '[drive]\nwaveform = sine\nfrequency = 10\namplitude = 1k\nduty = 0.2\n' >wave-duty.ini
+expect 2 "wave-duty.ini:5: \[drive\] duty is for waveform = square \(this scene's waveform is sine\)" -- run wave-duty.ini
+printf '[drive]\nwaveform = square\nfrequency = 10\namplitude = 1k\nramp = 5m\n' >wave-ramp.ini
+expect 2 "wave-ramp.ini:5: \[drive\] ramp is for waveform = ramp" -- run wave-ramp.ini
+printf '[drive]\nfrequency = 10\n' >wave-default.ini
+expect 2 "wave-default.ini:2: \[drive\] frequency is for waveform = sine or square \(this scene's waveform is ramp\)" -- run wave-default.ini
+printf '[drive]\nwaveform = sine\namplitude = 1k\n' >wave-nofreq.ini
+expect 2 "wave-nofreq.ini:2: \[drive\] waveform = sine needs \[drive\] frequency" -- run wave-nofreq.ini
+printf '[drive]\nwaveform = pwl\npoints = 0:0, 10m:1k, 5m:0\n' >wave-pwl.ini
+expect 2 "wave-pwl.ini:3: \[drive\] points: point 3: time 0.005 s is before the previous point's 0.01 s" -- run wave-pwl.ini
+printf '[drive]\nwaveform = pwl\npoints = 0:0, 10m\n' >wave-pair.ini
+expect 2 "wave-pair.ini:3: \[drive\] points: pair 2 '10m' is not time:voltage" -- run wave-pair.ini
+printf 'time_s,voltage_V\n0,0\n0.01,1000\n# a comment\n0.02,abc\n' >bad-wave.csv
+printf '[drive]\nwaveform = file\nfile = bad-wave.csv\n' >wave-file.ini
+expect 2 "wave-file.ini:3: \[drive\] file: .*bad-wave.csv:5: '0.02,abc' is not two finite numbers" -- run wave-file.ini
+printf '0,0\n0.02,1000\n0.01,0\n' >back-wave.csv
+printf '[drive]\nwaveform = file\nfile = back-wave.csv\n' >wave-back.ini
+expect 2 "wave-back.ini:3: \[drive\] file: .*back-wave.csv:3: point 3: time 0.01 s is before" -- run wave-back.ini
+printf '[drive]\nwaveform = file\nfile = missing-wave.csv\n' >wave-missing.ini
+expect 2 "wave-missing.ini:3: \[drive\] file: .*missing-wave.csv: No such file" -- run wave-missing.ini
+printf '[scene]\nanalysis = sweep\n[drive]\nwaveform = sine\nfrequency = 1\namplitude = 1k\n[sweep]\nparameter = mass\nvalues = 1m\n' >wave-sweep.ini
+expect 2 "wave-sweep.ini:4: \[drive\] waveform = sine is for analysis = transient \(this is sweep\)" -- run wave-sweep.ini
+# analysis = frequency_response: a sine about a nonzero offset, its frequencies from its own section.
+printf '[scene]\nanalysis = frequency_response\n[drive]\noffset = 6k\namplitude = 60\nfrequency = 5\n[frequency_response]\nfrequencies = 1, 2\n' >fr-freq.ini
+expect 2 "fr-freq.ini:6: \[drive\] frequency: analysis = frequency_response sets it" -- run fr-freq.ini
+printf '[scene]\nanalysis = frequency_response\n[drive]\namplitude = 60\n[frequency_response]\nfrequencies = 1, 2\n' >fr-offset.ini
+expect 2 "fr-offset.ini:2: \[drive\] waveform = sine needs \[drive\] offset" -- run fr-offset.ini
+printf '[scene]\nanalysis = frequency_response\n[drive]\noffset = 6k\namplitude = 60\n[frequency_response]\nfrequencies = 2, 1\n' >fr-order.ini
+expect 2 "fr-order.ini:7: \[frequency_response\] frequency 2 = 1 Hz: the frequencies must increase" -- run fr-order.ini
+printf '[scene]\nanalysis = transient\n[frequency_response]\nfrequencies = 1, 2\n' >fr-owner.ini
+expect 2 "fr-owner.ini:4: \[frequency_response\] frequencies is given but \[scene\] analysis = transient" -- run fr-owner.ini
+printf '[scene]\nanalysis = frequency_response\n[drive]\noffset = 6k\namplitude = 60\n[frequency_response]\nfrequencies = 1, 2\n' >fr-stop.ini
+expect 2 "the operating point at 6000 V is on the end stop" -- run fr-stop.ini --out fr-stop-out
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
