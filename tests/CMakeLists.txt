@@ -38,6 +38,7 @@ set_tests_properties(test_ngspice_bridge PROPERTIES
 hasel_add_test(test_netlist circuit/test_netlist.c)
 hasel_add_test(test_netlist_policy circuit/test_netlist_policy.c)
 hasel_add_test(test_transient solve/test_transient.c)
+hasel_add_test(test_waveforms solve/test_waveforms.c)
 hasel_add_test(test_cosim_circuit solve/test_cosim_circuit.c)
 set_tests_properties(test_cosim_circuit PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
