@@ -46,6 +46,8 @@ void hasel_report_run_json_fill(void *object, const hasel_scene *s, const hasel_
     if (m->elastic_films) cJSON_AddItemToArray(fx, cJSON_CreateString("film_compliance"));
     if (m->monitor_breakdown) cJSON_AddItemToArray(fx, cJSON_CreateString("breakdown"));
     if (m->series_resistance > 0.0) cJSON_AddItemToArray(fx, cJSON_CreateString("series_resistance"));
+    if (m->input == NULL && m->drive.waveform >= 0 && m->drive.waveform <= HASEL_WAVE_FILE)
+        cJSON_AddStringToObject(root, "waveform", hasel_waveform_names[m->drive.waveform]);
     add_number(root, "fibres", m->count);
     add_number(root, "max_strain", r->max_strain);
     add_number(root, "final_strain", r->final_strain);

@@ -49,7 +49,6 @@ typedef struct scene_file {
 
 static const char *const analysis_names[] = {"curve",  "transient", "sweep", "severity", "muscle", "optimize",
                                              "frequency_response", NULL};
-static const char *const waveform_names[] = {"ramp", "sine", "square", "pwl", "file", NULL};
 static const char *const drive_names[] = {"ideal", "netlist", NULL};
 static const char *const precision_names[] = {"double", "single", "approx", NULL};
 static const char *const parameter_names[] = {"load_force", "voltage", "mass", "scale", "rtol", "max_step", NULL};
@@ -93,7 +92,7 @@ static const hasel_ini_key scene_keys[] = {
     TEXT("drive", "netlist", HASEL_INI_PATH, s.netlist),
     TEXT("drive", "parameters", HASEL_INI_STRING, s.netlist_params),
     TEXT("drive", "include_path", HASEL_INI_STRING, include_path),
-    CHOICE("drive", "waveform", s.waveform, waveform_names),
+    CHOICE("drive", "waveform", s.waveform, hasel_waveform_names),
     NUM("drive", "frequency", s.frequency, 0.0, 1, 1e9, 0),
     NUM("drive", "amplitude", s.amplitude, 0.0, 0, 1e6, 0),
     NUM("drive", "offset", s.offset, -1e6, 0, 1e6, 0),
@@ -508,7 +507,7 @@ static int check_waveform(scene_file *f, const char *path, hasel_error *err)
         return HASEL_OK;
     }
     if (fr && !given(f, "drive", "waveform")) s->waveform = HASEL_WAVE_SINE;
-    const char *wave = waveform_names[s->waveform];
+    const char *wave = hasel_waveform_names[s->waveform];
     if (fr && s->waveform != HASEL_WAVE_SINE)
         return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] waveform = %s: analysis = frequency_response drives a sine",
                                at(f, path, "drive", "waveform", NULL, NULL).text, wave);

@@ -15,6 +15,8 @@
 #define M_PI 3.14159265358979323846
 #endif
 
+const char *const hasel_waveform_names[] = {"ramp", "sine", "square", "pwl", "file", NULL};
+
 #define CSV_LINE_MAX 256
 #define VOLTAGE_MAX 1e6 /* V, as [drive] voltage */
 

@@ -42,6 +42,9 @@ typedef struct hasel_drive {
     size_t npoints;
 } hasel_drive;
 
+/* The waveforms' names in the order of enum hasel_waveform, NULL-terminated (the scene's choices). */
+extern const char *const hasel_waveform_names[];
+
 /* Source voltage and its time derivative at t (the right-hand values at a kink or step). */
 void hasel_drive_eval(const hasel_drive *d, double t, double *v, double *dvdt);
 
