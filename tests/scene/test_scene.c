@@ -469,7 +469,7 @@ static void test_line_errors(void **state)
     expect_error("[drive]\nthis is not a key\n", HASEL_EPARSE, "bad-scene.ini:2:", "malformed line", NULL);
     /* choices */
     expect_error("[scene]\nanalysis = static\n", HASEL_EINVAL, "bad-scene.ini:2:", "[scene] analysis = 'static'",
-                 "expected curve, transient, sweep, severity, muscle or optimize", NULL);
+                 "expected curve, transient, sweep, severity, muscle, optimize or frequency_response", NULL);
     expect_error("[drive]\nkind = battery\n", HASEL_EINVAL, ":2:", "[drive] kind = 'battery'", "expected ideal or netlist",
                  NULL);
     expect_error("[effects]\ncapacitance = coaxial\n", HASEL_EINVAL, ":2:", "[effects] capacitance = 'coaxial'",

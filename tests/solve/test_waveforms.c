@@ -262,6 +262,8 @@ static void test_frequency_response(void **state)
                       p->stroke_phase * 180 / M_PI, p->linear_phase * 180 / M_PI, p->deviation, p->periods);
         /* The figure: within 2 % of the linearised model at small amplitude (0.5 % of the offset). */
         assert_true(p->deviation < 0.02);
+        /* The current's fundamental against |D_i + j w E_i + C_i (jw I - A)^-1 B| A, also within 2 %. */
+        assert_close(p->current_amplitude, p->linear_current, 0.02, 0.0);
         assert_true(p->change < s->fr_tolerance);
     }
     /* H(0) against the slope of the static equilibrium, dx/dV by central differences of a Brent solve. */
