@@ -558,6 +558,16 @@ static int check_frequency_response(scene_file *f, const char *path, hasel_error
 {
     hasel_scene *s = &f->s;
     if (s->analysis != HASEL_ANALYSIS_FREQUENCY_RESPONSE) return HASEL_OK;
+    if (given(f, "solver", "t_end"))
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [solver] t_end: a frequency response runs each frequency until it is steady "
+                               "([frequency_response] tolerance, max_periods)",
+                               at(f, path, "solver", "t_end", NULL, NULL).text);
+    if (s->breakdown)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [effects] breakdown: a frequency response reports no breakdown margins (run the "
+                               "sine as analysis = transient)",
+                               at(f, path, "effects", "breakdown", NULL, NULL).text);
     static const char *const range[] = {"from", "to", "count"};
     int nrange = 0;
     for (size_t i = 0; i < 3; ++i) nrange += given(f, "frequency_response", range[i]) != 0;

@@ -240,6 +240,8 @@ printf '[scene]\nanalysis = frequency_response\n[drive]\namplitude = 60\n[freque
 expect 2 "fr-offset.ini:2: \[drive\] waveform = sine needs \[drive\] offset" -- run fr-offset.ini
 printf '[scene]\nanalysis = frequency_response\n[drive]\noffset = 6k\namplitude = 60\n[frequency_response]\nfrequencies = 2, 1\n' >fr-order.ini
 expect 2 "fr-order.ini:7: \[frequency_response\] frequency 2 = 1 Hz: the frequencies must increase" -- run fr-order.ini
+printf '[scene]\nanalysis = frequency_response\n[drive]\noffset = 6k\namplitude = 60\n[frequency_response]\nfrequencies = 1\n[solver]\nt_end = 1\n' >fr-tend.ini
+expect 2 "fr-tend.ini:9: \[solver\] t_end: a frequency response runs each frequency until it is steady" -- run fr-tend.ini
 printf '[scene]\nanalysis = transient\n[frequency_response]\nfrequencies = 1, 2\n' >fr-owner.ini
 expect 2 "fr-owner.ini:4: \[frequency_response\] frequencies is given but \[scene\] analysis = transient" -- run fr-owner.ini
 printf '[scene]\nanalysis = frequency_response\n[drive]\noffset = 6k\namplitude = 60\n[frequency_response]\nfrequencies = 1, 2\n' >fr-stop.ini
