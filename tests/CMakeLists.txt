@@ -39,6 +39,7 @@ hasel_add_test(test_netlist circuit/test_netlist.c)
 hasel_add_test(test_netlist_policy circuit/test_netlist_policy.c)
 hasel_add_test(test_netlist_cards circuit/test_netlist_cards.c)
 hasel_add_test(test_transient solve/test_transient.c)
+hasel_add_test(test_waveforms solve/test_waveforms.c)
 hasel_add_test(test_cosim_circuit solve/test_cosim_circuit.c)
 hasel_add_test(test_cosim_scale solve/test_cosim_scale.c)
 set_tests_properties(test_cosim_scale PROPERTIES
@@ -47,8 +48,12 @@ set_tests_properties(test_cosim_circuit PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 # The fixed-angle test compares with the ngspice program itself, run as a separate process.
 find_program(NGSPICE_EXECUTABLE ngspice)
+hasel_add_test(test_audit_devices circuit/test_audit_devices.c)
+set_tests_properties(test_audit_devices PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 if(NGSPICE_EXECUTABLE)
   target_compile_definitions(test_cosim_circuit PRIVATE HASEL_NGSPICE_EXE="${NGSPICE_EXECUTABLE}")
+  target_compile_definitions(test_audit_devices PRIVATE HASEL_NGSPICE_EXE="${NGSPICE_EXECUTABLE}")
   # The exported fibre (curve --format spice) in the ngspice program against the co-simulation.
   add_test(NAME cli_spice_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_spice_export.sh
     $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR} ${NGSPICE_EXECUTABLE} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -225,7 +225,7 @@ static void find_trapezoid(hasel_driver_input *in)
     } else {
         hold = 10.0 * (double)n * in->dt; /* holds to the end */
     }
-    in->shape = (hasel_drive){vmax, ramp, hold, fall};
+    in->shape = (hasel_drive){.voltage = vmax, .ramp = ramp, .hold = hold, .fall = fall};
     for (size_t k = 0; k < n; ++k) {
         double v, dv;
         hasel_drive_eval(&in->shape, (double)k * in->dt, &v, &dv);

@@ -230,7 +230,7 @@ static int index_vectors(cosim_ctx *c, hasel_error *err)
         if (s != HASEL_OK) break;
         /* A hasel_fibre defined in an included file (an exported table fibre, docs/spice-export.md)
          * would stand in for haselsim's own: its control source would be missing. */
-        char vname[80];
+        char vname[300]; /* instance names of any length (the audit's test: 70 characters) */
         snprintf(vname, sizeof vname, "%s#branch", c->nl->fibres[i].source);
         if (find_vector(names, n, vname) < 0)
             return hasel_error_set(err, HASEL_EINVAL,
@@ -239,7 +239,7 @@ static int index_vectors(cosim_ctx *c, hasel_error *err)
                                    "plain ngspice)",
                                    c->nl->path, c->nl->fibres[i].instance);
         /* ngspice builds `Cf ... Q=` from a G, an L and a B; the L's current is the charge. */
-        char qname[80];
+        char qname[300];
         snprintf(qname, sizeof qname, "l.%s.lcf#branch", c->nl->fibres[i].instance);
         f->iq = find_vector(names, n, qname);
         f->nt = hasel_audit_terminal(c->r->audit, (long)i, c->nl->fibres[i].node_p, f->ti, f->ts, TERMINAL_MAX);
@@ -317,7 +317,8 @@ static void track_margins(cosim_ctx *c, size_t i, double t, double v, double alp
 
 static int is_supply(const hasel_audit_element *e)
 {
-    return e->fibre < 0 && (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED);
+    return e->fibre < 0 &&
+           (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED || e->kind == HASEL_AUDIT_CODE_MODEL);
 }
 
 /* Power the driver's sources deliver at the last accepted point, W. */
@@ -641,11 +642,40 @@ int hasel_cosim_spice_options_check(const char *options, hasel_error *err)
     return spice_options_line(options, line, sizeof line, err);
 }
 
-/* The prepared netlist with `.options savecurrents` before its .end, so that every element's
- * current reaches the audit, and the caller's ngspice options after the netlist's own. */
+/* The prepared netlist with the parameter overrides, the audit's cards (`.options savecurrents`
+ * or its `.save` list) and the caller's ngspice options before its .end: later .param and
+ * .options lines win in ngspice. */
+static int load_lines(cosim_ctx *c, char **params, size_t np, const char *const *cards, size_t nc,
+                      const char *options, hasel_error *err)
+{
+    const size_t n = c->nl->n_lines, extra = 1 + nc + (options[0] != '\0' ? 1 : 0);
+    const char **lines = malloc((n + np + extra) * sizeof *lines);
+    if (lines == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    size_t k = 0;
+    lines[k++] = c->nl->lines[0];
+    /* Right after the title, so that the netlist's own .options and the caller's win: Sparse's
+     * default pivot threshold (pivrel 1e-3, relative to the largest entry of the column) turns
+     * down the natural pivots of the fibres' charge branches (dQ/dv is the fibre's capacitance,
+     * 1e-12 to 1e-9 F, beside unit entries) and factors with fill-in that grows with the fibres:
+     * 80 fibres on one bus, 4.1 of 4.7 s in the factorisation; at 1e-11, 0.005 s, the same
+     * waveforms (docs/performance.md). */
+    lines[k++] = c->o->reference || c->nl->n_fibres < SCALE_FIBRES ? "* (ngspice's default pivot threshold)"
+                                                                    : ".options pivrel=" HASEL_COSIM_PIVREL;
+    for (size_t i = 1; i + 1 < n; ++i) lines[k++] = c->nl->lines[i];
+    for (size_t i = 0; i < np; ++i) lines[k++] = params[i];
+    for (size_t i = 0; i < nc; ++i) lines[k++] = cards[i];
+    if (options[0] != '\0') lines[k++] = options;
+    lines[k++] = c->nl->lines[n - 1];
+    int s = hasel_spice_load(c->spice, lines, k, err);
+    free(lines);
+    return s;
+}
+
+/* Loads the circuit so that every element's current reaches the audit: with `.options
+ * savecurrents`, and again with the audit's own `.save` list where savecurrents would leave
+ * empty vectors that crash libngspice (BSIM and VDMOS models; hasel_audit_save_lines). */
 static int load_circuit(cosim_ctx *c, hasel_error *err)
 {
-    const size_t n = c->nl->n_lines;
     char **params = NULL;
     size_t np = 0;
     char options[SPICE_OPTIONS_LINE] = "";
@@ -657,35 +687,20 @@ static int load_circuit(cosim_ctx *c, hasel_error *err)
     free(cards);
     if (s == HASEL_OK && c->o->params != NULL) s = hasel_netlist_params_lines(c->nl, c->o->params, &params, &np, err);
     if (s != HASEL_OK) return s;
-    /* Later .param and .options lines win in ngspice: the overrides go last, before .end. */
-    const size_t extra = c->o->spice_options != NULL ? 3 : 2;
-    const char **lines = malloc((n + np + extra) * sizeof *lines);
-    if (lines == NULL) s = hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-    if (s == HASEL_OK) {
-        /* Right after the title, so that the netlist's own .options and the caller's win: Sparse's
-         * default pivot threshold (pivrel 1e-3, relative to the largest entry of the column) turns
-         * down the natural pivots of the fibres' charge branches (dQ/dv is the fibre's capacitance,
-         * 1e-12 to 1e-9 F, beside unit entries) and factors with fill-in that grows with the
-         * fibres: 80 fibres on one bus, 4.1 of 4.7 s in the factorisation; at 1e-11, 0.005 s, the
-         * same waveforms (docs/performance.md). */
-        lines[0] = c->nl->lines[0];
-        lines[1] = c->o->reference || c->nl->n_fibres < SCALE_FIBRES
-                       ? "* (ngspice's default pivot threshold)"
-                       : ".options pivrel=" HASEL_COSIM_PIVREL;
-        for (size_t i = 1; i + 1 < n; ++i) lines[i + 1] = c->nl->lines[i];
-        for (size_t i = 0; i < np; ++i) lines[n + i] = params[i];
-        lines[n + np] = ".options savecurrents";
-        if (extra == 3) lines[n + np + 1] = options;
-        lines[n - 1 + np + extra] = c->nl->lines[n - 1];
-        s = hasel_spice_load(c->spice, lines, n + np + extra, err);
-    }
-    free(lines);
-    for (size_t i = 0; i < np; ++i) free(params[i]);
-    free(params);
+    static const char *const savecurrents[] = {".options savecurrents"};
+    s = load_lines(c, params, np, savecurrents, 1, options, err);
     char *listing = NULL;
     if (s == HASEL_OK) s = hasel_spice_listing(c->spice, &listing, err);
     if (s == HASEL_OK) s = hasel_audit_alloc(listing, c->nl, &c->r->audit, err);
     free(listing);
+    char **saves = NULL;
+    size_t ns = 0;
+    if (s == HASEL_OK) s = hasel_audit_save_lines(c->r->audit, &saves, &ns, err);
+    if (s == HASEL_OK && ns > 0) s = load_lines(c, params, np, (const char *const *)saves, ns, options, err);
+    for (size_t i = 0; i < ns; ++i) free(saves[i]);
+    free(saves);
+    for (size_t i = 0; i < np; ++i) free(params[i]);
+    free(params);
     return s;
 }
 
