@@ -15,7 +15,7 @@
 #include <strings.h>
 #include <sys/stat.h>
 
-#define SCENE_KEYS_MAX 128
+#define SCENE_KEYS_MAX 256
 #define CAPACITANCE_NAMES_MAX 16
 #define T_END_MARGIN 40e-3 /* s: t_end defaults to ramp + hold + fall + this (the ring-down) */
 /* Upper ends of keys with no physical bound, far beyond any HASEL (docs/scenes.md "Ranges"): a
