@@ -869,7 +869,9 @@ static int load(scene_file *f, const char *path, hasel_error *err)
     if (n < 0 || (size_t)n >= sizeof s->path) return hasel_error_set(err, HASEL_EINVAL, "scene path is too long");
 
     memcpy(f->keys, scene_keys, sizeof scene_keys);
-    f->nkeys = NKEYS + hasel_optimize_keys(f->keys + NKEYS, SCENE_KEYS_MAX - NKEYS, offsetof(scene_file, s.optimize));
+    const size_t nopt = hasel_optimize_keys(f->keys + NKEYS, SCENE_KEYS_MAX - NKEYS, offsetof(scene_file, s.optimize));
+    if (nopt == 0) return hasel_error_set(err, HASEL_EINTERNAL, "the scene's key table is full: raise SCENE_KEYS_MAX");
+    f->nkeys = NKEYS + nopt;
     size_t ncap = 0;
     for (const hasel_capacitance_type *const *t = hasel_capacitance_types; *t != NULL; ++t) {
         if (ncap == CAPACITANCE_NAMES_MAX) return hasel_error_set(err, HASEL_EINTERNAL, "too many capacitance models");

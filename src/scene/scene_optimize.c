@@ -133,12 +133,12 @@ void hasel_optimize_config_defaults(hasel_optimize_config *c)
 
 size_t hasel_optimize_keys(hasel_ini_key *keys, size_t max, size_t base)
 {
-    size_t n = NOPT < max ? NOPT : max;
-    for (size_t i = 0; i < n; ++i) {
+    if (NOPT > max) return 0; /* the caller's table is too small: it refuses to go on */
+    for (size_t i = 0; i < NOPT; ++i) {
         keys[i] = optimize_keys[i];
         keys[i].offset += base;
     }
-    return n;
+    return NOPT;
 }
 
 typedef struct { char text[HASEL_PATH_MAX + 16]; } where_t;

@@ -53,8 +53,9 @@ enum hasel_driver_tier_mode { HASEL_DRIVER_TIER_AUTO = 0, HASEL_DRIVER_TIER_ON =
  * Eq. 15-18, objective paper, seed 1, no circuit tier. */
 void hasel_optimize_config_defaults(hasel_optimize_config *c);
 
-/* Copies the [optimize] key table into keys (at most max), with each offset moved by base (the
- * offset of the hasel_optimize_config in the struct the scene is read into). Returns the count. */
+/* Copies the [optimize] key table into keys, with each offset moved by base (the offset of the
+ * hasel_optimize_config in the struct the scene is read into). Returns the count, or 0 (nothing
+ * copied) when max cannot hold them all: a key table cut short would silently lose keys. */
 size_t hasel_optimize_keys(hasel_ini_key *keys, size_t max, size_t base);
 
 /* After reading: parses the parameter list, loads the muscle, checks the bounds and the keys that
