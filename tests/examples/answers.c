@@ -52,7 +52,7 @@ static int residual_name(const char *name)
 static void collect(const cJSON *node, const char *path, const char *name, cJSON *out)
 {
     if (cJSON_IsNumber(node)) {
-        if (!skipped_name(name)) cJSON_AddNumberToObject(out, path, node->valuedouble);
+        if (!skipped_name(name) && strstr(path, "wall") == NULL) cJSON_AddNumberToObject(out, path, node->valuedouble);
         return;
     }
     if (cJSON_IsArray(node)) {
