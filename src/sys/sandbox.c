@@ -159,7 +159,8 @@ static int seccomp_confine(const char *exec_path, hasel_error *err)
     /* The calls that start programs or processes, or reach the network: refusing these is the point. */
     if (exec_path != NULL)
         rc |= seccomp_rule_add(ctx, deny, SCMP_SYS(execve), 1,
-                               SCMP_A0(SCMP_CMP_NE, (scmp_datum_t)(uintptr_t)exec_path));
+                               (struct scmp_arg_cmp){.arg = 0, .op = SCMP_CMP_NE,
+                                                     .datum_a = (scmp_datum_t)(uintptr_t)exec_path, .datum_b = 0});
     else
         rc |= seccomp_rule_add(ctx, deny, SCMP_SYS(execve), 0);
     rc |= seccomp_rule_add(ctx, deny, SCMP_SYS(execveat), 0);
