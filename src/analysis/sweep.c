@@ -71,6 +71,14 @@ static void record_point(const hasel_scene *s, const hasel_transient_result *r, 
         i1 = i0;
         while (i1 < r->n && r->samples[i1].time <= t_hold_end) ++i1;
         size_t n = i1 > i0 ? i1 - i0 : 0;
+        if (n > 0) {
+            /* What the decay lost, and to what: impacts on the stops are not damping (a perfectly
+             * inelastic stop takes the ring's energy at each hit whatever the damping is). */
+            const hasel_sample *a = &r->samples[i0], *b = &r->samples[i1 - 1];
+            pt->ring_impacts = b->impacts - a->impacts;
+            pt->impact_loss = b->contact_loss - a->contact_loss;
+            pt->damping_loss = b->dissipated - a->dissipated;
+        }
         double *t = malloc(n * sizeof *t), *x = malloc(n * sizeof *x);
         if (t != NULL && x != NULL && n >= 8) {
             for (size_t i = 0; i < n; ++i) {

@@ -20,6 +20,9 @@ typedef struct hasel_sweep_point {
     int reached;         /* the reference strain was reached */
     hasel_ringdown ring; /* when record = ringdown */
     int ring_ok;
+    long ring_impacts;   /* inelastic impacts on the stops during the ring-down window */
+    double impact_loss;  /* J lost in those impacts */
+    double damping_loss; /* J lost to damping (effects, series resistance) in the same window */
     double balance_error_rel;
     long steps, rhs_evals;
     double wall_s;

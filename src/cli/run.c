@@ -365,9 +365,14 @@ static int run_sweep(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
                 printf("  %10.4g: strain error %.3g, force error %.3g (relative L2 against rtol 1e-11), %ld steps, %.4g s\n",
                        p->value, p->error_l2, p->error_force, p->steps, p->wall_s);
             else if (sc->sweep_record == HASEL_RECORD_RINGDOWN)
-                if (p->ring_ok)
+                if (p->ring_ok && p->ring_impacts == 0)
                     printf("  %10.4g: damping ratio %.4g, frequency %.4g Hz (FFT), %.4g Hz (peaks)\n", p->value,
                            p->ring.damping_ratio, p->ring.frequency_fft, p->ring.frequency_peaks);
+                else if (p->ring_ok)
+                    printf("  %10.4g: decay by %ld impacts on a stop (no damping ratio): impact loss %.4g J, damping "
+                           "loss %.4g J, log decrement %.4g, frequency %.4g Hz (FFT)\n",
+                           p->value, p->ring_impacts, p->impact_loss, p->damping_loss, p->ring.log_decrement,
+                           p->ring.frequency_fft);
                 else
                     printf("  %10.4g: no ring-down (the response does not oscillate during the hold)\n", p->value);
             else if (sc->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY)

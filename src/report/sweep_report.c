@@ -17,15 +17,20 @@ int hasel_report_sweep_csv(FILE *fp, const hasel_scene *s, const hasel_sweep_res
 {
     fprintf(fp, "sweep_%s,load_force_N,static_strain,shortening_velocity_m_s,reference_reached,damping_ratio,"
                 "frequency_fft_Hz,frequency_peaks_Hz,ringdown_ok,balance_error_rel,steps,wall_s,rhs_evals,"
-                "strain_error_l2,force_error_l2\n",
+                "strain_error_l2,force_error_l2,log_decrement,impacts,impact_loss_J,damping_loss_J\n",
             parameter_names[s->sweep_parameter]);
     for (size_t i = 0; i < r->n; ++i) {
         const hasel_sweep_point *p = &r->points[i];
-        fprintf(fp, "%.10g,%.10g,%.10g,%.10g,%d,%.6g,%.6g,%.6g,%d,%.3g,%ld,%.4g,%ld,%.4g,%.4g\n", p->value,
-                p->load_force, p->static_strain + 0.0, p->velocity + 0.0, p->reached,
-                p->ring_ok ? p->ring.damping_ratio : 0.0, p->ring_ok ? p->ring.frequency_fft : 0.0,
-                p->ring_ok ? p->ring.frequency_peaks : 0.0, p->ring_ok, p->balance_error_rel, p->steps, p->wall_s,
-                p->rhs_evals, p->error_l2, p->error_force);
+        /* A decay with impacts in it has no damping ratio: its log decrement is kept, and the
+         * damping_ratio field is left empty (docs/dynamics.md section 7). */
+        char zeta[32] = "";
+        if (p->ring_ok && p->ring_impacts == 0) snprintf(zeta, sizeof zeta, "%.6g", p->ring.damping_ratio);
+        else if (!p->ring_ok) snprintf(zeta, sizeof zeta, "0");
+        fprintf(fp, "%.10g,%.10g,%.10g,%.10g,%d,%s,%.6g,%.6g,%d,%.3g,%ld,%.4g,%ld,%.4g,%.4g,%.6g,%ld,%.6g,%.6g\n",
+                p->value, p->load_force, p->static_strain + 0.0, p->velocity + 0.0, p->reached, zeta,
+                p->ring_ok ? p->ring.frequency_fft : 0.0, p->ring_ok ? p->ring.frequency_peaks : 0.0, p->ring_ok,
+                p->balance_error_rel, p->steps, p->wall_s, p->rhs_evals, p->error_l2, p->error_force,
+                p->ring_ok ? p->ring.log_decrement : 0.0, p->ring_impacts, p->impact_loss, p->damping_loss);
     }
     if (ferror(fp)) return hasel_error_set(err, HASEL_EIO, "writing sweep.csv failed");
     return HASEL_OK;
@@ -39,16 +44,22 @@ void hasel_report_sweep_json_fill(void *object, const hasel_scene *s, const hase
     cJSON_AddStringToObject(sw, "record", record_names[s->sweep_record]);
     cJSON_AddNumberToObject(sw, "points", (double)r->n);
     cJSON_AddNumberToObject(sw, "blocked_force_N", r->blocked_force);
-    double worst = 0.0, wall = 0.0, zeta = 0.0, freq = 0.0;
-    size_t rings = 0;
+    double worst = 0.0, wall = 0.0, zeta = 0.0, freq = 0.0, impact_loss = 0.0, damping_loss = 0.0;
+    size_t rings = 0, damped = 0, impacted = 0;
     for (size_t i = 0; i < r->n; ++i) {
         worst = fmax(worst, r->points[i].balance_error_rel);
         wall += r->points[i].wall_s;
         if (r->points[i].ring_ok) {
-            zeta += r->points[i].ring.damping_ratio;
             freq += r->points[i].ring.frequency_fft;
             ++rings;
+            if (r->points[i].ring_impacts == 0) {
+                zeta += r->points[i].ring.damping_ratio;
+                ++damped;
+            }
         }
+        if (r->points[i].ring_impacts > 0) ++impacted;
+        impact_loss += r->points[i].impact_loss;
+        damping_loss += r->points[i].damping_loss;
     }
     cJSON_AddNumberToObject(sw, "worst_balance_error_rel", worst);
     cJSON_AddNumberToObject(sw, "wall_s", wall);
@@ -67,13 +78,14 @@ void hasel_report_sweep_json_fill(void *object, const hasel_scene *s, const hase
     }
     if (s->sweep_record == HASEL_RECORD_RINGDOWN) {
         cJSON *rd = cJSON_AddObjectToObject(sw, "ringdown_mean");
-        if (rings > 0) {
-            cJSON_AddNumberToObject(rd, "damping_ratio", zeta / rings);
-            cJSON_AddNumberToObject(rd, "frequency_Hz", freq / rings);
-        } else {
-            cJSON_AddNullToObject(rd, "damping_ratio");
-            cJSON_AddNullToObject(rd, "frequency_Hz");
-        }
+        /* The damping ratio is the mean over the runs whose decay had no impact on a stop. */
+        if (damped > 0) cJSON_AddNumberToObject(rd, "damping_ratio", zeta / damped);
+        else cJSON_AddNullToObject(rd, "damping_ratio");
+        if (rings > 0) cJSON_AddNumberToObject(rd, "frequency_Hz", freq / rings);
+        else cJSON_AddNullToObject(rd, "frequency_Hz");
+        cJSON_AddNumberToObject(rd, "runs_with_impacts", (double)impacted);
+        cJSON_AddNumberToObject(rd, "impact_loss_J", impact_loss);
+        cJSON_AddNumberToObject(rd, "damping_loss_J", damping_loss);
         cJSON_AddNumberToObject(rd, "paper_damping_ratio", 0.07);
         cJSON_AddNumberToObject(rd, "paper_frequency_Hz", 425.0);
         cJSON_AddNumberToObject(rd, "runs_that_rang", (double)rings);
@@ -92,15 +104,16 @@ int hasel_report_sweep_plot(const hasel_scene *s, const hasel_sweep_result *r, c
         fprintf(g, "$d << EOD\n");
         for (size_t i = 0; i < r->n; ++i)
             if (r->points[i].ring_ok)
-                fprintf(g, "%.9g %.9g %.9g\n", r->points[i].value, r->points[i].ring.damping_ratio,
-                        r->points[i].ring.frequency_fft);
+                fprintf(g, "%.9g %.9g %.9g %ld\n", r->points[i].value, r->points[i].ring.damping_ratio,
+                        r->points[i].ring.frequency_fft, r->points[i].ring_impacts);
         fputs("EOD\nset title ", g);
         hasel_plot_put_textf(g, "Ring-down after the activation ramp (%s)", s->name);
         fputs(" noenhanced\n", g);
         fprintf(g, "set xlabel '%s' noenhanced\nset ylabel 'damping ratio'\nset y2label 'damped frequency (Hz)'\n"
                    "set ytics nomirror\nset y2tics\n",
                 parameter_names[s->sweep_parameter]);
-        fprintf(g, "plot $d u 1:2 w lp lw 2 pt 7 t 'damping ratio (log decrement)', "
+        /* A decay with impacts on a stop has no damping ratio: those points are left out. */
+        fprintf(g, "plot $d u 1:($4 == 0 ? $2 : 1/0) w lp lw 2 pt 7 t 'damping ratio (log decrement, no impacts)', "
                    "$d u 1:3 axes x1y2 w lp lw 2 pt 5 t 'frequency (FFT)', "
                    "0.07 w l dt 2 t 'paper: 0.07', 425 axes x1y2 w l dt 3 t 'paper: 425 Hz'\n");
         return hasel_plot_close(pl, err);

@@ -33,6 +33,12 @@ typedef struct {
     size_t nq;         /* quadratures */
     double force_hair; /* N: a force this small does not release a held stop */
     double held_alpha; /* rad: where the event found the stop (within root tolerance of the nominal) */
+    int nroots;        /* 2 (the pouch's stops), 4 with elastic films (the films' slack point, the load's stop) */
+    int load_held;     /* elastic films: the load rests on its geometric stop (y = x(alpha_end)), v = 0 */
+    double x_end;      /* m, the geometric stroke x(alpha_end): the load's stop with slack films */
+    double contact_loss; /* J, booked at the inelastic impacts so far */
+    long impacts;        /* inelastic impacts so far (a stop caught a moving mass) */
+    double clamp_end;  /* s: until then the pouch is clamped isometric at clamp_alpha (0: no clamp) */
     hasel_error model_failure; /* the last failure of an evaluation (CVODES may recover from it) */
     hasel_error cvode_failure; /* CVODES's own message when it gives up */
     hasel_error *err;
@@ -64,7 +70,7 @@ static int evaluation_failed(run_ctx *c)
 
 /* Everything the callbacks and the recorder need at one (t, y). */
 typedef struct {
-    double alpha, x, v, u, vs, dvs, vc, q, C, dC, force, f_cons, load_accel, current, alpha_rate, tension;
+    double alpha, x, v, u, vs, dvs, vc, q, C, dC, force, f_cons, f_load, load_accel, current, alpha_rate, tension;
     double damping, pouch_damping, conductance, mass, dmass, stiffness;
     double loss_power[HASEL_MODEL_MAX_EFFECTS];
     hasel_kinematics k;
@@ -103,7 +109,11 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
     e->q = (c->iq >= 0) ? y[c->iq] : e->C * e->vs;
     e->vc = (c->iq >= 0) ? e->q / e->C : e->vs;
     e->force = 0.5 * e->vc * e->vc * e->dC / e->k.dcontraction;
-    e->stiffness = m->load_stiffness + m->film_stiffness;
+    /* The films carry tension only: slack (the load nearer the seal than the zipping allows) they
+     * carry nothing and add no stiffness. The kink is an event (roots), never stepped across. */
+    const double stretch = e->k.contraction - e->x;
+    const int taut = m->elastic_films && stretch > 0.0;
+    e->stiffness = m->load_stiffness + (taut ? m->film_stiffness : 0.0);
 
     /* Effects: damping coefficients and conductances do not depend on the velocities. The mass is
      * accumulated as the list goes (inertia comes first), so Rayleigh's a M sees all of it. */
@@ -123,16 +133,18 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
     if (m->elastic_films) {
         /* Pouch and load are separate, joined by the films: the pouch zips viscously against the
          * film tension, the load moves under the tension and its own forces. */
-        e->tension = m->film_stiffness * (e->k.contraction - e->x);
+        e->tension = taut ? m->film_stiffness * stretch : 0.0;
         e->f_cons = e->force - e->tension;
-        e->v = y[c->iv];
+        e->f_load = e->tension - m->load_force - m->load_stiffness * e->x;
+        e->v = c->load_held ? 0.0 : y[c->iv];
         e->u = held ? 0.0 : e->f_cons / e->pouch_damping;
         const double mass_rate = held ? 0.0 : e->dmass * e->u / e->k.dcontraction; /* dM/dt */
-        e->load_accel = (e->tension - m->load_force - m->load_stiffness * e->x - e->damping * e->v -
-                         0.5 * mass_rate * e->v) / e->mass;
+        e->load_accel = c->load_held ? 0.0
+                                     : (e->f_load - e->damping * e->v - 0.5 * mass_rate * e->v) / e->mass;
     } else {
         e->tension = 0.0;
         e->f_cons = e->force - m->load_force - m->load_stiffness * e->x;
+        e->f_load = e->f_cons;
         const double c_all = e->damping + e->pouch_damping;
         if (held) e->v = 0.0;
         else if (m->inertial) e->v = y[c->iv];
@@ -191,18 +203,28 @@ static int roots(double t, N_Vector yv, double *g, void *user)
 {
     run_ctx *c = user;
     const double *y = N_VGetArrayPointer(yv);
+    eval_t e;
+    if (c->mode != HASEL_MODE_FREE || c->nroots > 2) {
+        int s = evaluate(c, t, y, &e);
+        if (s != 0) return s;
+    }
     if (c->mode == HASEL_MODE_FREE) {
         g[0] = y[0] - c->m->pouch.fibre.alpha0;
         g[1] = c->m->pouch.alpha_end - y[0];
-        return 0;
+    } else if (c->mode == HASEL_MODE_CLAMPED) {
+        g[0] = g[1] = 1.0; /* the clamp ends at a drive-like breakpoint, not at an event */
+    } else {
+        /* Held: release when the net force turns away from the stop by more than a hair. The shift
+         * keeps g strictly signed at the restart, where CVODES ignores a root at the initial time. */
+        g[0] = c->mode == HASEL_MODE_HELD_REST ? e.f_cons - c->force_hair : e.f_cons + c->force_hair;
+        g[1] = 1.0;
     }
-    eval_t e;
-    int s = evaluate(c, t, y, &e);
-    if (s != 0) return s;
-    /* Held: release when the net force turns away from the stop by more than a hair. The shift
-     * keeps g strictly signed at the restart, where CVODES ignores a root at the initial time. */
-    g[0] = c->mode == HASEL_MODE_HELD_REST ? e.f_cons - c->force_hair : e.f_cons + c->force_hair;
-    g[1] = 1.0;
+    if (c->nroots > 2) {
+        /* The films' slack point (a kink of the tension), and the load's own stop: reached from
+         * inside, or left when the net force on the held load turns away from it. */
+        g[2] = e.k.contraction - e.x;
+        g[3] = c->load_held ? e.f_load + c->force_hair : c->x_end - y[c->iy];
+    }
     return 0;
 }
 
@@ -320,7 +342,13 @@ static int record(run_ctx *c, double t, const double *y, const double *q, hasel_
         .field_energy = 0.5 * e.C * e.vc * e.vc,
         .kinetic_energy = 0.5 * e.mass * e.v * e.v,
         .mode = c->mode,
+        .tension = e.tension,
+        .contact_loss = c->contact_loss,
+        .impacts = c->impacts,
     };
+    s.dissipated = q[Q_SERIES];
+    for (size_t i = 0; i < c->m->neffects; ++i)
+        if (c->m->effect[i]->loss != NULL) s.dissipated += q[Q_EFFECTS + i];
     const double vals[] = {s.voltage,  s.charge,      s.current,       s.alpha,          s.velocity,
                            s.force,    s.strain,      s.contraction,   s.supply_energy,  s.field_energy,
                            s.kinetic_energy};
@@ -343,7 +371,7 @@ static int start_integrator(integrator *in, run_ctx *c, const hasel_transient_op
         if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(in->mem, in->LS, in->A);
         if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(in->mem, 1000000);
         if (flag == CV_SUCCESS && o->max_step > 0.0) flag = CVodeSetMaxStep(in->mem, o->max_step);
-        if (flag == CV_SUCCESS) flag = CVodeRootInit(in->mem, 2, roots);
+        if (flag == CV_SUCCESS) flag = CVodeRootInit(in->mem, c->nroots, roots);
         if (flag == CV_SUCCESS) flag = CVodeSetNoInactiveRootWarn(in->mem);
         if (flag == CV_SUCCESS) flag = CVodeQuadInit(in->mem, quad_rhs, in->q);
         if (flag == CV_SUCCESS) flag = CVodeQuadSStolerances(in->mem, 1e-2 * o->rtol, o->atol * 1e-3);
@@ -353,7 +381,7 @@ static int start_integrator(integrator *in, run_ctx *c, const hasel_transient_op
         if (flag == CV_SUCCESS) flag = CVodeQuadReInit(in->mem, in->q);
     }
     /* Stops are approached from inside, and a held state is released in one direction only. */
-    int dir[2] = {-1, -1};
+    int dir[4] = {-1, -1, 0, -1};
     if (c->mode == HASEL_MODE_HELD_REST) dir[0] = +1;
     if (flag == CV_SUCCESS) flag = CVodeSetRootDirection(in->mem, dir);
     if (flag != CV_SUCCESS) return hasel_error_set(c->err, HASEL_ESOLVER, "CVODES set-up failed (flag %d)", flag);
@@ -380,10 +408,37 @@ static void source_jump(const hasel_model *m, double C, double v_before, double 
     q[Q_SERIES] += 0.5 * C * dv * dv;
 }
 
-/* Handles a root: the new mode and state. */
-static int handle_event(run_ctx *c, double t, double *y, double *contact_loss)
+/* The load meets its geometric stop (elastic films gone slack): perfectly inelastic, like a rigid
+ * stop; held there while the net force on it pushes into the stop. */
+static int load_stop(run_ctx *c, double t, double *y)
+{
+    eval_t hit;
+    if (evaluate(c, t, y, &hit) != 0) return evaluation_failed(c);
+    c->contact_loss += 0.5 * hit.mass * y[c->iv] * y[c->iv];
+    if (y[c->iv] != 0.0) c->impacts++;
+    y[c->iv] = 0.0;
+    c->load_held = 1;
+    eval_t h;
+    if (evaluate(c, t, y, &h) != 0) return evaluation_failed(c);
+    if (h.f_load < -c->force_hair) c->load_held = 0;
+    return HASEL_OK;
+}
+
+/* Handles a root (found: CVODES's root information, one entry per root function): the new mode
+ * and state. */
+static int handle_event(run_ctx *c, double t, double *y, const int *found)
 {
     const hasel_model *m = c->m;
+    if (c->nroots > 2) {
+        int st = HASEL_OK;
+        /* The load's stop coincides with the films' slack point when the pouch is at its end
+         * stop (x(alpha_end) = x_end): a load that reaches it moving inwards meets the stop,
+         * whichever of the two roots was found first. */
+        const int at_stop = y[c->iy] >= c->x_end - 1e-9 * c->x_end && y[c->iv] > 0.0;
+        if (c->load_held == 1 && found[3] != 0) c->load_held = 0;
+        else if (!c->load_held && (found[3] != 0 || at_stop)) st = load_stop(c, t, y);
+        if (st != HASEL_OK || (found[0] == 0 && found[1] == 0)) return st;
+    }
     if (c->mode != HASEL_MODE_FREE) {
         y[0] = stop_alpha(c); /* released: free again from the stop */
         c->mode = HASEL_MODE_FREE;
@@ -397,7 +452,8 @@ static int handle_event(run_ctx *c, double t, double *y, double *contact_loss)
         /* Rigid films: the stop catches the moving mass, perfectly inelastically. */
         eval_t hit;
         if (evaluate(c, t, y, &hit) != 0) return evaluation_failed(c);
-        *contact_loss += 0.5 * hit.mass * y[c->iv] * y[c->iv];
+        c->contact_loss += 0.5 * hit.mass * y[c->iv] * y[c->iv];
+        if (y[c->iv] != 0.0) c->impacts++;
         y[c->iv] = 0.0;
     }
     c->mode = at_end ? HASEL_MODE_HELD_END : HASEL_MODE_HELD_REST;
@@ -415,11 +471,12 @@ struct hasel_transient_stepper {
     run_ctx c;
     integrator in;
     hasel_error *err;
-    double t, h0, x_init, elastic_init, contact_loss, t0_wall;
+    double t, h0, x_init, elastic_init, t0_wall;
     double bp[3];
     int nbp, ibp;
     double last_t, last_v; /* the last point track_step saw: time and load velocity */
     int pending;           /* an event at root_t (state root_y, root_q) beyond the last target */
+    int found[4], root_found[4]; /* the roots of the event being handled, of the pending one */
     double root_t;
 };
 
@@ -488,7 +545,8 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     r->min_air_margin = 0.0;
 
     run_ctx *c = &st->c;
-    *c = (run_ctx){m, HASEL_MODE_FREE, -1, -1, -1, 1, Q_EFFECTS + m->neffects, 0.0, 0.0, {0}, {0}, err, 0.0, 0, 0};
+    *c = (run_ctx){.m = m, .mode = HASEL_MODE_FREE, .iy = -1, .iv = -1, .iq = -1, .n = 1,
+                   .nq = Q_EFFECTS + m->neffects, .nroots = m->elastic_films ? 4 : 2, .err = err};
     if (o->wall_limit > 0.0) c->deadline = clock_s() + o->wall_limit;
     c->force_hair = 1e-12 * (1.0 + m->load_force + m->count * hasel_force_kellaris(&m->pouch, m->pouch.fibre.alpha0,
                                                                                       m->drive.voltage));
@@ -526,6 +584,7 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     const double q_ref = (m->count * cend.capacitance + m->stray_capacitance) * (m->drive.voltage > 0 ? m->drive.voltage : 1.0);
     hasel_kinematics kend;
     hasel_geometry_eval(&m->pouch, m->pouch.alpha_end, &kend);
+    c->x_end = kend.contraction;
     /* With elastic films the tension K (x(alpha) - y) is a small difference of two states times a
      * stiff spring: a state error d becomes a force error K d, whose work enters the books. The
      * mechanical states are then held to the film stretch's scale (the stretch at the blocked
@@ -563,7 +622,7 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
      * source_jump), the load where it hangs. */
     if (status == HASEL_OK) {
         st->x_init = e_init.x;
-        const double stretch_init = e_init.k.contraction - e_init.x;
+        const double stretch_init = fmax(0.0, e_init.k.contraction - e_init.x);
         st->elastic_init = 0.5 * m->film_stiffness * stretch_init * stretch_init;
     }
     st->nbp = m->input != NULL ? 0 : hasel_drive_breakpoints(&m->drive, st->bp);
@@ -615,6 +674,7 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
                 N_VScale(1.0, st->in.root_y, in->y);
                 N_VScale(1.0, st->in.root_q, in->q);
                 tret = st->root_t;
+                memcpy(st->found, st->root_found, sizeof st->found);
                 st->pending = 0;
                 flag = CV_ROOT_RETURN;
                 break;
@@ -634,6 +694,8 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
             if (flag < 0) break;
             if (flag == CV_ROOT_RETURN) {
                 track_step(st, tret, in->y);
+                memset(st->found, 0, sizeof st->found);
+                CVodeGetRootInfo(in->mem, st->found);
                 if (tret <= t_bp) {
                     CVodeGetQuad(in->mem, &tret, in->q);
                     break;
@@ -642,6 +704,7 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
                  * for the advance that reaches it, and interpolate to t_bp now. */
                 N_VScale(1.0, in->y, st->in.root_y);
                 CVodeGetQuad(in->mem, &st->root_t, st->in.root_q);
+                memcpy(st->root_found, st->found, sizeof st->found);
                 st->pending = 1;
                 flag = CV_SUCCESS;
                 tcur = tret;
@@ -662,7 +725,7 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
             if (++r->stats.events > MAX_EVENTS)
                 return hasel_error_set(err, HASEL_ESOLVER, "more than %d contact events by t = %.9g s (chatter)",
                                        MAX_EVENTS, st->t);
-            status = handle_event(c, st->t, y, &st->contact_loss);
+            status = handle_event(c, st->t, y, st->found);
             if (status == HASEL_OK) status = record(c, st->t, y, q, r, st->h0);
             accumulate_stats(in, &r->stats);
             if (status == HASEL_OK) status = start_integrator(in, c, &st->o, st->t, 0);
@@ -721,7 +784,7 @@ int hasel_transient_end(hasel_transient_stepper *st)
         b->mechanical = m->load_force * (e.x - st->x_init) +
                         0.5 * m->load_stiffness * (e.x * e.x - st->x_init * st->x_init);
         b->kinetic = 0.5 * e.mass * e.v * e.v;
-        const double stretch = e.k.contraction - e.x;
+        const double stretch = fmax(0.0, e.k.contraction - e.x);
         b->elastic = 0.5 * m->film_stiffness * stretch * stretch - st->elastic_init;
         b->nlosses = 0;
         b->loss_name[b->nlosses] = "series_resistance";
@@ -732,7 +795,7 @@ int hasel_transient_end(hasel_transient_stepper *st)
             b->loss[b->nlosses++] = q[Q_EFFECTS + i];
         }
         b->loss_name[b->nlosses] = "contact";
-        b->loss[b->nlosses++] = st->contact_loss;
+        b->loss[b->nlosses++] = c->contact_loss;
         /* Relative to the energy that flowed: the net supply can be a small difference of large
          * flows (charging, then discharge back into the source). */
         double rest = b->stored + b->mechanical + b->kinetic + b->elastic, scale = fabs(b->supply) + b->returned;

@@ -35,12 +35,17 @@ typedef struct hasel_sample {
     double field_energy;    /* J */
     double kinetic_energy;  /* J */
     int mode;               /* enum hasel_contact_mode */
+    double tension;         /* N, in the films of all fibres (film_compliance; >= 0: they never push) */
+    double contact_loss;    /* J, booked at inelastic impacts on the stops since t = 0 */
+    double dissipated;      /* J, lost to the series resistance and the dissipative effects since t = 0 */
+    long impacts;           /* inelastic impacts since t = 0 */
 } hasel_sample;
 
 enum hasel_contact_mode {
     HASEL_MODE_FREE = 0,
     HASEL_MODE_HELD_REST = 1,    /* rigid stop at alpha0 */
-    HASEL_MODE_HELD_END = 2      /* rigid stop at alpha_end */
+    HASEL_MODE_HELD_END = 2,     /* rigid stop at alpha_end */
+    HASEL_MODE_CLAMPED = 3       /* isometric clamp at the force-velocity sweep's reference strain */
 };
 
 #define HASEL_BOOKS_MAX_LOSSES 8

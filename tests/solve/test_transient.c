@@ -235,7 +235,8 @@ static void check_balance(const balance_case *bc)
      * O(C (V' t 1e-14)^2) ~ 1e-30 J: nothing. With one, a real loss. */
     if (bc->series_resistance == 0.0) assert_true(book_loss(b, "series_resistance") < 1e-15 * b->supply);
     else assert_true(book_loss(b, "series_resistance") > 1e-3 * b->supply);
-    /* No impact without a rigid stop hit by a mass. */
+    /* No impact without a stop hit by a mass (with elastic films, the load's stop at the stroke:
+     * the paper's 1 N keeps the films taut, so it is not reached). */
     if (!bc->inertia || bc->film_compliance) assert_true(book_loss(b, "contact") == 0.0);
     /* Breakdown monitoring: the margins depend on the fibre voltage only, so their minimum over the
      * run is at the plateau, 7.6 kV over 2 x 20 um: film 450/190, liquid 28/(190 x 2.2/3.2). */
@@ -727,6 +728,56 @@ static void test_extremes_between_samples(void **state)
     hasel_transient_free(coarse);
 }
 
+/* ---------------------------------------------------------------------------------------------- */
+/* Slack films: the films carry tension only, and the load has a perfectly inelastic stop at the
+ * geometric stroke (docs/dynamics.md section 3). The paper's optimum with no load used to reach
+ * 21.46 % strain (main, before) against its 21.06 % geometric stop: bilateral films pushed the
+ * load on. References: the geometric stroke (closed form of fibre/geometry.h at alpha_end), the
+ * tension law K max(0, x(alpha) - y) recomputed from each sample, and the energy books (a
+ * conservation law, which an impact booked wrongly would break). */
+static void test_slack_films(void **state)
+{
+    (void)state;
+    static const double loads[] = {0.0, 0.2};
+    for (size_t j = 0; j < sizeof loads / sizeof loads[0]; ++j) {
+        hasel_scene s;
+        paper_scene(&s);
+        s.load_force = loads[j];
+        s.film_compliance = 1;
+        s.rtol = 1e-8;
+        hasel_model m;
+        assemble_ok(&m, &s);
+        const hasel_pouch p = pouch_of(&s);
+        const double x_end = contraction_at(&p, p.alpha_end);
+        hasel_transient_result *r = hasel_transient_alloc();
+        run_ok(&m, &s, 2001, r);
+        double t_min = INFINITY;
+        size_t slack = 0;
+        for (size_t i = 0; i < r->n; ++i) {
+            const hasel_sample *x = &r->samples[i];
+            const double stretch = contraction_at(&p, x->alpha) - x->contraction;
+            assert_true(x->contraction <= x_end * (1 + 1e-12));
+            assert_true(x->tension >= 0.0);
+            assert_close(x->tension, m.film_stiffness * fmax(0.0, stretch), 1e-12, 1e-12);
+            t_min = fmin(t_min, x->tension);
+            if (stretch < 0.0) ++slack;
+        }
+        print_message("  load %.3g N: max strain %.6f %% (stop %.6f %%), %zu slack samples, contact %.4g J, "
+                      "balance %.2e\n",
+                      loads[j], 100 * r->max_strain, 100 * x_end / p.length0, slack, book_loss(&r->books, "contact"),
+                      r->books.balance_error_rel);
+        assert_true(r->max_strain <= x_end / p.length0 * (1 + 1e-12));
+        assert_true(slack > 0); /* the case goes slack: the law is exercised */
+        assert_true(r->books.balance_error_rel < 1e-6);
+        if (j == 0) {
+            /* No load: the load coasts onto its stop and stays there (nothing pulls it back). */
+            assert_true(book_loss(&r->books, "contact") > 0.0);
+            assert_close(r->max_strain, x_end / p.length0, 1e-9, 0.0);
+        }
+        hasel_transient_free(r);
+    }
+}
+
 static void test_bad_options(void **state)
 {
     (void)state;
@@ -771,6 +822,7 @@ int main(void)
         cmocka_unit_test(test_small_oscillations), cmocka_unit_test(test_stop_hit_exactly),
         cmocka_unit_test(test_effect_off_is_absent), cmocka_unit_test(test_held_at_rest),
         cmocka_unit_test(test_extremes_between_samples), cmocka_unit_test(test_bad_options),
+        cmocka_unit_test(test_slack_films),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
