@@ -47,6 +47,41 @@ double hasel_sweep_static_strain(const hasel_scene *s, const hasel_transient_res
     return count ? sum / count : r->samples[0].strain;
 }
 
+double hasel_sweep_release_time(const hasel_scene *s) { return s->ramp + 0.5 * s->hold; }
+
+int hasel_sweep_release_velocity(const hasel_transient_result *r, double t_release, double *velocity,
+                                 double *strain, double *force, double *isometric_force)
+{
+    size_t i0 = 0;
+    while (i0 < r->n && r->samples[i0].time < t_release) ++i0;
+    /* The sample recorded at the release is the first after it (the engine restarts there). */
+    while (i0 + 1 < r->n && r->samples[i0 + 1].time <= t_release) ++i0;
+    if (i0 == 0 || i0 + 2 >= r->n) return 0;
+    *isometric_force = r->samples[i0 - 1].force;
+    /* The first extremum of the velocity after the release: the release transient (the load's
+     * acceleration, the charge's) is over when the velocity stops growing in magnitude. */
+    size_t k = i0;
+    const double sign = r->samples[i0 + 1].velocity >= r->samples[i0].velocity ? 1.0 : -1.0;
+    while (k + 1 < r->n && sign * (r->samples[k + 1].velocity - r->samples[k].velocity) > 0.0) ++k;
+    const hasel_sample *b = &r->samples[k];
+    *velocity = b->velocity;
+    *strain = b->strain;
+    *force = b->force;
+    if (k > i0 && k + 1 < r->n) {
+        /* The vertex of the parabola through the extremum and its neighbours (Newton's form). */
+        const hasel_sample *a = &r->samples[k - 1], *c = &r->samples[k + 1];
+        const double d1 = (b->velocity - a->velocity) / (b->time - a->time);
+        const double d2 = (c->velocity - b->velocity) / (c->time - b->time);
+        const double f3 = (d2 - d1) / (c->time - a->time);
+        if (f3 != 0.0) {
+            const double tv = 0.5 * (a->time + b->time) - d1 / (2.0 * f3);
+            if (tv > a->time && tv < c->time)
+                *velocity = a->velocity + d1 * (tv - a->time) + f3 * (tv - a->time) * (tv - b->time);
+        }
+    }
+    return 1;
+}
+
 static void record_point(const hasel_scene *s, const hasel_transient_result *r, hasel_ringdown_workspace *w,
                          hasel_sweep_point *pt)
 {
@@ -54,15 +89,9 @@ static void record_point(const hasel_scene *s, const hasel_transient_result *r, 
     pt->static_strain = hasel_sweep_static_strain(s, r);
     pt->reached = 0;
     pt->velocity = 0.0;
-    for (size_t i = 1; i < r->n; ++i) {
-        const hasel_sample *a = &r->samples[i - 1], *b = &r->samples[i];
-        if (a->strain < s->reference_strain && b->strain >= s->reference_strain) {
-            const double f = (s->reference_strain - a->strain) / (b->strain - a->strain);
-            pt->velocity = a->velocity + f * (b->velocity - a->velocity);
-            pt->reached = 1;
-            break;
-        }
-    }
+    if (s->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY)
+        pt->reached = hasel_sweep_release_velocity(r, hasel_sweep_release_time(s), &pt->velocity,
+                                                   &pt->velocity_strain, &pt->velocity_force, &pt->isometric_force);
     pt->ring_ok = 0;
     if (s->sweep_record == HASEL_RECORD_RINGDOWN && w != NULL) {
         /* The free decay during the hold, after the ramp has ended. */
@@ -161,6 +190,25 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
             status = hasel_error_set(err, HASEL_ERANGE,
                                      "%s: [sweep] reference_strain = %g is not below the design's maximum strain %g",
                                      s->path, s->reference_strain, k.strain);
+        if (status == HASEL_OK && s->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY && !(s->reference_strain > 0.0))
+            status = hasel_error_set(err, HASEL_ERANGE,
+                                     "%s: [sweep] reference_strain = %g: the clamp must be inside the stroke (> 0)",
+                                     s->path, s->reference_strain);
+        if (status == HASEL_OK && s->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY) {
+            /* The quasi-static isometric force at the clamp, and dC/dx there (the driver-limited
+             * closed form, docs/dynamics.md section 7). */
+            status = hasel_geometry_alpha_from_strain(&p, s->reference_strain, &out->clamp_alpha, err);
+            hasel_capacitance_value cv;
+            if (status == HASEL_OK) status = s->capacitance->eval(&p, out->clamp_alpha, s->precision, &cv, err);
+            if (status == HASEL_OK)
+                status = hasel_force_energy(&p, s->capacitance, s->precision, out->clamp_alpha, s->voltage, &F, NULL, err);
+            if (status == HASEL_OK) {
+                hasel_kinematics kc;
+                hasel_geometry_eval(&p, out->clamp_alpha, &kc);
+                out->isometric_force = s->count * F;
+                out->dcapacitance_dx = s->count * cv.dcapacitance / kc.dcontraction;
+            }
+        }
     }
     const int accuracy = s->sweep_record == HASEL_RECORD_ACCURACY;
     double *grid = accuracy ? malloc(4 * GRID * sizeof *grid) : NULL;
@@ -171,6 +219,18 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
         status = hasel_sweep_apply(copy, s->sweep_parameter, s->sweep_values[i], err);
         hasel_model m;
         if (status == HASEL_OK) status = hasel_model_assemble(&m, copy, err);
+        if (status == HASEL_OK && s->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY) {
+            /* Hill: isometric at the reference strain until the release, then isotonic. A scaled
+             * design's clamp angle is the same (the strain is scale-free). */
+            m.clamp_alpha = out->clamp_alpha;
+            m.clamp_release = hasel_sweep_release_time(copy);
+            if (s->sweep_parameter == HASEL_SWEEP_SCALE || s->sweep_parameter == HASEL_SWEEP_VOLTAGE) {
+                hasel_pouch pc;
+                status = hasel_pouch_init(&pc, &copy->design.fibre, err);
+                if (status == HASEL_OK)
+                    status = hasel_geometry_alpha_from_strain(&pc, s->reference_strain, &m.clamp_alpha, err);
+            }
+        }
         const hasel_transient_options o = {copy->rtol, copy->atol, copy->max_step, copy->t_end, GRID, copy->wall_limit};
         if (status == HASEL_OK) status = hasel_transient_run(&m, &o, r, err);
         if (status != HASEL_OK) {

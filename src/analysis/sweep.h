@@ -16,8 +16,11 @@ typedef struct hasel_sweep_point {
     double value;        /* the swept parameter, SI */
     double load_force;   /* N, the constant load of this run */
     double static_strain;/* strain at the end of the hold */
-    double velocity;     /* m/s, contraction rate when the strain first reached reference_strain */
-    int reached;         /* the reference strain was reached */
+    double velocity;     /* m/s, shortening_velocity: after the release from the isometric clamp at
+                            reference_strain, the velocity at its first extremum (negative: lengthening) */
+    int reached;         /* a velocity was measured */
+    double velocity_strain, velocity_force; /* strain and electrostatic force (N) where it was taken */
+    double isometric_force; /* N, the electrostatic force held by the clamp just before the release */
     hasel_ringdown ring; /* when record = ringdown */
     int ring_ok;
     long ring_impacts;   /* inelastic impacts on the stops during the ring-down window */
@@ -36,6 +39,9 @@ typedef struct hasel_sweep_result {
     double blocked_force;  /* N, quasi-static force at rest at the drive voltage (all fibres) */
     double max_strain;     /* geometric stroke */
     double reference_wall_s; /* record = accuracy: the reference run (rtol 1e-11, atol 1e-14) */
+    double clamp_alpha;      /* rad, shortening_velocity: the clamp at reference_strain */
+    double isometric_force;  /* N, quasi-static force there at the drive voltage (all fibres) */
+    double dcapacitance_dx;  /* F/m, dC/dx there (all fibres): the driver-limited closed form */
 } hasel_sweep_result;
 
 /* Called after each point: done, total. The library prints nothing; the CLI draws the bar. */
@@ -46,6 +52,16 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
 
 /* The equilibrium strain at the end of the hold: the mean strain over its last quarter. */
 double hasel_sweep_static_strain(const hasel_scene *s, const hasel_transient_result *r);
+
+/* Hill's quick release: the fibre is released from its isometric clamp at this time (the ramp's
+ * end plus half the hold: a charge behind a resistance has settled). */
+double hasel_sweep_release_time(const hasel_scene *s);
+
+/* From a run released at t_release: the velocity at its first extremum after the release (the
+ * release transient over), the strain and force there, and the force just before the release.
+ * Returns 0 when the record does not reach past the release. */
+int hasel_sweep_release_velocity(const hasel_transient_result *r, double t_release, double *velocity,
+                                 double *strain, double *force, double *isometric_force);
 
 /* Applies the swept parameter's value to a copy of the scene (exposed for tests). */
 int hasel_sweep_apply(hasel_scene *s, int parameter, double value, hasel_error *err);

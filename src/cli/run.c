@@ -376,8 +376,10 @@ static int run_sweep(const hasel_scene *sc, hasel_outdir *dir, const run_args *a
                 else
                     printf("  %10.4g: no ring-down (the response does not oscillate during the hold)\n", p->value);
             else if (sc->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY)
-                printf("  %10.4g: load %.4g N, velocity at %.3g %% strain %s%.4g m/s\n", p->value, p->load_force,
-                       100 * sc->reference_strain, p->reached ? "" : "(not reached) ", p->velocity);
+                printf("  %10.4g: load %.4g N, released from %.3g %% strain (isometric %.4g N): %s%.4g m/s at %.3g %% "
+                       "strain\n",
+                       p->value, p->load_force, 100 * sc->reference_strain, p->isometric_force,
+                       p->reached ? "" : "(not measured) ", p->velocity, 100 * p->velocity_strain);
             else
                 printf("  %10.4g: load %.4g N, static strain %.3f %%\n", p->value, p->load_force, 100 * p->static_strain);
         }

@@ -17,7 +17,7 @@ int hasel_report_sweep_csv(FILE *fp, const hasel_scene *s, const hasel_sweep_res
 {
     fprintf(fp, "sweep_%s,load_force_N,static_strain,shortening_velocity_m_s,reference_reached,damping_ratio,"
                 "frequency_fft_Hz,frequency_peaks_Hz,ringdown_ok,balance_error_rel,steps,wall_s,rhs_evals,"
-                "strain_error_l2,force_error_l2,log_decrement,impacts,impact_loss_J,damping_loss_J\n",
+                "strain_error_l2,force_error_l2,log_decrement,impacts,impact_loss_J,damping_loss_J,velocity_strain,isometric_force_N\n",
             parameter_names[s->sweep_parameter]);
     for (size_t i = 0; i < r->n; ++i) {
         const hasel_sweep_point *p = &r->points[i];
@@ -26,11 +26,11 @@ int hasel_report_sweep_csv(FILE *fp, const hasel_scene *s, const hasel_sweep_res
         char zeta[32] = "";
         if (p->ring_ok && p->ring_impacts == 0) snprintf(zeta, sizeof zeta, "%.6g", p->ring.damping_ratio);
         else if (!p->ring_ok) snprintf(zeta, sizeof zeta, "0");
-        fprintf(fp, "%.10g,%.10g,%.10g,%.10g,%d,%s,%.6g,%.6g,%d,%.3g,%ld,%.4g,%ld,%.4g,%.4g,%.6g,%ld,%.6g,%.6g\n",
+        fprintf(fp, "%.10g,%.10g,%.10g,%.10g,%d,%s,%.6g,%.6g,%d,%.3g,%ld,%.4g,%ld,%.4g,%.4g,%.6g,%ld,%.6g,%.6g,%.6g,%.6g\n",
                 p->value, p->load_force, p->static_strain + 0.0, p->velocity + 0.0, p->reached, zeta,
                 p->ring_ok ? p->ring.frequency_fft : 0.0, p->ring_ok ? p->ring.frequency_peaks : 0.0, p->ring_ok,
                 p->balance_error_rel, p->steps, p->wall_s, p->rhs_evals, p->error_l2, p->error_force,
-                p->ring_ok ? p->ring.log_decrement : 0.0, p->ring_impacts, p->impact_loss, p->damping_loss);
+                p->ring_ok ? p->ring.log_decrement : 0.0, p->ring_impacts, p->impact_loss, p->damping_loss, p->velocity_strain, p->isometric_force);
     }
     if (ferror(fp)) return hasel_error_set(err, HASEL_EIO, "writing sweep.csv failed");
     return HASEL_OK;
@@ -75,6 +75,15 @@ void hasel_report_sweep_json_fill(void *object, const hasel_scene *s, const hase
             cJSON_AddItemToArray(ac, o);
         }
         cJSON_AddNumberToObject(sw, "reference_wall_s", r->reference_wall_s);
+    }
+    if (s->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY) {
+        cJSON *fv = cJSON_AddObjectToObject(sw, "force_velocity");
+        cJSON_AddStringToObject(fv, "method", "isometric clamp at reference_strain, quick release at ramp + hold/2, "
+                                              "velocity at its first extremum");
+        cJSON_AddNumberToObject(fv, "reference_strain", s->reference_strain);
+        cJSON_AddNumberToObject(fv, "isometric_force_N", r->isometric_force);
+        cJSON_AddNumberToObject(fv, "dC_dx_F_per_m", r->dcapacitance_dx);
+        cJSON_AddNumberToObject(fv, "series_resistance_ohm", s->series_resistance);
     }
     if (s->sweep_record == HASEL_RECORD_RINGDOWN) {
         cJSON *rd = cJSON_AddObjectToObject(sw, "ringdown_mean");
@@ -140,6 +149,8 @@ int hasel_report_sweep_plot(const hasel_scene *s, const hasel_sweep_result *r, c
         fmax = fmax > r->points[i].load_force ? fmax : r->points[i].load_force;
         if (r->points[i].reached && r->points[i].velocity > vmax) vmax = r->points[i].velocity;
     }
+    /* Force-velocity loads on the isometric force at the clamp, as Hill's F / F0. */
+    if (fv && r->isometric_force > 0.0) fmax = r->isometric_force;
     if (!(fmax > 0.0)) fmax = 1.0;
     if (!(vmax > 0.0)) vmax = 1.0;
     fprintf(g, "$d << EOD\n");
@@ -162,15 +173,31 @@ int hasel_report_sweep_plot(const hasel_scene *s, const hasel_sweep_result *r, c
         }
     }
     fprintf(g, "EOD\n");
+    const int driver = fv && s->series_resistance > 0.0 && r->dcapacitance_dx > 0.0;
+    if (driver) {
+        /* The driver-limited closed form of the electrical quasi-static limit, at the clamp's C':
+         * F = F0 / (1 + R C' v)^2, i.e. v = (sqrt(F0 / F) - 1) / (R C'). */
+        fprintf(g, "$c << EOD\n");
+        for (int i = 1; i <= 100; ++i) {
+            const double F = fmax * i / 100.0;
+            const double v = (sqrt(fmax / F) - 1.0) / (s->series_resistance * r->dcapacitance_dx) / vmax;
+            if (v <= 1.2) fprintf(g, "%.6g %.6g\n", v, F / fmax);
+        }
+        fprintf(g, "EOD\n");
+    }
     if (fv) {
         fputs("set title ", g);
-        hasel_plot_put_textf(g, "Force-velocity at %.3g %% strain (%s)", 100 * s->reference_strain, s->name);
+        hasel_plot_put_textf(g, "Force-velocity: quick release from %.3g %% strain (%s)", 100 * s->reference_strain,
+                             s->name);
         fputs(" noenhanced\n", g);
-        fprintf(g, "set xlabel 'shortening velocity / largest (%.4g m/s)  [muscle: v / v_max]'\n"
-                   "set ylabel 'load / largest (%.4g N)  [muscle: F / F_L]'\n", vmax, fmax);
+        fprintf(g, "set xlabel 'velocity / largest shortening (%.4g m/s), negative: lengthening  [muscle: v / v_max]' noenhanced\n"
+                   "set ylabel 'load / isometric force (%.4g N)  [muscle: F / F0]'\nset xzeroaxis\nset yrange [0:*]\n",
+                vmax, fmax);
         fputs("plot $d u 1:2 w lp lw 2 pt 7 t 'fibre', $m u 1:2 w l lw 2 dt 2 t ", g);
         hasel_plot_put_textf(g, "Hill, %s (a = %.2g, b = %.2g)", mu->name, mu->hill_a, mu->hill_b);
-        fputs(" noenhanced\n", g);
+        fputs(" noenhanced", g);
+        if (driver) fputs(", $c u 1:2 w l lw 2 dt 3 t 'F0 / (1 + R dC/dx v)^2 (quasi-static)' noenhanced", g);
+        fputs("\n", g);
     } else {
         fputs("set title ", g);
         hasel_plot_put_textf(g, "Force-length: static strain under isotonic loads (%s)", s->name);

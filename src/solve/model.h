@@ -31,6 +31,11 @@ typedef struct hasel_model {
     int elastic_films;        /* film_compliance: a spring of film_stiffness between pouch and load */
     double film_stiffness;    /* N/m, all fibres */
     int monitor_breakdown;
+    /* Hill's quick release (force-velocity sweeps): from t = 0 the fibre is clamped isometric at
+     * clamp_alpha (rigid films: the pouch; elastic films: the load at x(clamp_alpha)), released
+     * onto its load at clamp_release. clamp_release = 0: no clamp, the run starts at rest. */
+    double clamp_alpha;   /* rad */
+    double clamp_release; /* s */
     size_t neffects;
     const hasel_effect_type *effect[HASEL_MODEL_MAX_EFFECTS];
     hasel_effect_params params[HASEL_MODEL_MAX_EFFECTS];

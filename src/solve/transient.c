@@ -34,7 +34,8 @@ typedef struct {
     double force_hair; /* N: a force this small does not release a held stop */
     double held_alpha; /* rad: where the event found the stop (within root tolerance of the nominal) */
     int nroots;        /* 2 (the pouch's stops), 4 with elastic films (the films' slack point, the load's stop) */
-    int load_held;     /* elastic films: the load rests on its geometric stop (y = x(alpha_end)), v = 0 */
+    int load_held;     /* elastic films: 1 the load rests on its geometric stop (y = x(alpha_end)), v = 0;
+                          2 the load is clamped (a force-velocity sweep's isometric phase) */
     double x_end;      /* m, the geometric stroke x(alpha_end): the load's stop with slack films */
     double contact_loss; /* J, booked at the inelastic impacts so far */
     long impacts;        /* inelastic impacts so far (a stop caught a moving mass) */
@@ -223,7 +224,7 @@ static int roots(double t, N_Vector yv, double *g, void *user)
         /* The films' slack point (a kink of the tension), and the load's own stop: reached from
          * inside, or left when the net force on the held load turns away from it. */
         g[2] = e.k.contraction - e.x;
-        g[3] = c->load_held ? e.f_load + c->force_hair : c->x_end - y[c->iy];
+        g[3] = c->load_held == 2 ? 1.0 : c->load_held ? e.f_load + c->force_hair : c->x_end - y[c->iy];
     }
     return 0;
 }
@@ -406,6 +407,21 @@ static void source_jump(const hasel_model *m, double C, double v_before, double 
     q[Q_SUPPLY] += e;
     if (e < 0.0) q[Q_RETURNED] -= e;
     q[Q_SERIES] += 0.5 * C * dv * dv;
+}
+
+static double contraction_at(const hasel_model *m, double alpha)
+{
+    hasel_kinematics k;
+    hasel_geometry_eval(&m->pouch, alpha, &k);
+    return k.contraction;
+}
+
+/* The end of Hill's isometric phase: the clamp lets go and the fibre meets its load. */
+static void release_clamp(run_ctx *c)
+{
+    c->clamp_end = 0.0;
+    if (c->load_held == 2) c->load_held = 0;
+    if (c->mode == HASEL_MODE_CLAMPED) c->mode = HASEL_MODE_FREE;
 }
 
 /* The load meets its geometric stop (elastic films gone slack): perfectly inelastic, like a rigid
@@ -615,9 +631,21 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     if (c->iy >= 0) y[c->iy] = -m->load_force / (m->load_stiffness + m->film_stiffness);
     c->mode = HASEL_MODE_HELD_REST;
     c->held_alpha = m->pouch.fibre.alpha0;
+    if (m->clamp_release > 0.0) {
+        /* Hill's isometric phase: clamped at the reference strain until the release. */
+        c->clamp_end = m->clamp_release;
+        y[0] = c->held_alpha = m->clamp_alpha;
+        if (c->iy >= 0) {
+            y[c->iy] = contraction_at(m, m->clamp_alpha); /* the films unstretched: the clamp takes the load */
+            c->load_held = 2;
+            c->mode = HASEL_MODE_FREE;
+        } else {
+            c->mode = HASEL_MODE_CLAMPED;
+        }
+    }
     eval_t e_init;
     if (status == HASEL_OK && evaluate(c, 0.0, y, &e_init) != 0) status = evaluation_failed(c);
-    if (status == HASEL_OK && e_init.f_cons > c->force_hair) c->mode = HASEL_MODE_FREE;
+    if (status == HASEL_OK && c->mode == HASEL_MODE_HELD_REST && e_init.f_cons > c->force_hair) c->mode = HASEL_MODE_FREE;
     /* Books start from the state before t = 0: no field (a first jump of the source is booked by
      * source_jump), the load where it hangs. */
     if (status == HASEL_OK) {
@@ -657,7 +685,10 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
             break;
         }
         while (st->ibp < st->nbp && st->bp[st->ibp] <= st->t) ++st->ibp;
-        const double t_next_bp = st->ibp < st->nbp && st->bp[st->ibp] < st->o.t_end ? st->bp[st->ibp] : st->o.t_end;
+        double t_next_bp = st->ibp < st->nbp && st->bp[st->ibp] < st->o.t_end ? st->bp[st->ibp] : st->o.t_end;
+        /* The clamp's release (force-velocity sweeps) is a breakpoint like the drive's. */
+        const int clamp_next = c->clamp_end > st->t && c->clamp_end < st->o.t_end && c->clamp_end <= t_next_bp;
+        if (clamp_next) t_next_bp = c->clamp_end;
         const double t_bp = fmin(t_next_bp, t_target);
         /* The integrator may step past t_target and interpolate back (cheap), but never past a
          * drive breakpoint, nor past t_target when the input is external: beyond it the
@@ -743,10 +774,11 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
             if (evaluate(c, st->t, y, &e) != 0) return evaluation_failed(c);
             source_jump(m, e.C, vb, va, q);
             accumulate_stats(in, &r->stats);
+            if (clamp_next) release_clamp(c);
             status = start_integrator(in, c, &st->o, st->t, 0);
             if (status == HASEL_OK) mark(st);
             r->stats.restarts++;
-            ++st->ibp;
+            if (!clamp_next) ++st->ibp;
             if (status == HASEL_OK && !(record_end && st->t >= t_target)) status = record(c, st->t, y, q, r, st->h0);
         }
     }
