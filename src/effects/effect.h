@@ -57,9 +57,14 @@ double hasel_effect_film_stiffness(const hasel_pouch *pouch, double youngs_modul
 /* The viscous damping coefficient of one fibre at a state, N s/m (docs/dynamics.md). */
 double hasel_effect_viscous_coefficient(const hasel_pouch *pouch, double viscosity, const hasel_kinematics *k);
 
-/* The moving mass of one fibre at alpha, kg: liquid and films weighted by the squared speed of the
- * lens centroid over that of the free end; and its derivative in alpha, kg/rad. */
+/* The moving mass of one fibre at alpha, kg, referred to the free end through the kinetic energy:
+ * the liquid's potential flow in the moving lens (translation of its centroid plus its change of
+ * shape) and the free films; and its derivative in alpha, kg/rad (docs/dynamics.md section 2). */
 double hasel_effect_fibre_mass(const hasel_pouch *pouch, double liquid_density, double film_density, double alpha,
                                double *dmass);
+
+/* The earlier rigid-lens liquid mass, rho w A (centroid speed / end speed)^2, kg: the translation
+ * part of the above alone (kept for the validation's comparison). */
+double hasel_effect_liquid_mass_rigid(const hasel_pouch *pouch, double liquid_density, double alpha);
 
 #endif

@@ -1,40 +1,172 @@
-/* Inertia: the load mass plus each fibre's liquid and films, which move with the lens centroid
- * (docs/dynamics.md section 2). The mass depends on alpha; kinetic energy is a store, not a loss. */
+/* Inertia: the load mass plus each fibre's liquid and films (docs/dynamics.md section 2). The
+ * liquid's kinetic energy is that of its potential flow inside the moving lens: the lens's
+ * translation (exact: phi = U x) plus its change of shape at constant area, computed by a
+ * Trefftz-Ritz method on harmonic polynomials (boundary integrals only). Validated against a
+ * FreeFEM solve of the same flow (tests/validation/lensflow2d.edp). The mass depends on alpha;
+ * kinetic energy is a store, not a loss. */
 #include "effect.h"
 
 #include <math.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_integration.h>
 
 #include "../scene/scene.h"
 
-/* Speed of the lens centroid (le + chord/2 from the seal) over the speed of the free end (le + chord). */
-static double centroid_speed_ratio(const hasel_pouch *p, double a)
+#define LENS_BASIS 8       /* harmonic polynomials Re(z^2k), k = 1..8 */
+#define LENS_NODES 24      /* Gauss-Legendre nodes on half the arc */
+
+/* Solves the symmetric positive definite system a z = b (m x m, row-major; a and b destroyed)
+ * by Cholesky after scaling to unit diagonal. Returns -1 if it is not positive definite. */
+static int solve_spd(int m, double *a, double *b, double *z)
+{
+    double d[LENS_BASIS];
+    for (int i = 0; i < m; ++i) {
+        if (!(a[i * m + i] > 0.0)) return -1;
+        d[i] = 1.0 / sqrt(a[i * m + i]);
+    }
+    for (int i = 0; i < m; ++i) {
+        for (int j = 0; j < m; ++j) a[i * m + j] *= d[i] * d[j];
+        b[i] *= d[i];
+    }
+    for (int j = 0; j < m; ++j) {
+        double s = a[j * m + j];
+        for (int k = 0; k < j; ++k) s -= a[j * m + k] * a[j * m + k];
+        if (!(s > 1e-14)) return -1;
+        a[j * m + j] = sqrt(s);
+        for (int i = j + 1; i < m; ++i) {
+            double t = a[i * m + j];
+            for (int k = 0; k < j; ++k) t -= a[i * m + k] * a[j * m + k];
+            a[i * m + j] = t / a[j * m + j];
+        }
+    }
+    for (int i = 0; i < m; ++i) {
+        double s = b[i];
+        for (int k = 0; k < i; ++k) s -= a[i * m + k] * z[k];
+        z[i] = s / a[i * m + i];
+    }
+    for (int i = m - 1; i >= 0; --i) {
+        double s = z[i];
+        for (int k = i + 1; k < m; ++k) s -= a[k * m + i] * z[k];
+        z[i] = s / a[i * m + i];
+    }
+    for (int i = 0; i < m; ++i) z[i] *= d[i];
+    return 0;
+}
+
+/* The lens at alpha and the rates of its shape, per unit d alpha/dt: the centroid's speed along
+ * the axis (le + c/2) and the free end's (le + c), and the kinetic energy of the liquid's
+ * change of shape about its centroid, int |grad phi|^2 over the lens (m^4 per rad^2; times
+ * rho w (d alpha/dt)^2 / 2 it is the energy). */
+typedef struct {
+    double centroid_speed, end_speed, shape_energy;
+} lens_rates;
+
+static void lens_eval(const hasel_pouch *p, double a, lens_rates *out)
 {
     hasel_kinematics k;
     hasel_geometry_eval(p, a, &k);
-    const double lp = k.free_length, dlp = k.dfree;
-    const double dchord = dlp * sin(a) / a + lp * (a * cos(a) - sin(a)) / (a * a);
-    return (k.dzipped + 0.5 * dchord) / (k.dzipped + dchord);
+    const double lp = k.free_length, dlp = k.dfree, dle = k.dzipped;
+    const double Rc = lp / (2.0 * a), dRc = (dlp * a - lp) / (2.0 * a * a);
+    const double sa = sin(a), ca = cos(a);
+    const double dchord = 2.0 * (dRc * sa + Rc * ca);
+    out->centroid_speed = dle + 0.5 * dchord;
+    out->end_speed = dle + dchord;
+    /* Upper arc, theta = a tau, tau in [-1, 1]; the lower one is its mirror (the flow of the
+     * change of shape is even in both axes about the centroid, so the basis is Re(z^2k)).
+     * GSL's fixed Gauss-Legendre rule (tabulated nodes for this order) on tau in [0, 1]: the
+     * integrands are even in tau (the change of shape is symmetric about the centroid), so the
+     * half arc, doubled, is the whole. */
+    gsl_integration_glfixed_table *gl = gsl_integration_glfixed_table_alloc(LENS_NODES);
+    double tau[LENS_NODES], wq[LENS_NODES];
+    int ok = gl != NULL;
+    for (int q = 0; ok && q < LENS_NODES; ++q)
+        ok = gsl_integration_glfixed_point(0.0, 1.0, (size_t)q, &tau[q], &wq[q], gl) == GSL_SUCCESS;
+    if (gl != NULL) gsl_integration_glfixed_table_free(gl);
+    if (!ok) {
+        out->shape_energy = 0.0; /* out of memory: the translation stays */
+        return;
+    }
+    const double b = Rc * sa; /* half chord: the basis's scale */
+    double K[LENS_BASIS * LENS_BASIS], f[LENS_BASIS], c[LENS_BASIS];
+    memset(K, 0, sizeof K);
+    memset(f, 0, sizeof f);
+    for (int q = 0; q < LENS_NODES; ++q) {
+        const double th = a * tau[q], st = sin(th), ct = cos(th), ds = 2.0 * Rc * a * wq[q]; /* both halves */
+        /* Velocity of the arc's point at fixed tau, less the centroid's translation. */
+        const double vx = dle + dRc * sa + Rc * ca + dRc * st + Rc * tau[q] * ct - out->centroid_speed;
+        const double vy = -dRc * ca + Rc * sa + dRc * ct - Rc * tau[q] * st;
+        const double g = vx * st + vy * ct; /* normal velocity, outward normal (sin th, cos th) */
+        const double X = Rc * st / b, Y = Rc * (ct - ca) / b;
+        double psi[LENS_BASIS], dn[LENS_BASIS];
+        /* z^(2k-1) and z^(2k) by repeated products: Re z^2k and d/dn of it. */
+        double zr = X, zi = Y; /* z^1 */
+        const double z2r = X * X - Y * Y, z2i = 2.0 * X * Y;
+        for (int j = 0; j < LENS_BASIS; ++j) {
+            const int n2 = 2 * (j + 1);
+            /* derivative of z^n2 is n2 z^(n2-1) = (dpsi/dx - i dpsi/dy) b */
+            const double gx = n2 * zr / b, gy = -n2 * zi / b;
+            const double pr = zr * X - zi * Y; /* Re z^n2 */
+            psi[j] = pr;
+            dn[j] = gx * st + gy * ct;
+            const double nr = zr * z2r - zi * z2i, ni = zr * z2i + zi * z2r;
+            zr = nr;
+            zi = ni;
+        }
+        for (int i = 0; i < LENS_BASIS; ++i) {
+            f[i] += psi[i] * g * ds;
+            for (int j = 0; j <= i; ++j) K[i * LENS_BASIS + j] += 0.5 * (psi[i] * dn[j] + psi[j] * dn[i]) * ds;
+        }
+    }
+    for (int i = 0; i < LENS_BASIS; ++i)
+        for (int j = i + 1; j < LENS_BASIS; ++j) K[i * LENS_BASIS + j] = K[j * LENS_BASIS + i];
+    double f_copy[LENS_BASIS];
+    memcpy(f_copy, f, sizeof f);
+    if (solve_spd(LENS_BASIS, K, f_copy, c) != 0) {
+        out->shape_energy = 0.0; /* cannot happen for a lens of positive area; the translation stays */
+        return;
+    }
+    double e = 0.0;
+    for (int i = 0; i < LENS_BASIS; ++i) e += c[i] * f[i];
+    out->shape_energy = 2.0 * e; /* both arcs */
+}
+
+/* Liquid mass referred to the free end, over rho w: A (U_c / v)^2 + shape energy / v^2. */
+static double liquid_mass_per_density_width(const hasel_pouch *p, double a)
+{
+    lens_rates r;
+    lens_eval(p, a, &r);
+    const double ratio = r.centroid_speed / r.end_speed;
+    return p->area * ratio * ratio + r.shape_energy / (r.end_speed * r.end_speed);
+}
+
+double hasel_effect_liquid_mass_rigid(const hasel_pouch *p, double liquid_density, double alpha)
+{
+    lens_rates r;
+    lens_eval(p, alpha, &r);
+    const double ratio = r.centroid_speed / r.end_speed;
+    return liquid_density * p->fibre.width * p->area * ratio * ratio;
 }
 
 double hasel_effect_fibre_mass(const hasel_pouch *p, double liquid_density, double film_density, double alpha,
                                double *dmass)
 {
     const hasel_fibre *f = &p->fibre;
-    /* Liquid: all of it at the speed of the lens centroid, r v. Free films: their speed grows from
-     * zero at the zipping front to v at the free end, so on average (1/3) v^2 in the kinetic energy.
-     * The zipped films do not move. */
-    const double m_liquid = liquid_density * p->area * f->width;
+    /* Free films: their speed grows from zero at the zipping front to v at the free end, so on
+     * average (1/3) v^2 in the kinetic energy. The zipped films do not move. */
+    const double rho_w = liquid_density * f->width;
     const double film_per_length = film_density * 2.0 * f->thickness * f->width;
     hasel_kinematics k;
     hasel_geometry_eval(p, alpha, &k);
-    const double r = centroid_speed_ratio(p, alpha);
     if (dmass != NULL) {
-        /* The ratio is analytic; its slope by a central difference (error ~1e-10 relative). */
-        const double h = 1e-6 * (1.0 + alpha);
-        const double dr = (centroid_speed_ratio(p, alpha + h) - centroid_speed_ratio(p, alpha - h)) / (2.0 * h);
-        *dmass = m_liquid * 2.0 * r * dr + film_per_length * k.dfree / 3.0;
+        /* The liquid's slope by a central difference of the (smooth) Trefftz mass. */
+        const double h = 1e-5 * (1.0 + alpha);
+        const double dm = (liquid_mass_per_density_width(p, alpha + h) - liquid_mass_per_density_width(p, alpha - h)) /
+                          (2.0 * h);
+        *dmass = rho_w * dm + film_per_length * k.dfree / 3.0;
     }
-    return m_liquid * r * r + film_per_length * k.free_length / 3.0;
+    return rho_w * liquid_mass_per_density_width(p, alpha) + film_per_length * k.free_length / 3.0;
 }
 
 static int inertia_setup(hasel_effect_params *p, const struct hasel_scene *s, const hasel_pouch *pouch,
