@@ -14,8 +14,8 @@
 
 #include "../scene/scene.h"
 
-#define LENS_BASIS 8       /* harmonic polynomials Re(z^2k), k = 1..8 */
-#define LENS_NODES 24      /* Gauss-Legendre nodes on half the arc */
+#define LENS_BASIS 6        /* harmonic polynomials Re(z^2k), k = 1..6 (8.8e-6 of FreeFEM; 8: 2.1e-6) */
+#define LENS_NODES 12      /* Gauss-Legendre nodes on half the arc */
 
 /* Solves the symmetric positive definite system a z = b (m x m, row-major; a and b destroyed)
  * by Cholesky after scaling to unit diagonal. Returns -1 if it is not positive definite. */

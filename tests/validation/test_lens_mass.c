@@ -3,7 +3,7 @@
  * potential flow on the lens cross-section, computed by lensflow2d.edp (FreeFEM, P2) and stored
  * in lensflow-states.csv (the ten states of the capacitance validation: two geometries x five
  * zipping angles). The issue asked for 10 %; the tolerance here is 1e-4 (the FE table's own
- * discretisation error is 2.5e-5; found: 2e-6 at most). The earlier rigid-lens model (translation
+ * discretisation error is 2.5e-5; found: 8.8e-6 at most). The earlier rigid-lens model (translation
  * only) is printed beside it: it is 22 % low at rest and up to 4.6 times low mid-stroke. */
 #include "testutil.h"
 
