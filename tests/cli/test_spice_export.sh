@@ -13,9 +13,8 @@ bin=$(realpath "$1")
 src=$(realpath "$2")
 ngspice=$3
 source "$src/tests/cli/lib.sh"
-work=$PWD/spice-export
-rm -rf "$work"
-mkdir -p "$work"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
 cd "$work" || exit 1
 echo "* no user start-up file" >.spiceinit # ngspice reads ./.spiceinit before the home one
 design=$src/models/designs/paper-optimum.ini
