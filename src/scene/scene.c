@@ -806,25 +806,12 @@ static int sweep_parameter(scene_file *f, const char *path, hasel_error *err)
 
 /* A netlist drive's length and step cap come from its `.tran tstep tstop [tstart [tmax]]` unless the
  * scene gives [solver] t_end / max_step (SPICE's convention: the analysis card sets the run). */
-static int netlist_timing(scene_file *f, const char *path, hasel_error *err)
+static int netlist_timing(scene_file *f, const char *path, const hasel_netlist *nl, hasel_error *err)
 {
     hasel_scene *s = &f->s;
     const int t_end = given(f, "solver", "t_end") != 0, max_step = given(f, "solver", "max_step") != 0;
-    if (s->drive_kind != HASEL_DRIVE_NETLIST || (t_end && max_step)) return HASEL_OK;
-    struct stat st;
-    if (stat(s->netlist, &st) == 0 && !S_ISREG(st.st_mode))
-        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] netlist = '%s': not a regular file",
-                               at(f, path, "drive", "netlist", NULL, NULL).text, s->netlist);
-    hasel_netlist *nl = NULL;
     hasel_netlist_tran tr;
-    int rc = hasel_netlist_read(s->netlist, &nl, err);
-    if (rc == HASEL_OK) rc = hasel_netlist_tran_find(nl, &tr, err);
-    hasel_netlist_free(nl);
-    /* With t_end given only a tmax is looked for: a netlist that cannot be read is the run's error. */
-    if (rc == HASEL_ENOENT && t_end) {
-        hasel_error_clear(err);
-        return HASEL_OK;
-    }
+    int rc = hasel_netlist_tran_find(nl, &tr, err);
     if (rc != HASEL_OK) {
         hasel_error_prefix(err, "%s: [drive] netlist", at(f, path, "drive", "netlist", NULL, NULL).text);
         return rc;
@@ -840,23 +827,39 @@ static int netlist_timing(scene_file *f, const char *path, hasel_error *err)
 
 /* [drive] parameters must name .param cards the netlist has, within their *@range: checked here
  * too, so that the message names the scene's line (the run checks the netlist it runs again). */
-static int netlist_params_known(scene_file *f, const char *path, hasel_error *err)
+static int netlist_params_known(scene_file *f, const char *path, const hasel_netlist *nl, hasel_error *err)
 {
-    hasel_scene *s = &f->s;
-    if (s->drive_kind != HASEL_DRIVE_NETLIST || !given(f, "drive", "parameters")) return HASEL_OK;
-    hasel_netlist *nl = NULL;
     char **lines = NULL;
     size_t n = 0;
+    int rc = hasel_netlist_params_lines(nl, f->s.netlist_params, &lines, &n, err);
+    for (size_t i = 0; i < n; ++i) free(lines[i]);
+    free(lines);
+    if (rc != HASEL_OK) hasel_error_prefix(err, "%s: [drive] parameters", at(f, path, "drive", "parameters", NULL, NULL).text);
+    return rc;
+}
+
+/* What the scene takes from its netlist (the .tran, the .param names), reading it once. */
+static int netlist_checks(scene_file *f, const char *path, hasel_error *err)
+{
+    hasel_scene *s = &f->s;
+    const int t_end = given(f, "solver", "t_end") != 0, max_step = given(f, "solver", "max_step") != 0;
+    const int timing = !(t_end && max_step), params = given(f, "drive", "parameters") != 0;
+    if (s->drive_kind != HASEL_DRIVE_NETLIST || !(timing || params)) return HASEL_OK;
+    struct stat st;
+    if (stat(s->netlist, &st) == 0 && !S_ISREG(st.st_mode))
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [drive] netlist = '%s': not a regular file",
+                               at(f, path, "drive", "netlist", NULL, NULL).text, s->netlist);
+    hasel_netlist *nl = NULL;
     int rc = hasel_netlist_read(s->netlist, &nl, err);
-    if (rc == HASEL_ENOENT) { /* the missing netlist is the run's error */
+    /* Without the netlist's length to find, a netlist that cannot be read is the run's error. */
+    if (rc == HASEL_ENOENT && (t_end || !timing)) {
         hasel_error_clear(err);
         return HASEL_OK;
     }
-    if (rc == HASEL_OK) rc = hasel_netlist_params_lines(nl, s->netlist_params, &lines, &n, err);
-    for (size_t i = 0; i < n; ++i) free(lines[i]);
-    free(lines);
+    if (rc != HASEL_OK) hasel_error_prefix(err, "%s: [drive] netlist", at(f, path, "drive", "netlist", NULL, NULL).text);
+    if (rc == HASEL_OK && timing) rc = netlist_timing(f, path, nl, err);
+    if (rc == HASEL_OK && params) rc = netlist_params_known(f, path, nl, err);
     hasel_netlist_free(nl);
-    if (rc != HASEL_OK) hasel_error_prefix(err, "%s: [drive] parameters", at(f, path, "drive", "parameters", NULL, NULL).text);
     return rc;
 }
 
@@ -934,8 +937,7 @@ static int load(scene_file *f, const char *path, hasel_error *err)
         const int periodic = s->waveform == HASEL_WAVE_SINE || s->waveform == HASEL_WAVE_SQUARE;
         s->t_end = periodic && s->frequency > 0.0 ? 5.0 / s->frequency : hasel_drive_last_breakpoint(&d) + T_END_MARGIN;
     }
-    if ((st = netlist_timing(f, path, err))) return st;
-    if ((st = netlist_params_known(f, path, err))) return st;
+    if ((st = netlist_checks(f, path, err))) return st;
     if (!given(f, "output", "dir")) snprintf(s->output_dir, sizeof s->output_dir, "out/%s", s->name);
     return HASEL_OK;
 }
