@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "../fibre/breakdown.h"
+#include "../fibre/elastica.h"
 #include "../fibre/force.h"
 #include "../fibre/geometry.h"
 #include "../solve/cosim.h"
@@ -132,6 +133,11 @@ typedef struct {
     double tension_time;    /* s, when */
     double seal_force;      /* N per fibre, peak */
     double seal_time;       /* s */
+    hasel_elastica kink;    /* the film's elastica at the seal and the zipping front where its stress peaks */
+    double kink_alpha;      /* rad, the lens angle the film turns through there */
+    double kink_time;       /* s */
+    double peel_energy;     /* J/m^2 per film, peak of Kendall's energy release at the seal */
+    double peel_time;       /* s */
     double balance;         /* worst relative balance error */
     double static_strain;   /* 1 */
 } cycle_scan;
@@ -159,6 +165,19 @@ static void scan_cycle(const hasel_scene *s, const hasel_pouch *p, const hasel_t
             c->tension = T;
             c->tension_alpha = x->alpha;
             c->tension_time = x->time;
+        }
+        /* Where the free film leaves the seal (and the zipped films) it turns through the lens angle
+         * alpha over an elastica boundary layer: the stress concentrates there (elastica.h). */
+        hasel_elastica kink;
+        hasel_elastica_kink(T, x->alpha, f->thickness, s->design.film.youngs_modulus, nu, &kink);
+        if (kink.peak_stress > c->kink.peak_stress) {
+            c->kink = kink;
+            c->kink_alpha = x->alpha;
+            c->kink_time = x->time;
+        }
+        if (kink.peel_energy > c->peel_energy) {
+            c->peel_energy = kink.peel_energy;
+            c->peel_time = x->time;
         }
         /* The seal transmits the force the fibre pulls with (or the load it hangs from). */
         const double seal = fmax(x->force / s->count, held_rest ? load_share : 0.0);
@@ -263,8 +282,12 @@ static void geometry_modes(const hasel_scene *s, const hasel_pouch *p, const cyc
                  r->blocked_force, s->load_force, 100 * c->max_strain, 100 * ACTIVATION_STRAIN);
     } else {
         judge_margin(m, margin, s->safety_factor, 3);
-        snprintf(m->finding, sizeof m->finding, "blocked force %.4g N is %.3g times the %.4g N load; largest strain %.3g %%",
-                 r->blocked_force, margin, s->load_force, 100 * c->max_strain);
+        if (isfinite(margin))
+            snprintf(m->finding, sizeof m->finding, "blocked force %.4g N is %.3g times the %.4g N load; largest strain "
+                     "%.3g %%", r->blocked_force, margin, s->load_force, 100 * c->max_strain);
+        else
+            snprintf(m->finding, sizeof m->finding, "blocked force %.4g N with no load; largest strain %.3g %%",
+                     r->blocked_force, 100 * c->max_strain);
     }
 
     hasel_kinematics end;
@@ -449,6 +472,43 @@ static void seal_mode(const hasel_scene *s, const hasel_pouch *p, const cycle_sc
              "%.3g %% of seals in that range are weaker", c->seal_force, c->seal_time, lo, hi, 100 * risk);
 }
 
+/* The seal and the zipping front as elastica kinks: the film's peak surface stress against its
+ * strength, and Kendall's energy release at the seal against the seal's peel toughness, taken as
+ * 2 S for a seal strength S measured in the T-peel test (two arms at 90 degrees: G = 2 S). */
+static void seal_stress_mode(const hasel_scene *s, const cycle_scan *c, hasel_severity_result *r)
+{
+    const hasel_material *film = &s->design.film;
+    hasel_severity_mode *m = add_mode(r, "heat_seal", "seal_stress", "film stress concentration at the seal",
+                                      "the film yields or tears where it leaves the seal or the zipped region",
+                                      "the film turns through the lens angle over a short elastica boundary layer",
+                                      "A thinner or softer film (the bending stress scales as sqrt(E T / t)), a smaller "
+                                      "lens angle, or a rounded seal edge (paper Table 3)");
+    number(m, "peak_stress_Pa", c->kink.peak_stress);
+    number(m, "membrane_stress_Pa", c->kink.membrane_stress);
+    number(m, "bending_stress_Pa", c->kink.bending_stress);
+    number(m, "boundary_layer_m", c->kink.boundary_layer);
+    number(m, "angle_rad", c->kink_alpha);
+    number(m, "time_s", c->kink_time);
+    number(m, "peel_energy_J_m2", c->peel_energy);
+    number(m, "peel_time_s", c->peel_time);
+    const double toughness_min = 2.0 * s->design.seal_strength_min;
+    if (toughness_min > 0.0 && c->peel_energy > 0.0) number(m, "peel_margin", toughness_min / c->peel_energy);
+    number(m, "tensile_strength_Pa", film->tensile_strength);
+    if (!(film->youngs_modulus > 0.0) || !(film->tensile_strength > 0.0) || !(c->kink.peak_stress > 0.0)) {
+        m->status = HASEL_SEVERITY_NOT_ASSESSED;
+        snprintf(m->finding, sizeof m->finding, "the film '%s' needs youngs_modulus and tensile_strength (and a tension) "
+                 "for the seal's elastica", film->name);
+        return;
+    }
+    const double margin = film->tensile_strength / c->kink.peak_stress;
+    number(m, "margin", margin);
+    judge_margin(m, margin, s->safety_factor, 3);
+    snprintf(m->finding, sizeof m->finding, "peak film stress at the seal %.4g MPa (membrane %.3g, bending %.4g over a "
+             "%.3g um boundary layer at alpha = %.3g rad, t = %.4g s) against %.4g MPa: margin %.3g",
+             1e-6 * c->kink.peak_stress, 1e-6 * c->kink.membrane_stress, 1e-6 * c->kink.bending_stress,
+             1e6 * c->kink.boundary_layer, c->kink_alpha, c->kink_time, 1e-6 * film->tensile_strength, margin);
+}
+
 static void electrical_modes(const hasel_scene *s, const hasel_pouch *p, const cycle_scan *c, hasel_severity_result *r)
 {
     hasel_breakdown b;
@@ -539,6 +599,7 @@ int hasel_severity_run(const hasel_scene *s, hasel_severity_result *r, hasel_err
     material_modes(s, &p, &c, r, err, &st);
     if (st != HASEL_OK) return st;
     seal_mode(s, &p, &c, r);
+    seal_stress_mode(s, &c, r);
     electrical_modes(s, &p, &c, r);
     for (size_t i = 0; i < r->nmodes; ++i)
         if (r->modes[i].status != HASEL_SEVERITY_NOT_ASSESSED && r->modes[i].rank > r->worst_rank)

@@ -20,8 +20,8 @@ enum hasel_severity_status {
     HASEL_SEVERITY_NOT_ASSESSED = 3 /* a material property it needs is not on file */
 };
 
-#define HASEL_SEVERITY_MAX_MODES 12
-#define HASEL_SEVERITY_MAX_NUMBERS 8
+#define HASEL_SEVERITY_MAX_MODES 16
+#define HASEL_SEVERITY_MAX_NUMBERS 16
 #define HASEL_SEVERITY_MAX_STIFFNESS 8
 
 typedef struct hasel_severity_number {

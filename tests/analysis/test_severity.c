@@ -56,21 +56,30 @@ static hasel_severity_result *run(const hasel_scene *s)
 
 static const char *const all_modes[] = {"activation",     "excess_liquid", "stroke",    "film_stress",
                                         "electrode_strain", "film_too_stiff", "film_too_soft", "seal_peel",
-                                        "film_breakdown",   "liquid_breakdown", "air_flashover"};
+                                        "seal_stress",      "film_breakdown",   "liquid_breakdown", "air_flashover"};
 #define NMODES (sizeof all_modes / sizeof all_modes[0])
 
-/* Every mode passes except those listed (NULL-terminated), which must have the given status. */
-static void expect_only(const hasel_severity_result *r, int status, const char *id)
+/* Every mode passes except those named in ids (NULL-terminated), which must have the given status. */
+static void expect_set(const hasel_severity_result *r, int status, const char *const *ids)
 {
     for (size_t i = 0; i < NMODES; ++i) {
         const hasel_severity_mode *m = mode(r, all_modes[i]);
-        const int want = (id != NULL && strcmp(id, all_modes[i]) == 0) ? status : HASEL_SEVERITY_PASS;
+        int want = HASEL_SEVERITY_PASS;
+        for (const char *const *id = ids; *id != NULL; ++id)
+            if (strcmp(*id, all_modes[i]) == 0) want = status;
         if (m->status != want)
             print_error("%s: status %s (want %s): %s\n", m->id, hasel_severity_status_name(m->status),
                         hasel_severity_status_name(want), m->finding);
         assert_int_equal(m->status, want);
         if (want == HASEL_SEVERITY_PASS) assert_int_equal(m->rank, 1);
     }
+}
+
+/* Every mode passes except id (or none when NULL), which must have the given status. */
+static void expect_only(const hasel_severity_result *r, int status, const char *id)
+{
+    const char *const ids[] = {id, NULL};
+    expect_set(r, status, ids);
 }
 
 static void test_healthy_design_passes(void **state)
@@ -112,6 +121,12 @@ static void test_geometry_modes(void **state)
     assert_close(num(fs, "pouch_pressure_Pa"), T * 2 * a0 / 20e-3, 1e-9, 0.0);
     /* The seal carries the hanging load (the pull, 12.5 N, is less). */
     assert_close(num(mode(r, "seal_peel"), "peak_seal_force_N"), 50.0, 1e-12, 0.0);
+    /* At the seal the film turns through alpha0 under that T: the elastica's surface stress
+     * T / t + sin(alpha0 / 2) sqrt(12 E T / ((1 - nu^2) t)) (docs/severity.md), written out here. */
+    const hasel_severity_mode *ss = mode(r, "seal_stress");
+    assert_close(num(ss, "peak_stress_Pa"),
+                 T / 20e-6 + sin(0.5 * a0) * sqrt(12 * 2.5e9 * T / ((1 - 0.33 * 0.33) * 20e-6)), 1e-9, 0.0);
+    assert_close(num(ss, "boundary_layer_m"), sqrt(2.5e9 * 8e-15 / (12 * (1 - 0.33 * 0.33)) / T), 1e-9, 0.0);
     free(r);
 
     /* The paper's optimum: alpha0 0.40 rad fills the pouch beyond Kellaris' 0.2415, so the free region
@@ -145,8 +160,24 @@ static void test_material_modes(void **state)
     healthy(s);
     s->design.film.tensile_strength = 1e6;
     hasel_severity_result *r = run(s);
-    expect_only(r, HASEL_SEVERITY_FAIL, "film_stress");
+    /* ... and far below the stress where it leaves the seal. */
+    static const char *const weak[] = {"film_stress", "seal_stress", NULL};
+    expect_set(r, HASEL_SEVERITY_FAIL, weak);
     assert_int_equal(mode(r, "film_stress")->rank, 3);
+    free(r);
+
+    /* A film strong enough for the membrane stress but not for the bending where it leaves the seal. */
+    healthy(s);
+    r = run(s);
+    const double membrane = num(mode(r, "film_stress"), "peak_stress_Pa");
+    const double at_seal = num(mode(r, "seal_stress"), "peak_stress_Pa");
+    free(r);
+    assert_true(at_seal > 4.0 * membrane);
+    healthy(s);
+    s->design.film.tensile_strength = 0.5 * at_seal;
+    r = run(s);
+    expect_only(r, HASEL_SEVERITY_FAIL, "seal_stress");
+    assert_int_equal(mode(r, "seal_stress")->rank, 3);
     free(r);
 
     /* The paper's hydrogel (E 0.3 MPa): the traction 1/2 eps0 epsr (V / 2t)^2 strains it past its limit. */
@@ -273,7 +304,8 @@ static void test_not_assessed(void **state)
     s->design.seal_strength_min = s->design.seal_strength_max = 0.0;
     s->design.fibre.liquid_breakdown_field = 28e6; /* the one failure, rank 2 */
     hasel_severity_result *r = run(s);
-    static const char *const unknown[] = {"film_stress", "electrode_strain", "film_too_stiff", "film_too_soft", "seal_peel"};
+    static const char *const unknown[] = {"film_stress", "electrode_strain", "film_too_stiff", "film_too_soft", "seal_peel",
+                                          "seal_stress"};
     for (size_t i = 0; i < sizeof unknown / sizeof unknown[0]; ++i)
         assert_int_equal(mode(r, unknown[i])->status, HASEL_SEVERITY_NOT_ASSESSED);
     assert_int_equal(r->nmodes, NMODES);
