@@ -1,5 +1,16 @@
-# Shared by the CLI contract scripts (test_cli.sh, test_optimize.sh): counters and `expect`.
-# Sourced after `bin` is set; the caller prints the totals and exits on `fail`.
+# Shared by the CLI contract scripts (tests/cli/, tests/optimize/): the work folder, counters,
+# `expect` and small numeric checks. The caller prints the totals and exits on `fail`.
+
+# cli_workdir BINARY [SOURCE_DIR]: sets bin and src and enters a fresh work folder, removed on exit
+# (after the commands in $cleanup, if the script sets any).
+cli_workdir() {
+  bin=$1
+  src=${2:-}
+  work=$(mktemp -d)
+  trap 'eval "${cleanup:-}"; rm -rf "$work"' EXIT
+  cd "$work" || exit 1
+}
+
 pass=0
 fail=0
 ok() { pass=$((pass + 1)); }
@@ -16,3 +27,14 @@ expect() {
     { [ -n "$regex" ] && [ "$lines" -eq 1 ] && grep -E -q -- "$regex" err.txt; }; }; then ok
   else bad "haselsim $* -> status $got (want $want), stderr: $(cat err.txt)"; fi
 }
+
+# check DESCRIPTION COMMAND...: passes when the command succeeds.
+check() {
+  local what=$1
+  shift
+  if "$@"; then ok; else bad "$what"; fi
+}
+# json_num KEY FILE: the first number of KEY in a summary.json (cJSON prints "key": value, one per line).
+json_num() { sed -n "s/^[[:space:]]*\"$1\":[[:space:]]*\\([^,]*\\),\\{0,1\\}$/\\1/p" "$2" | head -1; }
+# near GOT WANT REL: |got - want| <= rel |want|
+near() { awk -v g="$1" -v w="$2" -v r="$3" 'BEGIN { d = g - w; if (d < 0) d = -d; a = w < 0 ? -w : w; exit !(g != "" && d <= r * a) }'; }

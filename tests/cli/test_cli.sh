@@ -6,13 +6,9 @@
 # Usage: test_cli.sh HASELSIM_BINARY SOURCE_DIR
 set -u
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-bin=$1
-src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1
 # shellcheck source=tests/cli/lib.sh
 . "$here/lib.sh"
+cli_workdir "$@"
 
 expect 2 "unknown option '--frobnicate'" -- curve --frobnicate
 expect 2 "unknown command 'curvy'" -- curvy

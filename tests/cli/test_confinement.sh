@@ -6,17 +6,14 @@
 # Usage: test_confinement.sh HASELSIM_BINARY SOURCE_DIR
 set -u
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-bin=$1
-src=$2
-work=$(mktemp -d)
+# shellcheck source=tests/cli/lib.sh
+. "$here/lib.sh"
 marker=$(mktemp -u /tmp/haselsim-pwned-XXXXXX)
-trap 'rm -rf "$work" "$marker"' EXIT
-cd "$work" || exit 1
+cleanup='rm -f "$marker"'
+cli_workdir "$@"
 # The children's private folders go here, so that what is left behind is this script's alone.
 mkdir -p "$work/tmp"
 export TMPDIR="$work/tmp"
-# shellcheck source=tests/cli/lib.sh
-. "$here/lib.sh"
 
 cp "$src/netlists/hasel_fibre_standin.lib" .
 cat >floating.cir <<'EOF'

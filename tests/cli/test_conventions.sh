@@ -8,23 +8,9 @@
 # Usage: test_conventions.sh HASELSIM_BINARY SOURCE_DIR
 set -u
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-bin=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1
 # shellcheck source=tests/cli/lib.sh
 . "$here/lib.sh"
-
-# check DESCRIPTION COMMAND...: passes when the command succeeds.
-check() {
-  local what=$1
-  shift
-  if "$@"; then ok; else bad "$what"; fi
-}
-# The number of a key in summary.json (cJSON prints "key": value, one per line).
-json_num() { sed -n "s/^[[:space:]]*\"$1\":[[:space:]]*\\([^,]*\\),\\{0,1\\}$/\\1/p" "$2" | head -1; }
-# near GOT WANT REL: |got - want| <= rel |want|
-near() { awk -v g="$1" -v w="$2" -v r="$3" 'BEGIN { d = g - w; if (d < 0) d = -d; a = w < 0 ? -w : w; exit !(g != "" && d <= r * a) }'; }
+cli_workdir "$@"
 
 mkdir -p lib
 # An RC branch (the closed form) beside a fibre on its own source. Parameters sit in an include and

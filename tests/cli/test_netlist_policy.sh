@@ -7,14 +7,11 @@
 # Usage: test_netlist_policy.sh HASELSIM_BINARY SOURCE_DIR
 set -u
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-bin=$1
-src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-mkdir -p "$work/proj/sub" "$work/outside" "$work/vendor"
-cd "$work/proj" || exit 1
 # shellcheck source=tests/cli/lib.sh
 . "$here/lib.sh"
+cli_workdir "$@"
+mkdir -p "$work/proj/sub" "$work/outside" "$work/vendor"
+cd "$work/proj" || exit 1
 marker="$work/pwned"
 
 cp "$src/netlists/hasel_fibre_standin.lib" .

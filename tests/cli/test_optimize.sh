@@ -6,13 +6,9 @@
 # alpha0 = 0.70 +- 0.02 rad within 70 generations. Usage: test_optimize.sh HASELSIM_BINARY SOURCE_DIR
 set -u
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-bin=$1
-src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1
 # shellcheck source=tests/cli/lib.sh
 . "$here/lib.sh"
+cli_workdir "$@"
 
 # scene NAME BODY: an optimize scene of the paper design with BODY appended to [optimize]
 scene() {

@@ -8,13 +8,11 @@
 # Usage: test_outdir.sh HASELSIM_BINARY SOURCE_DIR
 set -u
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-bin=$1
-long_pid=
-work=$(mktemp -d)
-trap '[ -n "${long_pid:-}" ] && kill "$long_pid" 2>/dev/null; rm -rf "$work"' EXIT
-cd "$work" || exit 1
 # shellcheck source=tests/cli/lib.sh
 . "$here/lib.sh"
+long_pid=
+cleanup='[ -n "${long_pid:-}" ] && kill "$long_pid" 2>/dev/null'
+cli_workdir "$@"
 
 printf '[scene]\nname = qs\nanalysis = curve\n[output]\nplots = none\n' >qs.ini
 printf '[scene]\nname = tr\nanalysis = transient\n[drive]\nramp = 5m\nhold = 5m\nfall = 5m\n[load]\nforce = 1\nmass = 10m\n[output]\nplots = none\n' >tr.ini

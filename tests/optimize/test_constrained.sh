@@ -8,13 +8,9 @@
 # Usage: test_constrained.sh HASELSIM_BINARY SOURCE_DIR
 set -u
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-bin=$1
-src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1
 # shellcheck source=tests/cli/lib.sh
 . "$here/../cli/lib.sh"
+cli_workdir "$@"
 
 # The example with absolute paths and a smaller budget.
 sed -e "s#\.\./#$src/#" -e 's/^mu = 200/mu = 40/' -e 's/^lambda = 20/lambda = 10/' -e 's/^generations = 30/generations = 8/' \
