@@ -348,6 +348,24 @@ static void strip_comments(char *s)
     s[cut] = '\0';
 }
 
+/* The file an include card names, resolved the way ngspice resolves it from base, then scanned.
+ * An .include's own includes resolve from the folder as ngspice named it (links and all) and its
+ * libraries from the includer's; a .lib's (library = 1) both from its real folder, where ngspice
+ * reads a library. */
+static int resolve_and_scan(policy *p, const scan_file *f, unsigned line, const char *card, const char *name,
+                            const char *base, int library)
+{
+    int st = odd_name(p, f, line, card, name);
+    if (st != HASEL_OK) return st;
+    candidates *c = &p->cand;
+    c->n = 0;
+    pathresolve_at(p, c, name, base);
+    char found[PATH_MAX], real[PATH_MAX], dir[PATH_MAX];
+    if ((st = choose(p, f, line, card, name, c, found, real)) != HASEL_OK) return st;
+    dirname_of(library ? real : found, dir, sizeof dir);
+    return scan_included(p, f, line, card, found, real, dir, library ? dir : f->lib_dir);
+}
+
 /* `.include` (any spelling with the prefix .inc): the token after the directive, quoted or not. */
 static int check_include(policy *p, const scan_file *f, unsigned line, const char *s)
 {
@@ -371,15 +389,7 @@ static int check_include(policy *p, const scan_file *f, unsigned line, const cha
         *t = '\0';
     }
     if (*name == '\0') return HASEL_OK; /* ngspice stops: "filename missing" */
-    int st = odd_name(p, f, line, card, name);
-    if (st != HASEL_OK) return st;
-    candidates *c = &p->cand;
-    c->n = 0;
-    pathresolve_at(p, c, name, f->inc_dir);
-    char found[PATH_MAX], real[PATH_MAX], dir[PATH_MAX];
-    if ((st = choose(p, f, line, card, name, c, found, real)) != HASEL_OK) return st;
-    dirname_of(found, dir, sizeof dir); /* the folder as ngspice named it, links and all */
-    return scan_included(p, f, line, card, found, real, dir, f->lib_dir);
+    return resolve_and_scan(p, f, line, card, name, f->inc_dir, 0);
 }
 
 static int is_quote(char c) { return c == '"' || c == '\''; }
@@ -401,15 +411,7 @@ static int check_lib(policy *p, const scan_file *f, unsigned line, const char *s
     if (*y == '\0') return HASEL_OK; /* a section header: no file */
     if ((size_t)(e - q) > PATH_MAX) return refuse(p, f, line, ".lib: file name too long");
     snprintf(name, sizeof name, "%.*s", (int)(e - q), q);
-    int st = odd_name(p, f, line, card, name);
-    if (st != HASEL_OK) return st;
-    candidates *c = &p->cand;
-    c->n = 0;
-    pathresolve_at(p, c, name, f->lib_dir);
-    char found[PATH_MAX], real[PATH_MAX], habitat[PATH_MAX];
-    if ((st = choose(p, f, line, card, name, c, found, real)) != HASEL_OK) return st;
-    dirname_of(real, habitat, sizeof habitat); /* ngspice reads a library from its real folder */
-    return scan_included(p, f, line, card, found, real, habitat, habitat);
+    return resolve_and_scan(p, f, line, card, name, f->lib_dir, 1);
 }
 
 /* The XSPICE code models Debian's ngspice 39 ships that read a file (their ifspec.ifs): the model
