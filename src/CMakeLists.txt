@@ -2,7 +2,7 @@
 set(HASEL_LIB_SOURCES
   circuit/ngspice_bridge.c circuit/netlist.c circuit/netlist_cards.c circuit/audit.c circuit/netlist_policy.c
   status.c units.c sys/cleanup.c sys/blob.c sys/sandbox.c
-  fibre/fibre.c fibre/geometry.c fibre/capacitance.c fibre/force.c fibre/breakdown.c fibre/energy.c fibre/elastica.c
+  fibre/fibre.c fibre/geometry.c fibre/capacitance.c fibre/force.c fibre/breakdown.c fibre/energy.c fibre/elastica.c fibre/lens_modes.c
   muscle/muscle.c muscle/frechet.c
   scene/inifile.c scene/modelfile.c scene/scene.c scene/scene_optimize.c
   effects/inertia.c effects/viscous.c effects/rayleigh.c effects/leakage.c effects/load_damper.c

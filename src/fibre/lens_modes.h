@@ -1,0 +1,39 @@
+/* The lens's own modes: the liquid between the two free films, pinned where they leave the seal
+ * and the zipping front, oscillating about its state under the film tension (issue 16: the paper's
+ * ~425 Hz ring-down fits such a low-inertia mode, not the zipping coordinate). Per unit width, at a
+ * fixed zipping state: the films' normal displacement eta on each arc (pinned at both ends), the
+ * liquid's potential flow inside (incompressible: the lens keeps its area), the tensioned films'
+ * stiffness (Rayleigh's T (eta_s^2 - kappa^2 eta^2)) plus their stretch (E t / L) (dL)^2.
+ * In the circle limit with unstretchable films off (E t = 0) its sine family is Rayleigh's
+ * omega^2 = T n (n^2 - 1) / (rho R^3). docs/dynamics.md, "Lens modes". */
+#ifndef HASEL_LENS_MODES_H
+#define HASEL_LENS_MODES_H
+
+#include <stddef.h>
+
+#include "../status.h"
+
+typedef struct hasel_lens_modes_workspace hasel_lens_modes_workspace;
+
+/* The lens: two circular arcs of radius R and half-angle alpha (0 < alpha <= pi/2) on one chord. */
+typedef struct hasel_lens_state {
+    double radius;             /* R, m */
+    double alpha;              /* rad */
+    double tension;            /* T, N/m: each film's tension per width */
+    double stretch_stiffness;  /* E t, N/m: each film's (0: films stretch freely, Rayleigh's limit) */
+    double density;            /* rho, kg/m^3: the liquid's */
+} hasel_lens_state;
+
+/* Workspace for `sines` displacement shapes per arc and harmonic polynomials up to degree `degree`
+ * for the liquid's flow (0, 0: the defaults, 12 and 28: the lowest four frequencies within 1.3e-3
+ * of a solve with 20 and 40 at alpha 0.2 to pi/2, from above; in the circle limit within 1e-3 of
+ * the closed forms, tests/fibre/test_lens_modes.c). NULL when out of memory. */
+hasel_lens_modes_workspace *hasel_lens_modes_alloc(size_t sines, size_t degree);
+void hasel_lens_modes_free(hasel_lens_modes_workspace *w);
+
+/* The angular frequencies of the lens's modes, rad/s, increasing, those above zero (a rigid
+ * sideways shift costs nothing when E t = 0): up to `max` of them into omega, their number in *n. */
+int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state *s, double *omega, size_t max,
+                           size_t *n, hasel_error *err);
+
+#endif

@@ -1,0 +1,136 @@
+/* The lens's modes (fibre/lens_modes.c) against closed forms in the circle limit (alpha = pi/2),
+ * where the two films are semicircles pinned at the ends of a diameter. There the displacements
+ * sin(n theta) vanish at the pins, so Rayleigh's omega_n^2 = T n (n^2 - 1) / (rho R^3) are modes;
+ * the cos(n theta) family is held by the pins, and its frequencies are the roots of the secular
+ * equations of a modal system under one point constraint each, sum_n 1 / (k_n - omega^2 m_n) = 0
+ * over even and over odd n, with k_n = pi T (n^2 - 1) / R and m_n = pi rho R^2 / n, summed here to
+ * n = 400 000 and solved by GSL's Brent. The films' stretch (E t) leaves the cos family and the
+ * even sines alone and moves the odd sines to the roots of 1 + (8 E t / L) sum 1 / (n^2 (k_n -
+ * omega^2 m_n)) = 0 (L = pi R), solved the same way. Tolerances: the sines lie in the Ritz space
+ * (1e-9); the pinned families converge from above (Ritz), to 1e-3 at the default size. */
+#include "testutil.h"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
+#include <string.h>
+
+#include "fibre/lens_modes.h"
+
+#define PI 3.14159265358979323846
+#define NSUM 400000
+
+static const double R = 5e-3, T = 16.0, RHO = 920.0;
+
+typedef struct {
+    int parity;    /* 0: even n >= 2 (cos, pinned); 1: odd n >= 1 (cos, pinned); 2: odd sines with stretch */
+    double et;     /* E t, N/m */
+} secular;
+
+static double secular_f(double w2, void *user)
+{
+    const secular *s = user;
+    double sum = 0.0;
+    for (double n = s->parity == 0 ? 2.0 : 1.0; n < NSUM; n += 2.0) {
+        const double k = PI * T * (n * n - 1.0) / R, m = PI * RHO * R * R / n;
+        sum += s->parity == 2 ? 1.0 / (n * n * (k - w2 * m)) : 1.0 / (k - w2 * m);
+    }
+    if (s->parity == 2) return 1.0 + 8.0 * s->et / (PI * R) * sum;
+    /* The tail beyond NSUM, every other n: sum R / (pi T n^2) ~ R / (2 pi T NSUM). */
+    return sum + R / (2.0 * PI * T * NSUM);
+}
+
+static double rayleigh(int n) { return sqrt(T * n * (n * n - 1.0) / (RHO * R * R * R)); }
+
+/* The root of the secular equation between omega lo and hi (rad/s), by Brent on omega^2. */
+static double secular_root(secular *s, double lo, double hi)
+{
+    gsl_function f = {secular_f, s};
+    gsl_root_fsolver *b = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    const double eps = 1e-9;
+    gsl_root_fsolver_set(b, &f, lo * lo * (1 + eps), hi * hi * (1 - eps));
+    double r = 0.0;
+    for (int i = 0; i < 200; ++i) {
+        gsl_root_fsolver_iterate(b);
+        r = gsl_root_fsolver_root(b);
+        if (gsl_root_test_interval(gsl_root_fsolver_x_lower(b), gsl_root_fsolver_x_upper(b), 0.0, 1e-13) == GSL_SUCCESS)
+            break;
+    }
+    gsl_root_fsolver_free(b);
+    return sqrt(r);
+}
+
+/* Whether want is among omega[0..n) within rel (and not below it by more than rounding, for a Ritz
+ * upper bound); prints the nearest otherwise. */
+static void expect_mode(const double *omega, size_t n, double want, double rel, int upper)
+{
+    size_t best = 0;
+    for (size_t i = 1; i < n; ++i)
+        if (fabs(omega[i] - want) < fabs(omega[best] - want)) best = i;
+    assert_close(omega[best], want, rel, 0.0);
+    if (upper) assert_true(omega[best] >= want * (1.0 - 1e-9));
+}
+
+static void solve(double et, double *omega, size_t *n)
+{
+    hasel_lens_modes_workspace *w = hasel_lens_modes_alloc(0, 0);
+    assert_non_null(w);
+    hasel_lens_state s = {R, 0.5 * PI, T, et, RHO};
+    hasel_error err = {0};
+    assert_int_equal(hasel_lens_modes_solve(w, &s, omega, 12, n, &err), HASEL_OK);
+    assert_true(*n >= 8);
+    hasel_lens_modes_free(w);
+}
+
+static void test_circle_without_stretch(void **state)
+{
+    (void)state;
+    gsl_set_error_handler_off();
+    double omega[12];
+    size_t n;
+    solve(0.0, omega, &n);
+    for (int k = 2; k <= 5; ++k) expect_mode(omega, n, rayleigh(k), 1e-9, 0);
+    secular even = {0, 0.0}, odd = {1, 0.0};
+    expect_mode(omega, n, secular_root(&odd, 1e-3 * rayleigh(3), rayleigh(3)), 1e-3, 1);
+    expect_mode(omega, n, secular_root(&even, rayleigh(2), rayleigh(4)), 1e-3, 1);
+    expect_mode(omega, n, secular_root(&odd, rayleigh(3), rayleigh(5)), 1e-3, 1);
+    /* The lowest mode is the odd pinned one, below Rayleigh's n = 2 (the pins do not stiffen it enough). */
+    assert_true(omega[0] < rayleigh(2));
+}
+
+static void test_circle_with_stretch(void **state)
+{
+    (void)state;
+    double omega[12];
+    size_t n;
+    const double et = 5e4; /* 20 um of 2.5 GPa BOPP */
+    solve(et, omega, &n);
+    expect_mode(omega, n, rayleigh(2), 1e-9, 0);
+    expect_mode(omega, n, rayleigh(4), 1e-9, 0);
+    secular odd = {1, 0.0}, stretch = {2, et};
+    expect_mode(omega, n, secular_root(&odd, 1e-3 * rayleigh(3), rayleigh(3)), 1e-3, 1);
+    /* The odd sines under the films' stretch: the lowest lies between n = 1 (0) and n = 3. */
+    expect_mode(omega, n, secular_root(&stretch, 1e-3 * rayleigh(3), rayleigh(3)), 1e-3, 1);
+}
+
+static void test_bad_state(void **state)
+{
+    (void)state;
+    hasel_lens_modes_workspace *w = hasel_lens_modes_alloc(4, 8);
+    double omega[4];
+    size_t n;
+    hasel_error err = {0};
+    hasel_lens_state s = {R, 2.0, T, 0.0, RHO};
+    assert_int_equal(hasel_lens_modes_solve(w, &s, omega, 4, &n, &err), HASEL_ERANGE);
+    assert_non_null(strstr(err.message, "alpha = 2 rad"));
+    hasel_lens_modes_free(w);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_circle_without_stretch),
+        cmocka_unit_test(test_circle_with_stretch),
+        cmocka_unit_test(test_bad_state),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
