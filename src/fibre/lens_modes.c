@@ -15,6 +15,7 @@
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_matrix.h>
+#include <gsl/gsl_permutation.h>
 #include <gsl/gsl_sort_vector.h>
 #include <gsl/gsl_vector.h>
 
@@ -37,8 +38,11 @@ struct hasel_lens_modes_workspace {
     gsl_matrix *basis; /* 2M x (2M - 1): the shapes that keep the area */
     gsl_matrix *tmp, *rmass, *rstiff; /* reduced */
     gsl_vector *eval;
+    gsl_matrix *evec;  /* (2M - 1) x (2M - 1) */
+    gsl_vector *shape_coef, *flow_coef; /* one mode: 2M, 2K */
+    gsl_permutation *order;
     gsl_vector *area; /* int eta_i ds, then the Householder vector */
-    gsl_eigen_gensymm_workspace *eig;
+    gsl_eigen_gensymmv_workspace *eig;
 };
 
 void hasel_lens_modes_free(hasel_lens_modes_workspace *w)
@@ -63,8 +67,12 @@ void hasel_lens_modes_free(hasel_lens_modes_workspace *w)
     gsl_matrix_free(w->rmass);
     gsl_matrix_free(w->rstiff);
     gsl_vector_free(w->eval);
+    gsl_matrix_free(w->evec);
+    gsl_vector_free(w->shape_coef);
+    gsl_vector_free(w->flow_coef);
+    if (w->order != NULL) gsl_permutation_free(w->order);
     gsl_vector_free(w->area);
-    if (w->eig != NULL) gsl_eigen_gensymm_free(w->eig);
+    if (w->eig != NULL) gsl_eigen_gensymmv_free(w->eig);
     free(w);
 }
 
@@ -97,10 +105,14 @@ hasel_lens_modes_workspace *hasel_lens_modes_alloc(size_t sines, size_t degree)
     w->rmass = gsl_matrix_alloc(ns - 1, ns - 1);
     w->rstiff = gsl_matrix_alloc(ns - 1, ns - 1);
     w->eval = gsl_vector_alloc(ns - 1);
+    w->evec = gsl_matrix_alloc(ns - 1, ns - 1);
+    w->shape_coef = gsl_vector_alloc(ns);
+    w->flow_coef = gsl_vector_alloc(nb);
+    w->order = gsl_permutation_alloc(ns - 1);
     w->area = gsl_vector_alloc(ns);
-    w->eig = gsl_eigen_gensymm_alloc(ns - 1);
+    w->eig = gsl_eigen_gensymmv_alloc(ns - 1);
     if (!w->rule || !w->fit || !w->fit_v || !w->fit_s || !w->fit_work || !w->rhs || !w->coef || !w->phi || !w->shapes || !w->wshapes || !w->coefs || !w->flows || !w->mass ||
-        !w->stiff || !w->basis || !w->tmp || !w->rmass || !w->rstiff || !w->eval || !w->area || !w->eig) {
+        !w->stiff || !w->basis || !w->tmp || !w->rmass || !w->rstiff || !w->eval || !w->evec || !w->shape_coef || !w->flow_coef || !w->order || !w->area || !w->eig) {
         hasel_lens_modes_free(w);
         return NULL;
     }
@@ -151,16 +163,53 @@ static double shape(const hasel_lens_modes_workspace *w, size_t i, int arc, doub
     return sin((double)(i % w->sines + 1) * HASEL_LENS_PI * s / L);
 }
 
-int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state *st, double *omega, size_t max,
-                           size_t *n, hasel_error *err)
+/* For the flow of flow_coef: oint d|grad phi|^2/dn ds = oint 2 grad phi . (H n) ds (Lamb's bulk
+ * dissipation over mu), and oint (d phi/ds)^2 ds (the slip the films' Stokes layers stop). */
+static void viscous_integrals(const hasel_lens_modes_workspace *w, const hasel_lens_state *st, double l, double *bulk,
+                              double *wall)
+{
+    *bulk = *wall = 0.0;
+    for (int arc = 0; arc < 2; ++arc)
+        for (size_t j = 0; j < w->nodes; ++j) {
+            const node p = arc_node(w, st, arc, j);
+            const double zr = p.x / l, zi = p.y / l;
+            double gx = 0.0, gy = 0.0, hxx = 0.0, hxy = 0.0;
+            double pr = 1.0, pi = 0.0, qr = 0.0, qi = 0.0; /* (z/l)^(k-1), (z/l)^(k-2) */
+            for (size_t k = 1; k <= w->degree; ++k) {
+                const double a = gsl_vector_get(w->flow_coef, 2 * (k - 1)), b = gsl_vector_get(w->flow_coef, 2 * (k - 1) + 1);
+                /* f = (a - i b)(z/l)^k has Re f = a Re z^k + b Im z^k: grad phi = (Re f', -Im f'),
+                 * Hessian [[Re f'', -Im f''], [-Im f'', -Re f'']]. */
+                const double d1r = (double)k * pr / l, d1i = (double)k * pi / l;
+                const double d2r = (double)k * (double)(k - 1) * qr / (l * l), d2i = (double)k * (double)(k - 1) * qi / (l * l);
+                const double f1r = a * d1r + b * d1i, f1i = a * d1i - b * d1r;
+                const double f2r = a * d2r + b * d2i, f2i = a * d2i - b * d2r;
+                gx += f1r;
+                gy -= f1i;
+                hxx += f2r;
+                hxy -= f2i;
+                qr = pr;
+                qi = pi;
+                const double nr = pr * zr - pi * zi, ni = pr * zi + pi * zr;
+                pr = nr;
+                pi = ni;
+            }
+            const double hnx = hxx * p.nx + hxy * p.ny, hny = hxy * p.nx - hxx * p.ny;
+            const double tx = -p.ny, ty = p.nx; /* a tangent: (d phi/ds)^2 does not care which */
+            *bulk += p.weight * 2.0 * (gx * hnx + gy * hny);
+            *wall += p.weight * (gx * tx + gy * ty) * (gx * tx + gy * ty);
+        }
+}
+
+int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state *st, hasel_lens_mode *modes,
+                           size_t max, size_t *n, hasel_error *err)
 {
     *n = 0;
     if (!(st->radius > 0.0) || !(st->alpha > 0.0) || !(st->alpha <= 0.5 * HASEL_LENS_PI + 1e-12) ||
-        !(st->tension > 0.0) || !(st->stretch_stiffness >= 0.0) || !(st->density > 0.0))
+        !(st->tension > 0.0) || !(st->stretch_stiffness >= 0.0) || !(st->density > 0.0) || !(st->viscosity >= 0.0))
         return hasel_error_set(err, HASEL_ERANGE,
-                               "lens modes: R = %g m, alpha = %g rad, T = %g N/m, E t = %g N/m, rho = %g kg/m^3: need R, "
-                               "T, rho > 0, 0 < alpha <= pi/2, E t >= 0",
-                               st->radius, st->alpha, st->tension, st->stretch_stiffness, st->density);
+                               "lens modes: R = %g m, alpha = %g rad, T = %g N/m, E t = %g N/m, rho = %g kg/m^3, mu = %g "
+                               "Pa s: need R, T, rho > 0, 0 < alpha <= pi/2, E t, mu >= 0",
+                               st->radius, st->alpha, st->tension, st->stretch_stiffness, st->density, st->viscosity);
     const size_t M = w->sines, ns = 2 * M, q = 2 * w->nodes;
     const double R = st->radius, L = 2.0 * st->alpha * R, kappa = 1.0 / R;
     const double l = R * fmax(sin(st->alpha), 1.0 - cos(st->alpha));
@@ -237,14 +286,30 @@ int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state
     gsl_blas_dgemm(CblasTrans, CblasNoTrans, 1.0, w->basis, w->tmp, 0.0, w->rmass);
     gsl_blas_dgemm(CblasNoTrans, CblasNoTrans, 1.0, w->stiff, w->basis, 0.0, w->tmp);
     gsl_blas_dgemm(CblasTrans, CblasNoTrans, 1.0, w->basis, w->tmp, 0.0, w->rstiff);
-    if (gsl_eigen_gensymm(w->rstiff, w->rmass, w->eval, w->eig) != GSL_SUCCESS)
+    if (gsl_eigen_gensymmv(w->rstiff, w->rmass, w->eval, w->evec, w->eig) != GSL_SUCCESS)
         return hasel_error_set(err, HASEL_ESOLVER, "lens modes: the liquid's mass matrix is not positive definite "
                                                    "(R = %g m, alpha = %g rad)", R, st->alpha);
-    gsl_sort_vector(w->eval);
-    const double top = gsl_vector_get(w->eval, w->eval->size - 1);
+    gsl_sort_vector_index(w->order, w->eval);
+    const double top = gsl_vector_get(w->eval, gsl_permutation_get(w->order, w->eval->size - 1));
     for (size_t i = 0; i < w->eval->size && *n < max; ++i) {
-        const double lam = gsl_vector_get(w->eval, i);
-        if (lam > 1e-9 * top) omega[(*n)++] = sqrt(lam);
+        const size_t e = gsl_permutation_get(w->order, i);
+        const double lam = gsl_vector_get(w->eval, e);
+        if (!(lam > 1e-9 * top)) continue;
+        hasel_lens_mode *md = &modes[(*n)++];
+        *md = (hasel_lens_mode){sqrt(lam), 0.0, 0.0, 0.0};
+        if (!(st->viscosity > 0.0)) continue;
+        gsl_vector_view x = gsl_matrix_column(w->evec, e);
+        gsl_blas_dgemv(CblasNoTrans, 1.0, w->basis, &x.vector, 0.0, w->shape_coef);
+        gsl_blas_dgemv(CblasNoTrans, 1.0, w->coefs, w->shape_coef, 0.0, w->flow_coef);
+        md->delta = sqrt(2.0 * st->viscosity / st->density / md->omega);
+        double bulk = 0.0, wall = 0.0;
+        viscous_integrals(w, st, l, &bulk, &wall);
+        /* a^T M a: twice the kinetic energy per unit velocity amplitude squared. */
+        gsl_blas_dgemv(CblasNoTrans, 1.0, w->mass, w->shape_coef, 0.0, w->area);
+        double twice_ke = 0.0;
+        gsl_blas_ddot(w->shape_coef, w->area, &twice_ke);
+        md->zeta_bulk = st->viscosity * bulk / (2.0 * md->omega * twice_ke);
+        md->zeta_wall = st->viscosity * wall / (2.0 * md->delta * md->omega * twice_ke);
     }
     return HASEL_OK;
 }

@@ -22,7 +22,19 @@ typedef struct hasel_lens_state {
     double tension;            /* T, N/m: each film's tension per width */
     double stretch_stiffness;  /* E t, N/m: each film's (0: films stretch freely, Rayleigh's limit) */
     double density;            /* rho, kg/m^3: the liquid's */
+    double viscosity;          /* mu, Pa s: the liquid's (0: no damping figures) */
 } hasel_lens_state;
+
+/* One mode. Its damping from the liquid's viscosity, two estimates that add: the potential flow's
+ * own dissipation in the bulk (Lamb: 2 mu int e:e = mu oint d|grad phi|^2/dn), and the Stokes layer
+ * at the films, where the liquid must stop (no slip): mu |u_t|^2 / (2 delta) per area,
+ * delta = sqrt(2 nu / omega). Damping ratios are energy decay rates over 2 omega. */
+typedef struct hasel_lens_mode {
+    double omega;     /* rad/s */
+    double zeta_bulk; /* 1 */
+    double zeta_wall; /* 1 (valid while delta is well below the lens's thickness) */
+    double delta;     /* m, the Stokes layer's thickness */
+} hasel_lens_mode;
 
 /* Workspace for `sines` displacement shapes per arc and harmonic polynomials up to degree `degree`
  * for the liquid's flow (0, 0: the defaults, 12 and 28: the lowest four frequencies within 1.3e-3
@@ -31,9 +43,9 @@ typedef struct hasel_lens_state {
 hasel_lens_modes_workspace *hasel_lens_modes_alloc(size_t sines, size_t degree);
 void hasel_lens_modes_free(hasel_lens_modes_workspace *w);
 
-/* The angular frequencies of the lens's modes, rad/s, increasing, those above zero (a rigid
- * sideways shift costs nothing when E t = 0): up to `max` of them into omega, their number in *n. */
-int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state *s, double *omega, size_t max,
-                           size_t *n, hasel_error *err);
+/* The lens's modes by increasing frequency, those above zero (a rigid sideways shift costs nothing
+ * when E t = 0): up to `max` of them into modes, their number in *n. */
+int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state *s, hasel_lens_mode *modes,
+                           size_t max, size_t *n, hasel_error *err);
 
 #endif

@@ -61,22 +61,23 @@ static double secular_root(secular *s, double lo, double hi)
 
 /* Whether want is among omega[0..n) within rel (and not below it by more than rounding, for a Ritz
  * upper bound); prints the nearest otherwise. */
-static void expect_mode(const double *omega, size_t n, double want, double rel, int upper)
+static const hasel_lens_mode *expect_mode(const hasel_lens_mode *m, size_t n, double want, double rel, int upper)
 {
     size_t best = 0;
     for (size_t i = 1; i < n; ++i)
-        if (fabs(omega[i] - want) < fabs(omega[best] - want)) best = i;
-    assert_close(omega[best], want, rel, 0.0);
-    if (upper) assert_true(omega[best] >= want * (1.0 - 1e-9));
+        if (fabs(m[i].omega - want) < fabs(m[best].omega - want)) best = i;
+    assert_close(m[best].omega, want, rel, 0.0);
+    if (upper) assert_true(m[best].omega >= want * (1.0 - 1e-9));
+    return &m[best];
 }
 
-static void solve(double et, double *omega, size_t *n)
+static void solve(double et, double mu, hasel_lens_mode *modes, size_t *n)
 {
     hasel_lens_modes_workspace *w = hasel_lens_modes_alloc(0, 0);
     assert_non_null(w);
-    hasel_lens_state s = {R, 0.5 * PI, T, et, RHO};
+    hasel_lens_state s = {R, 0.5 * PI, T, et, RHO, mu};
     hasel_error err = {0};
-    assert_int_equal(hasel_lens_modes_solve(w, &s, omega, 12, n, &err), HASEL_OK);
+    assert_int_equal(hasel_lens_modes_solve(w, &s, modes, 12, n, &err), HASEL_OK);
     assert_true(*n >= 8);
     hasel_lens_modes_free(w);
 }
@@ -85,25 +86,25 @@ static void test_circle_without_stretch(void **state)
 {
     (void)state;
     gsl_set_error_handler_off();
-    double omega[12];
+    hasel_lens_mode omega[12];
     size_t n;
-    solve(0.0, omega, &n);
+    solve(0.0, 0.0, omega, &n);
     for (int k = 2; k <= 5; ++k) expect_mode(omega, n, rayleigh(k), 1e-9, 0);
     secular even = {0, 0.0}, odd = {1, 0.0};
     expect_mode(omega, n, secular_root(&odd, 1e-3 * rayleigh(3), rayleigh(3)), 1e-3, 1);
     expect_mode(omega, n, secular_root(&even, rayleigh(2), rayleigh(4)), 1e-3, 1);
     expect_mode(omega, n, secular_root(&odd, rayleigh(3), rayleigh(5)), 1e-3, 1);
     /* The lowest mode is the odd pinned one, below Rayleigh's n = 2 (the pins do not stiffen it enough). */
-    assert_true(omega[0] < rayleigh(2));
+    assert_true(omega[0].omega < rayleigh(2));
 }
 
 static void test_circle_with_stretch(void **state)
 {
     (void)state;
-    double omega[12];
+    hasel_lens_mode omega[12];
     size_t n;
     const double et = 5e4; /* 20 um of 2.5 GPa BOPP */
-    solve(et, omega, &n);
+    solve(et, 0.0, omega, &n);
     expect_mode(omega, n, rayleigh(2), 1e-9, 0);
     expect_mode(omega, n, rayleigh(4), 1e-9, 0);
     secular odd = {1, 0.0}, stretch = {2, et};
@@ -112,14 +113,35 @@ static void test_circle_with_stretch(void **state)
     expect_mode(omega, n, secular_root(&stretch, 1e-3 * rayleigh(3), rayleigh(3)), 1e-3, 1);
 }
 
+/* The damping of the sine modes in the circle: Lamb's decay rate of a 2-D capillary mode,
+ * 2 nu n (n - 1) / R^2 (the bulk of the potential flow), over omega; and the films' Stokes layers
+ * for the mode's slip speed u_t = a cos(n theta) (phi = (R / n)(r / R)^n sin n theta), by hand:
+ * mu oint u_t^2 ds / (2 delta) over 2 omega times the kinetic energy (pi rho R^2 / n) a^2 / 2,
+ * = n nu / (2 R delta omega). */
+static void test_circle_damping(void **state)
+{
+    (void)state;
+    hasel_lens_mode m[12];
+    size_t n;
+    const double mu = 0.06, nu = mu / RHO;
+    solve(0.0, mu, m, &n);
+    for (int k = 2; k <= 4; ++k) {
+        const hasel_lens_mode *x = expect_mode(m, n, rayleigh(k), 1e-9, 0);
+        const double w = rayleigh(k), delta = sqrt(2.0 * nu / w);
+        assert_close(x->zeta_bulk, 2.0 * nu * k * (k - 1) / (R * R) / w, 1e-7, 0.0);
+        assert_close(x->delta, delta, 1e-9, 0.0);
+        assert_close(x->zeta_wall, k * nu / (2.0 * R * delta * w), 1e-7, 0.0);
+    }
+}
+
 static void test_bad_state(void **state)
 {
     (void)state;
     hasel_lens_modes_workspace *w = hasel_lens_modes_alloc(4, 8);
-    double omega[4];
+    hasel_lens_mode omega[4];
     size_t n;
     hasel_error err = {0};
-    hasel_lens_state s = {R, 2.0, T, 0.0, RHO};
+    hasel_lens_state s = {R, 2.0, T, 0.0, RHO, 0.0};
     assert_int_equal(hasel_lens_modes_solve(w, &s, omega, 4, &n, &err), HASEL_ERANGE);
     assert_non_null(strstr(err.message, "alpha = 2 rad"));
     hasel_lens_modes_free(w);
@@ -130,6 +152,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_circle_without_stretch),
         cmocka_unit_test(test_circle_with_stretch),
+        cmocka_unit_test(test_circle_damping),
         cmocka_unit_test(test_bad_state),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
