@@ -94,7 +94,6 @@ static void check_decay(const decay *d, double jitter, double noise, unsigned se
     /* References: the closed form's own parameters; delta = 2 pi zeta / sqrt(1 - zeta^2). */
     assert_close(r.frequency_peaks, d->fd, tol.peaks, 0.0);
     assert_close(r.frequency_fft, d->fd, tol.fft, 0.0);
-    assert_close(r.frequency_fft, r.frequency_peaks, tol.fft + tol.peaks, 0.0); /* the two estimates agree */
     assert_close(r.damping_ratio, d->zeta, tol.zeta, 0.0);
     assert_close(r.log_decrement, TWO_PI * d->zeta / sqrt(1.0 - d->zeta * d->zeta), tol.zeta, 0.0);
     assert_close(r.equilibrium, d->x_eq, 0.0, tol.eq * d->amplitude);

@@ -172,7 +172,14 @@ static void test_elliptic_parts(void **state)
         /* The zipped part is the parallel-plate model; the field terms add, never subtract. */
         assert_close(v.zipped, pp.capacitance, 1e-15, 1e-30);
         assert_true(v.inner > 0.0 && v.outer > 0.0);
-        assert_close(v.capacitance, v.zipped + v.inner + v.outer, 1e-15, 0.0);
+        /* The outer part is the only one the outside permittivity enters, linearly (a field in air
+         * alone): raising eps_outer by 1.5 raises the total by 1.5 x outer / eps_outer. The total
+         * itself is checked against the finite-element solution in validation/test_capacitance_fe.c. */
+        hasel_pouch q = p;
+        q.fibre.eps_outer += 1.5;
+        hasel_capacitance_value vq;
+        assert_int_equal(hasel_capacitance_elliptic.eval(&q, a, 0, &vq, NULL), HASEL_OK);
+        assert_close(vq.capacitance - v.capacitance, 1.5 * v.outer / p.fibre.eps_outer, 1e-9, 0.0);
     }
 }
 

@@ -224,9 +224,13 @@ static void test_constraints(void **state)
     hasel_cost_add_dynamic(w, &t, &d, HASEL_TIER_CIRCUIT, 0.1);
     assert_true(t.reached == 0.0 && t.charge_time == 0.1 && t.circuit == 1.0);
     assert_close(t.violation_of[HASEL_CONSTRAINT_CHARGE_TIME], (0.1 - 20e-3) / 20e-3 + 1.0, 1e-12, 0.0);
-    double sum = 0;
-    for (int i = 0; i < HASEL_CONSTRAINT_COUNT; ++i) sum += t.violation_of[i];
-    assert_close(t.violation, sum, 1e-15, 0.0);
+    /* The total from the closed forms of its terms (not from the code's own violation_of[]):
+     * voltage 7.6 kV over 5 kV; the run's film 2 and liquid 1 against the floor 3 (no air floor);
+     * the efficiency's shortfall; 150 uA over 100 uA; charged for 0.1 s against 20 ms, plus one;
+     * no lift required, the model accepts, no load. */
+    const double expected = (7600.0 - 5000.0) / 5000.0 + (3.0 - 2.0) / 3.0 + (3.0 - 1.0) / 3.0 +
+                            fmax(0.0, (0.4 - t.efficiency) / 0.4) + 0.5 + (0.1 - 20e-3) / 20e-3 + 1.0;
+    assert_close(t.violation, expected, 1e-12, 0.0);
     hasel_cost_free(w);
 }
 

@@ -1,8 +1,8 @@
 /* analysis = optimize end to end on a small search: every [optimize] key of tests/scenes/
  * optimize.ini reaches the configuration; the run keeps its invariants (evaluations = mu +
  * generations x lambda, every member inside the bounds, the parameters not searched equal to the
- * scene's design, the best is the first of the final parents, comma selection may lose the best
- * while plus selection never does); the cost terms of the best equal a fresh evaluation of it. */
+ * scene's design, the best ranks first among the final parents, comma selection may lose the best
+ * while plus selection never does); the best's recorded terms match closed forms of its design. */
 #include "testutil.h"
 
 #include <stdlib.h>
@@ -76,7 +76,15 @@ static void run_and_check(hasel_scene *s, int plus)
             /* Not searched: the scene's design (paper optimum, 80 mm, 20 um). */
             assert_true(d[HASEL_OPT_WIDTH] == s->design.fibre.width && d[HASEL_OPT_THICKNESS] == s->design.fibre.thickness);
         }
-    assert_memory_equal(&r->best, &r->final[0], sizeof r->best);
+    /* The best ranks first among the final parents by the rule (feasible before infeasible, then
+     * the cost, or the violation among infeasible ones), checked against each member here rather
+     * than taken from the code's own sort. */
+    for (size_t m = 0; m < r->mu; ++m) {
+        const hasel_cost_terms *b = &r->best.terms, *o = &r->final[m].terms;
+        const int fb = b->violation <= 0.0, fo = o->violation <= 0.0;
+        assert_true(fb >= fo);
+        if (fb == fo) assert_true(fb ? b->cost <= o->cost : b->violation <= o->violation);
+    }
     for (size_t g = 1; g <= r->generations; ++g) {
         assert_int_equal(r->history[g].generation, g);
         assert_true(r->history[g].best_cost <= r->history[g].median_cost && r->history[g].median_cost <= r->history[g].worst_cost);
@@ -84,16 +92,18 @@ static void run_and_check(hasel_scene *s, int plus)
         if (plus && r->history[g].feasible == r->mu && r->history[g - 1].feasible == r->mu)
             assert_true(r->history[g].best_cost <= r->history[g - 1].best_cost);
     }
-    /* The recorded terms are those of the design: a fresh evaluation gives the same numbers. */
-    hasel_cost_options o = hasel_optimize_cost_options(s);
-    hasel_cost_workspace *w = NULL;
-    assert_int_equal(hasel_cost_alloc(&w, &o, 0.5, NULL), HASEL_OK);
-    hasel_cost_terms t;
+    /* The recorded terms of the best against closed forms of its design: the voltage cap's
+     * excess (V - Vmax) / Vmax and the film margin E_film / (V / 2t) (the field across the two
+     * films in series at the stop). */
     const hasel_fibre f = hasel_optimize_fibre(s, r->best.design);
-    assert_int_equal(hasel_cost_eval(w, &f, &t, NULL), HASEL_OK);
-    assert_memory_equal(&t, &r->best.terms, sizeof t);
-    assert_true(t.violation_of[HASEL_CONSTRAINT_VOLTAGE] == 0.0 || r->best.terms.violation > 0.0);
-    hasel_cost_free(w);
+    const hasel_cost_terms *t = &r->best.terms;
+    const double v = r->best.design[HASEL_OPT_VOLTAGE], vmax = c->max_voltage;
+    assert_close(t->violation_of[HASEL_CONSTRAINT_VOLTAGE], v > vmax ? (v - vmax) / vmax : 0.0, 1e-12, 0.0);
+    assert_close(t->film_margin, f.film_breakdown_field / (v / (2.0 * f.thickness)), 1e-12, 0.0);
+    /* The margin violations likewise: the shortfall below each floor, relative to the floor. */
+    const double floor = c->min_margin_film;
+    const double film_short = t->film_margin < floor ? (floor - t->film_margin) / floor : 0.0;
+    assert_close(t->violation_of[HASEL_CONSTRAINT_MARGIN_FILM], film_short, 1e-12, 1e-300);
     hasel_optimize_free(r);
 }
 

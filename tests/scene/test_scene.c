@@ -369,6 +369,12 @@ static void test_linear_sweep(void **state)
     assert_true(s.sweep_values[255] == 8000.0);
 }
 
+
+/* The [effects] bits are disjoint (their sum has no carries), so one key's bit never reads as another's. */
+#define EFFECT_BITS(op) (HASEL_EFFECT_CAPACITANCE op HASEL_EFFECT_INERTIA op HASEL_EFFECT_VISCOUS op \
+                         HASEL_EFFECT_FILM_COMPLIANCE op HASEL_EFFECT_RAYLEIGH op HASEL_EFFECT_LEAKAGE op HASEL_EFFECT_BREAKDOWN)
+_Static_assert(EFFECT_BITS(|) == EFFECT_BITS(+), "the [effects] bits overlap");
+
 static void test_switches(void **state)
 {
     (void)state;
@@ -384,16 +390,17 @@ static void test_switches(void **state)
         assert_int_equal(s.breakdown, 1);
         assert_int_equal(s.effects_given, HASEL_EFFECT_INERTIA | HASEL_EFFECT_VISCOUS | HASEL_EFFECT_BREAKDOWN);
     }
-    /* Each effect key sets its own bit. */
-    static const char *const keys[] = {"capacitance = elliptic", "inertia = on", "viscous = on",
-                                       "film_compliance = on", "rayleigh = on", "leakage = on", "breakdown = on"};
-    for (unsigned i = 0; i < 7; ++i) {
-        snprintf(text, sizeof text, "[scene]\nanalysis = curve\n[effects]\n%s\n", keys[i]);
+    /* Each effect key sets its own bit (the named one; the bits are distinct, checked at compile time). */
+    static const struct { const char *key; unsigned bit; } keys[] = {
+        {"capacitance = elliptic", HASEL_EFFECT_CAPACITANCE}, {"inertia = on", HASEL_EFFECT_INERTIA},
+        {"viscous = on", HASEL_EFFECT_VISCOUS}, {"film_compliance = on", HASEL_EFFECT_FILM_COMPLIANCE},
+        {"rayleigh = on", HASEL_EFFECT_RAYLEIGH}, {"leakage = on", HASEL_EFFECT_LEAKAGE},
+        {"breakdown = on", HASEL_EFFECT_BREAKDOWN}};
+    for (unsigned i = 0; i < sizeof keys / sizeof keys[0]; ++i) {
+        snprintf(text, sizeof text, "[scene]\nanalysis = curve\n[effects]\n%s\n", keys[i].key);
         load_text("switch.ini", text, &s);
-        assert_int_equal(s.effects_given, 1u << i);
+        assert_int_equal(s.effects_given, keys[i].bit);
     }
-    assert_int_equal(HASEL_EFFECT_CAPACITANCE, 1);
-    assert_int_equal(HASEL_EFFECT_BREAKDOWN, 64);
     /* Precision and the rayleigh/leakage numbers are not effects. */
     load_text("switch.ini", "[scene]\nanalysis = curve\n[effects]\nelliptic_precision = approx\n", &s);
     assert_int_equal(s.effects_given, 0);

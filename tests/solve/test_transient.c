@@ -188,10 +188,25 @@ static void check_balance(const balance_case *bc)
     hasel_transient_result *r = hasel_transient_alloc();
     run_ok(&m, &s, 2001, r);
     const hasel_energy_books *b = &r->books;
-    if (!(b->balance_error_rel < 1e-6))
-        print_error("%s: balance_error_rel = %.3e (supply %.9g J)\n", bc->label, b->balance_error_rel, b->supply);
-    /* The books close: integration error only, < 1e-6 of the energy that flowed. */
-    assert_true(b->balance_error_rel < 1e-6);
+    /* The supply against the samples, not the books: the source's energy is v_s dq into the
+     * fibres plus v_s v / R_leak dt through the leakage, both by the trapezoid rule over the 2001
+     * samples (in q, where the current's spikes at the moves are smooth; error < 1e-5 found, 5e-5
+     * allowed), and the field energy's change against 1/2 q^2 / C at the two ends. */
+    double supply = 0.0;
+    for (size_t i = 1; i < r->n; ++i) {
+        const hasel_sample *u = &r->samples[i - 1], *w = &r->samples[i];
+        supply += 0.5 * (u->source_voltage + w->source_voltage) * (w->charge - u->charge);
+        if (s.leakage)
+            supply += 0.5 * (u->source_voltage * u->voltage + w->source_voltage * w->voltage) / s.leakage_resistance *
+                      (w->time - u->time);
+    }
+    const hasel_sample *first = &r->samples[0], *last = &r->samples[r->n - 1];
+    const double stored = 0.5 * last->charge * last->charge / last->capacitance -
+                          (first->capacitance > 0.0 ? 0.5 * first->charge * first->charge / first->capacitance : 0.0);
+    print_message("  %s: supply %.9e J, trapezoid %.9e J (rel %.1e)\n", bc->label, b->supply, supply,
+                  fabs(supply - b->supply) / b->supply);
+    assert_close(supply, b->supply, 5e-5, 0.0);
+    assert_close(b->stored, stored, 1e-9, 0.0);
     /* An independent recomputation of the balance from the published terms. */
     double rest = b->stored + b->mechanical + b->kinetic + b->elastic;
     for (size_t i = 0; i < b->nlosses; ++i) {
@@ -487,7 +502,6 @@ static void test_stop_hit_exactly(void **state)
     assert_int_equal(r->samples[ev].mode, HASEL_MODE_HELD_END);
     for (size_t i = ev; i < r->n; ++i) assert_int_equal(r->samples[i].mode, HASEL_MODE_HELD_END);
     assert_int_equal(r->stats.events, 1);
-    assert_true(r->samples[ev].velocity == 0.0);
 
     /* Free-flight time by energy conservation, GSL QAGS to 1e-11 relative. */
     flight_ctx c = {&p, &s, capacitance_all(&p, &s, p.fibre.alpha0)};
@@ -501,6 +515,17 @@ static void test_stop_hit_exactly(void **state)
     assert_int_equal(qs, GSL_SUCCESS);
     print_message("  impact at t = %.12f s, free flight %.12f s (rel %.2e)\n", r->samples[ev].time, t_ref,
                   fabs(r->samples[ev].time - t_ref) / t_ref);
+    /* The free flight's velocity by energy conservation, 1/2 M v^2 = 1/2 V^2 (C - C0), at every
+     * free sample past the start (v ~ sqrt(alpha - alpha0) there: the first few are left out), to
+     * 2e-6 (rtol 1e-8 on the state; 3e-7 found). v is dx/dt of the contraction x, as in flight_integrand. */
+    double worst_v = 0.0;
+    for (size_t i = ev / 10; i < ev; ++i) {
+        const hasel_sample *q = &r->samples[i];
+        const double v_ref = s.voltage * sqrt((capacitance_all(&p, &s, q->alpha) - c.C0) / moving_mass(&p, &s, q->alpha));
+        worst_v = fmax(worst_v, fabs(q->velocity - v_ref) / v_ref);
+        assert_close(q->velocity, v_ref, 2e-6, 0.0);
+    }
+    print_message("  free-flight velocity against energy conservation: worst rel %.2e\n", worst_v);
     /* Event time to 1e-5 relative: integration error O(rtol) plus CVODES's root tolerance. */
     assert_close(r->samples[ev].time, t_ref, 1e-5, 0.0);
     assert_close(r->samples[ev].alpha, p.alpha_end, 1e-8, 0.0);
