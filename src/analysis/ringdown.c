@@ -12,10 +12,11 @@
  *   x_eq0 (a record that has not settled) does not bias it.
  * Passes 1, 2: the equilibrium is the constant of a least-squares fit of one damped mode,
  *   x_eq + exp(-sigma tau) (B cos w tau + C sin w tau), tau = t - t1, over the samples from the
- *   first peak t1 on (Gauss-Newton on all five parameters, started from the previous pass); the
+ *   first peak t1 on (GSL's trust-region Levenberg-Marquardt, gsl_multifit_nlinear, on all five
+ *   parameters, started from the previous pass); the
  *   lobes are found again about it, the floor widened by the fit's standard error of x_eq, and
  *   delta is the slope of ln(max_k - x_eq) against k, as the paper defines it.
- * Slopes (delta, and the period from t_k against k) are weighted least squares, weight
+ * Slopes (delta, and the period from t_k against k) are weighted least squares (gsl_fit_wlinear), weight
  *   1 / variance of ln a_k = 1 / (1e-4^2 + (sigma / a_k)^2): uniform on clean data, and on noisy
  *   data the low peaks, whose sampled maxima are biased up by the noise, count little.
  * A lobe's extremum is the vertex of a least-squares quadratic in t through the original samples
@@ -34,9 +35,14 @@
 #include <stdint.h>
 #include <stdlib.h>
 
+#include <gsl/gsl_blas.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_fft_real.h>
+#include <gsl/gsl_fit.h>
+#include <gsl/gsl_linalg.h>
 #include <gsl/gsl_math.h>
+#include <gsl/gsl_multifit_nlinear.h>
+#include <gsl/gsl_permutation.h>
 #include <gsl/gsl_statistics_double.h>
 
 #define RINGDOWN_MIN_SAMPLES 8
@@ -50,11 +56,16 @@
 #define RINGDOWN_MIN_POINTS_PER_PERIOD 8.0
 #define FIT_PARAMS 5
 #define FIT_MAX_ITER 50
+#define FIT_XTOL 1e-12               /* trust-region steps: relative parameter change at convergence */
+#define FIT_GTOL 1e-12               /* ... and gradient of the normalised residuals */
+#define LINES 3                      /* weighted line fits per scan: about_eq, to_trough, times */
 
 struct hasel_ringdown_workspace {
     size_t grid;    /* uniform resampling points (n_max) */
     size_t fft_len; /* power of two >= RINGDOWN_PAD grid */
     double *buffer; /* fft_len doubles: windowed grid samples, zeros, then the half-complex FFT */
+    size_t line_cap; /* points each line fit can hold (grown to the peaks a record can have) */
+    double *lines;   /* LINES x 3 x line_cap: k, y and weight of each line's points */
 };
 
 hasel_ringdown_workspace *hasel_ringdown_alloc(size_t n_max)
@@ -68,45 +79,36 @@ hasel_ringdown_workspace *hasel_ringdown_alloc(size_t n_max)
     if (w->buffer == NULL) { free(w); return NULL; }
     w->grid = n_max;
     w->fft_len = len;
+    w->line_cap = 0;
+    w->lines = NULL;
     return w;
 }
 
 void hasel_ringdown_free(hasel_ringdown_workspace *w)
 {
     if (w == NULL) return;
+    free(w->lines);
     free(w->buffer);
     free(w);
 }
 
-/* Solves the m x m system a z = b (m <= FIT_PARAMS; a row-major, a and b overwritten) by
- * Gaussian elimination with partial pivoting. Returns 0, or -1 if a is singular to working
- * precision (pivot below 1e-13 of the largest entry). */
+/* Solves the m x m system a z = b (m <= FIT_PARAMS; a row-major, a and b overwritten) by GSL's
+ * LU decomposition with partial pivoting. Returns 0, or -1 if a is singular to working precision
+ * (a pivot below 1e-13 of the largest entry: gsl_linalg_LU_solve refuses only exact zeros). */
 static int solve_small(int m, double *a, double *b, double *z)
 {
     double scale = 0.0;
     for (int i = 0; i < m * m; ++i) scale = fmax(scale, fabs(a[i]));
     if (!(scale > 0.0) || !isfinite(scale)) return -1;
-    for (int c = 0; c < m; ++c) {
-        int p = c;
-        for (int r = c + 1; r < m; ++r)
-            if (fabs(a[r * m + c]) > fabs(a[p * m + c])) p = r;
-        if (!(fabs(a[p * m + c]) > 1e-13 * scale)) return -1;
-        if (p != c) {
-            for (int j = 0; j < m; ++j) { double v = a[c * m + j]; a[c * m + j] = a[p * m + j]; a[p * m + j] = v; }
-            double v = b[c]; b[c] = b[p]; b[p] = v;
-        }
-        for (int r = c + 1; r < m; ++r) {
-            const double f = a[r * m + c] / a[c * m + c];
-            for (int j = c; j < m; ++j) a[r * m + j] -= f * a[c * m + j];
-            b[r] -= f * b[c];
-        }
-    }
-    for (int r = m - 1; r >= 0; --r) {
-        double v = b[r];
-        for (int j = r + 1; j < m; ++j) v -= a[r * m + j] * z[j];
-        z[r] = v / a[r * m + r];
-    }
-    return 0;
+    gsl_matrix_view av = gsl_matrix_view_array(a, (size_t)m, (size_t)m);
+    gsl_vector_view bv = gsl_vector_view_array(b, (size_t)m), zv = gsl_vector_view_array(z, (size_t)m);
+    size_t perm_data[FIT_PARAMS];
+    gsl_permutation perm = {(size_t)m, perm_data};
+    int signum;
+    if (gsl_linalg_LU_decomp(&av.matrix, &perm, &signum) != GSL_SUCCESS) return -1;
+    for (int c = 0; c < m; ++c)
+        if (!(fabs(a[c * m + c]) > 1e-13 * scale)) return -1;
+    return gsl_linalg_LU_solve(&av.matrix, &perm, &bv.vector, &zv.vector) == GSL_SUCCESS ? 0 : -1;
 }
 
 /* Solves the normal equations a z = b (m x m) after scaling them to unit diagonal, which makes
@@ -155,25 +157,29 @@ static void vertex(const double *t, const double *x, size_t n, size_t i, double 
     *xv = x[i] + c[0] + c[1] * u + c[2] * u * u;
 }
 
-/* Weighted least-squares line through (k, y_k), accumulated one point at a time. */
-typedef struct line_sums {
-    size_t count;
-    double sw, sk, skk, sy, sky;
-} line_sums;
+/* Points (k, y_k, weight) of a weighted least-squares line, in workspace arrays of cap points. */
+typedef struct line_points {
+    size_t count, cap;
+    double *k, *y, *w;
+} line_points;
 
-static void line_add(line_sums *l, double k, double y, double weight)
+static void line_add(line_points *l, double k, double y, double weight)
 {
+    if (l->count >= l->cap) return; /* cannot happen: cap bounds the maxima a record can have */
+    l->k[l->count] = k;
+    l->y[l->count] = y;
+    l->w[l->count] = weight;
     l->count++;
-    l->sw += weight;
-    l->sk += weight * k;
-    l->skk += weight * k * k;
-    l->sy += weight * y;
-    l->sky += weight * k * y;
 }
 
-static double line_slope(const line_sums *l)
+/* The slope of the weighted least-squares line (NaN with fewer than two points). */
+static double line_slope(const line_points *l)
 {
-    return (l->sw * l->sky - l->sk * l->sy) / (l->sw * l->skk - l->sk * l->sk);
+    if (l->count < 2) return NAN;
+    double c0, c1, cov00, cov01, cov11, chisq;
+    if (gsl_fit_wlinear(l->k, 1, l->w, 1, l->y, 1, l->count, &c0, &c1, &cov00, &cov01, &cov11, &chisq) != GSL_SUCCESS)
+        return NAN;
+    return c1;
 }
 
 /* Weight of a peak of height a (noise RMS sigma): 1 / variance of ln a, whose relative error is
@@ -193,9 +199,9 @@ typedef struct scan {
     double t_first, t_last, first_gap;
     double last_max;            /* refined value of the last accepted maximum */
     int have_max, stopped;
-    line_sums about_eq;         /* ln(max_k - x_eq) against k */
-    line_sums to_trough;        /* ln(max_k - min_k) against k, min_k the minimum after max_k */
-    line_sums times;            /* t_k against k */
+    line_points about_eq;       /* ln(max_k - x_eq) against k */
+    line_points to_trough;      /* ln(max_k - min_k) against k, min_k the minimum after max_k */
+    line_points times;          /* t_k against k */
 } scan;
 
 static void on_extremum(scan *s, const double *t, const double *x, size_t n, size_t i, int sign)
@@ -239,10 +245,15 @@ static void emit(scan *s, const double *t, const double *x, size_t n, size_t bes
     on_extremum(s, t, x, n, best, sign);
 }
 
-static void scan_signal(scan *s, const double *t, const double *x, size_t n, double x_eq, double lobe_floor,
-                        double noise, double period)
+static void scan_signal(scan *s, const hasel_ringdown_workspace *w, const double *t, const double *x, size_t n,
+                        double x_eq, double lobe_floor, double noise, double period)
 {
     *s = (scan){.x_eq = x_eq, .floor = lobe_floor, .noise = noise, .period = period};
+    line_points *lines[LINES] = {&s->about_eq, &s->to_trough, &s->times};
+    for (int j = 0; j < LINES; ++j) {
+        double *base = w->lines + (size_t)(3 * j) * w->line_cap;
+        *lines[j] = (line_points){0, w->line_cap, base, base + w->line_cap, base + 2 * w->line_cap};
+    }
     int state = 0, from_start = 0; /* state +1 / -1: in a positive / negative lobe */
     size_t best = 0;
     const double y0 = x[0] - x_eq;
@@ -333,64 +344,101 @@ static double fit_ssr(const double *t, const double *x, size_t n, size_t first, 
     return ssr;
 }
 
+/* The samples of the damped-mode fit, normalised: residual (model - (x - x_ref)) / scale, so
+ * that GSL's convergence tests, which compare with 1, see residuals and parameters of order 1. */
+typedef struct fit_data {
+    const double *t, *x;
+    size_t first;
+    double t1, period, x_ref, scale;
+} fit_data;
+
+static int fit_f(const gsl_vector *p, void *data, gsl_vector *f)
+{
+    const fit_data *d = data;
+    double g[FIT_PARAMS];
+    for (size_t i = 0; i < f->size; ++i) {
+        const size_t j = d->first + i;
+        const double model = fit_model(p->data, (d->t[j] - d->t1) / d->period, g);
+        gsl_vector_set(f, i, model - (d->x[j] - d->x_ref) / d->scale);
+    }
+    return GSL_SUCCESS;
+}
+
+static int fit_df(const gsl_vector *p, void *data, gsl_matrix *jac)
+{
+    const fit_data *d = data;
+    double g[FIT_PARAMS];
+    for (size_t i = 0; i < jac->size1; ++i) {
+        fit_model(p->data, (d->t[d->first + i] - d->t1) / d->period, g);
+        for (size_t q = 0; q < FIT_PARAMS; ++q) gsl_matrix_set(jac, i, q, g[q]);
+    }
+    return GSL_SUCCESS;
+}
+
 /* Equilibrium by least squares: x = x_eq + exp(-sigma tau) (B cos w tau + C sin w tau),
  * tau = t - t1, over the samples with t >= t1 (t1 the first peak, so that whatever preceded the
  * free decay is left out). Started from sigma = delta / period and w = 2 pi / period with the
- * linear parameters (x_eq, B, C) solved exactly, then Gauss-Newton on all five with step
- * halving (each accepted step lowers the residual; w kept within a factor 2 of the start). On a
+ * linear parameters (x_eq, B, C) solved exactly, then GSL's trust-region Levenberg-Marquardt on
+ * all five (kept only if it lowers the residual and w stays within a factor 2 of the start). On a
  * single damped mode the fit is exact, so x_eq is known to rounding, not to the accuracy of the
  * peak estimates of sigma and w. *sd is the standard error of x_eq (residual RMS and the
  * covariance of the fit), which bounds the peaks that can be measured about it. */
-static void fit_equilibrium(const double *t, const double *x, size_t n, double t1, double period, double delta,
-                            double x_ref, double *x_eq, double *sd)
+static int fit_equilibrium(const double *t, const double *x, size_t n, double t1, double period, double delta,
+                           double x_ref, double *x_eq, double *sd, hasel_error *err)
 {
     *x_eq = x_ref;
     *sd = 0.0;
     size_t first = 0;
     while (first < n && t[first] < t1) ++first;
-    if (n - first < 2 * FIT_PARAMS) return;
+    const size_t m = n - first;
+    if (m < 2 * FIT_PARAMS) return HASEL_OK;
     double p[FIT_PARAMS] = {0.0, 0.0, 0.0, fmax(delta, 0.0), 2.0 * M_PI}, a[FIT_PARAMS * FIT_PARAMS], b[FIT_PARAMS],
            step[FIT_PARAMS];
-    double ssr = fit_normal(t, x, n, first, t1, period, x_ref, p, 3, a, b);
+    fit_normal(t, x, n, first, t1, period, x_ref, p, 3, a, b);
     if (solve_normal(3, a, b, step) != 0) { /* the envelope has vanished: the mean */
         *x_eq = x_ref + b[0] / a[0];
-        return;
+        return HASEL_OK;
     }
     for (int r = 0; r < 3; ++r) p[r] += step[r];
-    ssr = fit_ssr(t, x, n, first, t1, period, x_ref, p);
-    /* Converged when an iteration can gain no more than 1e-13 of the data's sum of squares:
-     * relative to ssr itself would never stop on exact data, whose ssr ends at rounding level. */
-    double sst = 0.0;
-    for (size_t i = first; i < n; ++i) sst += (x[i] - x_ref - p[0]) * (x[i] - x_ref - p[0]);
-    const double negligible = 1e-13 * sst;
-    const double q0 = p[4];
-    for (int iter = 0; iter < FIT_MAX_ITER && ssr > 0.0; ++iter) {
-        fit_normal(t, x, n, first, t1, period, x_ref, p, FIT_PARAMS, a, b);
-        if (solve_normal(FIT_PARAMS, a, b, step) != 0) break;
-        /* Gauss-Newton predicts a decrease of step . J^T r. */
-        double predicted = 0.0;
-        for (int r = 0; r < FIT_PARAMS; ++r) predicted += step[r] * b[r];
-        if (!(predicted > negligible)) break;
-        double h = 1.0, trial[FIT_PARAMS], ssr_trial = ssr;
-        int accepted = 0;
-        for (int halving = 0; halving < 20 && !accepted; ++halving, h *= 0.5) {
-            for (int r = 0; r < FIT_PARAMS; ++r) trial[r] = p[r] + h * step[r];
-            if (!(trial[4] > 0.5 * q0 && trial[4] < 2.0 * q0)) continue;
-            ssr_trial = fit_ssr(t, x, n, first, t1, period, x_ref, trial);
-            accepted = isfinite(ssr_trial) && ssr_trial < ssr;
-        }
-        if (!accepted) break;
-        const double gain = ssr - ssr_trial;
-        for (int r = 0; r < FIT_PARAMS; ++r) p[r] = trial[r];
-        ssr = ssr_trial;
-        if (gain < negligible) break;
-    }
+    const double ssr0 = fit_ssr(t, x, n, first, t1, period, x_ref, p);
+    const double scale = hypot(p[1], p[2]); /* the mode's amplitude at the first peak */
     *x_eq = x_ref + p[0];
-    /* Var(x_eq) = s^2 (J^T J)^-1_00, s^2 = ssr / (N - 5). */
-    fit_normal(t, x, n, first, t1, period, x_ref, p, FIT_PARAMS, a, b);
-    double e0[FIT_PARAMS] = {1.0, 0.0, 0.0, 0.0, 0.0}, z[FIT_PARAMS];
-    if (solve_normal(FIT_PARAMS, a, e0, z) == 0 && z[0] > 0.0)
-        *sd = sqrt(ssr / (double)(n - first - FIT_PARAMS) * z[0]);
+    if (!(scale > 0.0) || !(ssr0 > 0.0)) return HASEL_OK; /* exact already (or no oscillation to fit) */
+
+    fit_data d = {t, x, first, t1, period, x_ref, scale};
+    gsl_multifit_nlinear_fdf fdf = {.f = fit_f, .df = fit_df, .fvv = NULL, .n = m, .p = FIT_PARAMS, .params = &d};
+    const gsl_multifit_nlinear_parameters fp = gsl_multifit_nlinear_default_parameters();
+    gsl_multifit_nlinear_workspace *ws = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fp, m, FIT_PARAMS);
+    gsl_matrix *covar = gsl_matrix_alloc(FIT_PARAMS, FIT_PARAMS);
+    if (ws == NULL || covar == NULL) {
+        if (ws != NULL) gsl_multifit_nlinear_free(ws);
+        if (covar != NULL) gsl_matrix_free(covar);
+        return hasel_error_set(err, HASEL_ENOMEM, "ring-down fit: out of memory for %zu samples", m);
+    }
+    double p_start[FIT_PARAMS] = {p[0] / scale, p[1] / scale, p[2] / scale, p[3], p[4]};
+    gsl_vector_view pv = gsl_vector_view_array(p_start, FIT_PARAMS);
+    int info = 0;
+    int st = gsl_multifit_nlinear_init(&pv.vector, &fdf, ws);
+    /* GSL_EMAXITER and GSL_ENOPROG leave the best point found so far: judged below like any other. */
+    if (st == GSL_SUCCESS) st = gsl_multifit_nlinear_driver(FIT_MAX_ITER, FIT_XTOL, FIT_GTOL, 0.0, NULL, NULL, &info, ws);
+    if (st == GSL_SUCCESS || st == GSL_EMAXITER || st == GSL_ENOPROG) {
+        const gsl_vector *q = gsl_multifit_nlinear_position(ws);
+        double fit[FIT_PARAMS] = {gsl_vector_get(q, 0) * scale, gsl_vector_get(q, 1) * scale,
+                                  gsl_vector_get(q, 2) * scale, gsl_vector_get(q, 3), gsl_vector_get(q, 4)};
+        const double ssr = fit_ssr(t, x, n, first, t1, period, x_ref, fit);
+        if (isfinite(ssr) && ssr < ssr0 && fit[4] > 0.5 * p[4] && fit[4] < 2.0 * p[4]) {
+            *x_eq = x_ref + fit[0];
+            /* Var(x_eq) = s^2 (J^T J)^-1_00, s^2 = ssr / (N - 5); J of the normalised model, whose
+             * first parameter is x_eq / scale. */
+            if (gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(ws), 0.0, covar) == GSL_SUCCESS) {
+                const double c00 = gsl_matrix_get(covar, 0, 0); /* the scaling leaves entry 00 as it is */
+                if (c00 > 0.0) *sd = sqrt(ssr / (double)(m - FIT_PARAMS) * c00);
+            }
+        }
+    }
+    gsl_matrix_free(covar);
+    gsl_multifit_nlinear_free(ws);
+    return HASEL_OK;
 }
 
 /* Time average (trapezoid rule) of x over the last `fraction` of the record. */
@@ -484,7 +532,17 @@ int hasel_ringdown_analyse(hasel_ringdown_workspace *w, const double *t, const d
     const double noise = noise_rms(t, x, n, w->buffer, w->fft_len);
     const double lobe_floor = fmax(RINGDOWN_NOISE_FACTOR * noise, fmax(RINGDOWN_MIN_FLOOR * excursion, roundoff));
     scan s;
-    scan_signal(&s, t, x, n, x_eq, lobe_floor, noise, 0.0);
+    /* A record of n samples has at most n / 2 + 1 maxima: room for every line point. */
+    const size_t cap = n / 2 + 2;
+    if (w->line_cap < cap) {
+        if (cap > SIZE_MAX / (3 * LINES * sizeof *w->lines))
+            return hasel_error_set(err, HASEL_ENOMEM, "ring-down analysis: %zu samples are too many", n);
+        double *lines = realloc(w->lines, 3 * LINES * cap * sizeof *lines);
+        if (lines == NULL) return hasel_error_set(err, HASEL_ENOMEM, "ring-down analysis: out of memory");
+        w->lines = lines;
+        w->line_cap = cap;
+    }
+    scan_signal(&s, w, t, x, n, x_eq, lobe_floor, noise, 0.0);
     if (s.peaks < 2) return no_ringdown(err, s.peaks, lobe_floor);
     double period = line_slope(&s.times);
     double delta = -line_slope(s.to_trough.count >= 2 ? &s.to_trough : &s.about_eq);
@@ -493,10 +551,11 @@ int hasel_ringdown_analyse(hasel_ringdown_workspace *w, const double *t, const d
      * equilibrium's standard error. */
     for (int pass = 1; pass <= 2; ++pass) {
         double eq_sd;
-        fit_equilibrium(t, x, n, s.t_first, period, delta, x_eq, &x_eq, &eq_sd);
+        const int st = fit_equilibrium(t, x, n, s.t_first, period, delta, x_eq, &x_eq, &eq_sd, err);
+        if (st != HASEL_OK) return st;
         const double sigma = hypot(noise, eq_sd);
         const double pass_floor = fmax(RINGDOWN_NOISE_FACTOR * sigma, lobe_floor);
-        scan_signal(&s, t, x, n, x_eq, pass_floor, sigma, period);
+        scan_signal(&s, w, t, x, n, x_eq, pass_floor, sigma, period);
         if (s.peaks < RINGDOWN_MIN_PEAKS) return no_ringdown(err, s.peaks, pass_floor);
         period = line_slope(&s.times);
         delta = -line_slope(&s.about_eq);
