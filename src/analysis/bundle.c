@@ -14,6 +14,7 @@
 #include "../fibre/force.h"
 #include "../fibre/geometry.h"
 #include "../muscle/frechet.h"
+#include "root.h"
 
 #define ISOTONIC_GRID 400
 #define FRECHET_POINTS 61
@@ -140,6 +141,21 @@ static double bundle_reach(const hasel_bundle *b)
     return X;
 }
 
+typedef struct {
+    const hasel_bundle *b;
+    double load;
+} isotonic_ctx;
+
+/* The bundle's pull less the load at displacement X: the isotonic equilibrium's root function. */
+static int isotonic_residual(void *ctx, double X, double *g, hasel_error *err)
+{
+    const isotonic_ctx *c = ctx;
+    double F = 0.0;
+    const int st = hasel_bundle_force(c->b, X, &F, NULL, err);
+    *g = F - c->load;
+    return st;
+}
+
 int hasel_bundle_isotonic(const hasel_bundle *b, double load, double *X, hasel_error *err)
 {
     const double reach = bundle_reach(b);
@@ -152,15 +168,8 @@ int hasel_bundle_isotonic(const hasel_bundle *b, double load, double *X, hasel_e
         const double x = reach * k / ISOTONIC_GRID;
         if ((st = hasel_bundle_force(b, x, &F, NULL, err))) return st;
         if (F <= load) {
-            double hi = x;
-            for (int j = 0; j < 60; ++j) {
-                const double mid = 0.5 * (lo + hi);
-                if ((st = hasel_bundle_force(b, mid, &F, NULL, err))) return st;
-                if (F > load) lo = mid;
-                else hi = mid;
-            }
-            *X = 0.5 * (lo + hi);
-            return HASEL_OK;
+            isotonic_ctx c = {b, load};
+            return hasel_root_brent(isotonic_residual, &c, lo, x, 0.0, 1e-14, X, err);
         }
         lo = x;
     }

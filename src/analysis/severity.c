@@ -13,10 +13,12 @@
 #include "../solve/cosim.h"
 #include "../solve/transient.h"
 #include "../effects/effect.h"
+#include "root.h"
 #include "sweep.h"
 
 #define CYCLE_SAMPLES 2001
-#define EQ_GRID 400            /* states of the equilibrium search before the bisection */
+#define EQ_GRID 400            /* states of the equilibrium search before the root refinement */
+#define ROOT_XREL 1e-14        /* relative bracket width of the Brent refinements (alpha in rad) */
 #define ACTIVATION_STRAIN 1e-3 /* below this largest strain the fibre did not activate */
 #define UNZIPPED_TOLERANCE 0.01 /* electrode left unzipped at a circle stop that still counts as full */
 
@@ -28,18 +30,28 @@ const char *hasel_severity_status_name(int status)
     return status >= 0 && status <= 3 ? names[status] : "?";
 }
 
+typedef struct {
+    double Lp, target;
+} fill_ctx;
+
+static int fill_residual(void *ctx, double a, double *g, hasel_error *err)
+{
+    (void)err;
+    const fill_ctx *c = ctx;
+    *g = hasel_geometry_area(c->Lp, a) - c->target;
+    return HASEL_OK;
+}
+
 double hasel_severity_kellaris_fill(double Lp, double Le)
 {
-    /* A(alpha0) = Lp^2 (a - sin a cos a) / (2 a^2) rises monotonically on (0, pi/2): bisection. */
-    const double target = (Lp - Le) * (Lp - Le) / HASEL_PI;
-    double lo = 1e-6, hi = HASEL_PI_2;
-    if (!(hasel_geometry_area(Lp, hi) > target)) return HASEL_PI_2;
-    for (int i = 0; i < 200 && hi - lo > 1e-15; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        if (hasel_geometry_area(Lp, mid) < target) lo = mid;
-        else hi = mid;
-    }
-    return 0.5 * (lo + hi);
+    /* A(alpha0) = Lp^2 (a - sin a cos a) / (2 a^2) rises monotonically on (0, pi/2): one root. */
+    fill_ctx c = {Lp, (Lp - Le) * (Lp - Le) / HASEL_PI};
+    const double lo = 1e-6, hi = HASEL_PI_2;
+    if (!(hasel_geometry_area(Lp, hi) > c.target)) return HASEL_PI_2;
+    if (!(hasel_geometry_area(Lp, lo) < c.target)) return lo;
+    double a = NAN; /* stays NaN only when GSL cannot allocate its solver */
+    hasel_root_brent(fill_residual, &c, lo, hi, 1e-15, ROOT_XREL, &a, NULL);
+    return a;
 }
 
 /* Film tension per unit width set by the zipping at angle a and voltage V: Kellaris' force carried
@@ -75,6 +87,12 @@ static int eq_residual(const eq_ctx *q, double a, double *g, hasel_error *err)
     return HASEL_OK;
 }
 
+/* eq_residual as the root function of the equilibrium's refinement. */
+static int eq_root_fn(void *ctx, double a, double *g, hasel_error *err)
+{
+    return eq_residual(ctx, a, g, err);
+}
+
 int hasel_severity_equilibrium(const hasel_scene *s, double E, double nu, double load, double *strain,
                                double *stress, hasel_error *err)
 {
@@ -94,15 +112,7 @@ int hasel_severity_equilibrium(const hasel_scene *s, double E, double nu, double
         double g = 0.0;
         if ((st = eq_residual(&q, a, &g, err))) return st;
         if (g <= 0.0) {
-            double lo = a_lo, hi = a;
-            for (int j = 0; j < 60; ++j) {
-                const double mid = 0.5 * (lo + hi);
-                double gm = 0.0;
-                if ((st = eq_residual(&q, mid, &gm, err))) return st;
-                if (gm > 0.0) lo = mid;
-                else hi = mid;
-            }
-            a_eq = 0.5 * (lo + hi);
+            if ((st = hasel_root_brent(eq_root_fn, &q, a_lo, a, 0.0, ROOT_XREL, &a_eq, err))) return st;
             break;
         }
         a_lo = a;
