@@ -24,6 +24,7 @@ hasel_add_test(test_curve analysis/test_curve.c)
 hasel_add_test(test_spice_export analysis/test_spice_export.c)
 hasel_add_test(test_ringdown analysis/test_ringdown.c)
 hasel_add_test(test_sweep_dynamics analysis/test_sweep_dynamics.c)
+hasel_add_test(test_sweep analysis/test_sweep.c)
 hasel_add_test(test_severity analysis/test_severity.c)
 set_tests_properties(test_severity PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")

@@ -85,8 +85,10 @@ int hasel_sweep_release_velocity(const hasel_transient_result *r, double t_relea
     return 1;
 }
 
-static void record_point(const hasel_scene *s, const hasel_transient_result *r, hasel_ringdown_workspace *w,
-                         hasel_sweep_point *pt)
+/* The point's figures from its run. A ring-down that cannot be analysed (no oscillation, too few
+ * samples in the hold, out of memory) is the sweep's error, not a silent zero in its table. */
+static int record_point(const hasel_scene *s, const hasel_transient_result *r, hasel_ringdown_workspace *w,
+                        hasel_sweep_point *pt, hasel_error *err)
 {
     const double t_hold_end = s->ramp + s->hold;
     pt->static_strain = hasel_sweep_static_strain(s, r);
@@ -111,18 +113,25 @@ static void record_point(const hasel_scene *s, const hasel_transient_result *r, 
             pt->impact_loss = b->contact_loss - a->contact_loss;
             pt->damping_loss = b->dissipated - a->dissipated;
         }
+        if (n < 8)
+            return hasel_error_set(err, HASEL_EINVAL,
+                                   "ring-down: the hold (%g s to %g s) has %zu samples, the analysis needs 8", s->ramp,
+                                   t_hold_end, n);
         double *t = malloc(n * sizeof *t), *x = malloc(n * sizeof *x);
-        if (t != NULL && x != NULL && n >= 8) {
+        int st = t != NULL && x != NULL ? HASEL_OK : hasel_error_set(err, HASEL_ENOMEM, "ring-down: out of memory");
+        if (st == HASEL_OK) {
             for (size_t i = 0; i < n; ++i) {
                 t[i] = r->samples[i0 + i].time;
                 x[i] = r->samples[i0 + i].contraction;
             }
-            hasel_error e = {0};
-            pt->ring_ok = hasel_ringdown_analyse(w, t, x, n, &pt->ring, &e) == HASEL_OK;
+            st = hasel_ringdown_analyse(w, t, x, n, &pt->ring, err);
+            pt->ring_ok = st == HASEL_OK;
         }
         free(t);
         free(x);
+        return st;
     }
+    return HASEL_OK;
 }
 
 #define GRID 2001
@@ -248,7 +257,11 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
         pt->steps = r->stats.steps;
         pt->rhs_evals = r->stats.rhs_evals;
         pt->wall_s = r->stats.wall_s;
-        record_point(copy, r, w, pt);
+        status = record_point(copy, r, w, pt, err);
+        if (status != HASEL_OK) {
+            hasel_error_prefix(err, "sweep value %g", s->sweep_values[i]);
+            break;
+        }
         if (accuracy) {
             on_grid(r, s->t_end, grid + 2 * GRID, grid + 3 * GRID);
             pt->error_l2 = l2_rel(grid + 2 * GRID, grid);
