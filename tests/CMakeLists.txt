@@ -43,6 +43,7 @@ hasel_add_test(test_netlist_policy circuit/test_netlist_policy.c)
 hasel_add_test(test_netlist_cards circuit/test_netlist_cards.c)
 hasel_add_test(test_transient solve/test_transient.c)
 hasel_add_test(test_waveforms solve/test_waveforms.c)
+hasel_add_test(test_drive solve/test_drive.c)
 hasel_add_test(test_cosim_circuit solve/test_cosim_circuit.c)
 hasel_add_test(test_cosim_scale solve/test_cosim_scale.c)
 set_tests_properties(test_cosim_scale PROPERTIES
