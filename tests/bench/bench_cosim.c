@@ -9,6 +9,7 @@
  * 25 us) at 1, 10, 80 and 320 fibres. Also each shipped netlist example once. Prints tables; asserts
  * nothing (docs/performance.md records the figures).
  * Usage: bench_cosim [repeats] [all] ("all": the reference path at 320 fibres too, minutes) */
+#include <glob.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -263,9 +264,13 @@ int main(int argc, char **argv)
     fails += confinement(repeats, dir);
     printf("\n# shipped examples, one run each (defaults: circuit step cap t_end / 10000)\n");
     printf("%-34s %10s %9s %9s %12s %10s\n", "example", "wall_s", "points", "rejected", "us/point", "max_strain");
-    static const char *const ex[] = {"netlist-ideal-ramp.ini", "netlist-hv-dcdc.ini", "netlist-polarity-reversal.ini",
-                                     "netlist-switching-boost.ini"};
-    for (size_t i = 0; i < 4; ++i) fails += example(ex[i]);
+    /* Every examples/netlist-*.ini, found in the folder (a new one is benchmarked too). */
+    glob_t g;
+    if (glob(HASEL_SOURCE_DIR "/examples/netlist-*.ini", 0, NULL, &g) != 0) fails++;
+    else {
+        for (size_t i = 0; i < g.gl_pathc; ++i) fails += example(strrchr(g.gl_pathv[i], '/') + 1);
+        globfree(&g);
+    }
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (system(cmd) != 0) fails++;
     return fails ? 1 : 0;

@@ -3,6 +3,7 @@
  * Text only: no ngspice here (tests/circuit/test_ngspice_bridge.c runs the netlists). */
 #include "testutil.h"
 
+#include <dirent.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -145,29 +146,83 @@ static void test_refusals(void **state)
     assert_non_null(strstr(err.message, "/nonexistent/x.cir"));
 }
 
+/* The fibre instances of a netlist file read from its text here, independently of netlist.c:
+ * lines "X<name> <node+> <node-> hasel_fibre ..." (one line each in the shipped netlists). */
+typedef struct {
+    char instance[32], source[48], node_p[32], node_n[32];
+    unsigned line;
+} raw_fibre;
+
+static void lower_case(char *s)
+{
+    for (; *s; ++s) *s = (char)(*s >= 'A' && *s <= 'Z' ? *s - 'A' + 'a' : *s);
+}
+
+static size_t raw_fibres(const char *path, raw_fibre *out, size_t max)
+{
+    FILE *fp = fopen(path, "r");
+    assert_non_null(fp);
+    char buf[1024];
+    size_t n = 0;
+    for (unsigned line = 1; fgets(buf, sizeof buf, fp) != NULL; ++line) {
+        char name[32], np[32], nn[32], sub[32];
+        if ((buf[0] == 'X' || buf[0] == 'x') && sscanf(buf, "%31s %31s %31s %31s", name, np, nn, sub) == 4 &&
+            strcmp(sub, "hasel_fibre") == 0) {
+            assert_true(n < max);
+            snprintf(out[n].instance, sizeof out[n].instance, "%s", name);
+            lower_case(name);
+            lower_case(np);
+            lower_case(nn);
+            snprintf(out[n].source, sizeof out[n].source, "v.%s.vcap", name); /* as ngspice names it */
+            snprintf(out[n].node_p, sizeof out[n].node_p, "%s", np);
+            snprintf(out[n].node_n, sizeof out[n].node_n, "%s", nn);
+            out[n].line = line;
+            ++n;
+        }
+    }
+    fclose(fp);
+    return n;
+}
+
+/* Every .cir of netlists/ (read from the folder, so that a new netlist is covered): its fibres are
+ * the X ... hasel_fibre lines of its text, in order, with their nodes and lines; the stand-in
+ * was included (and replaced), no .control block, .end last. */
 static void test_shipped_netlists(void **state)
 {
     (void)state;
-    const char *files[] = {"ideal-ramp.cir", "hv-dcdc-optocoupler.cir", "polarity-reversal.cir", "switching-boost.cir"};
-    const char *node_p[] = {"fp", "fp", "fa", "fp"};
-    const char *node_n[] = {"0", "0", "fb", "0"};
-    for (size_t i = 0; i < 4; ++i) {
+    DIR *d = opendir(HASEL_SOURCE_DIR "/netlists");
+    assert_non_null(d);
+    size_t files = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+        const size_t len = strlen(e->d_name);
+        if (len < 5 || strcmp(e->d_name + len - 4, ".cir") != 0) continue;
         char path[1024];
-        snprintf(path, sizeof path, "%s/netlists/%s", HASEL_SOURCE_DIR, files[i]);
+        snprintf(path, sizeof path, "%s/netlists/%s", HASEL_SOURCE_DIR, e->d_name);
+        static raw_fibre raw[256];
+        const size_t nraw = raw_fibres(path, raw, 256);
         hasel_netlist *nl = NULL;
         hasel_error err = {0};
         int st = hasel_netlist_read(path, &nl, &err);
         if (st != HASEL_OK) print_error("%s\n", err.message);
         assert_int_equal(st, HASEL_OK);
-        assert_int_equal(nl->n_fibres, 1);
-        assert_string_equal(nl->fibres[0].source, "v.x1.vcap");
-        assert_string_equal(nl->fibres[0].node_p, node_p[i]);
-        assert_string_equal(nl->fibres[0].node_n, node_n[i]);
+        print_message("  %s: %zu fibre%s\n", e->d_name, nl->n_fibres, nl->n_fibres == 1 ? "" : "s");
+        assert_true(nraw >= 1);
+        assert_int_equal(nl->n_fibres, nraw);
+        for (size_t i = 0; i < nraw; ++i) {
+            assert_string_equal(nl->fibres[i].instance, raw[i].instance);
+            assert_string_equal(nl->fibres[i].source, raw[i].source);
+            assert_string_equal(nl->fibres[i].node_p, raw[i].node_p);
+            assert_string_equal(nl->fibres[i].node_n, raw[i].node_n);
+            assert_int_equal(nl->fibres[i].line, raw[i].line);
+        }
         assert_true(nl->standin_included);
         assert_false(nl->has_control);
         assert_string_equal(nl->lines[nl->n_lines - 1], ".end");
         hasel_netlist_free(nl);
+        ++files;
     }
+    closedir(d);
+    assert_true(files >= 1);
 }
 
 int main(void)

@@ -5,6 +5,7 @@
  * test lives in this one program and runs in order. */
 #include "testutil.h"
 
+#include <dirent.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -515,8 +516,9 @@ static double vec_at(hasel_spice *s, const char *name, double when, double windo
     return x;
 }
 
-/* The file as written, with the stand-in include made absolute: ngspice's own fixed capacitor. */
-static void load_standin(hasel_spice *s, const char *path)
+/* The file as written, with the stand-in include made absolute: ngspice's own fixed capacitor;
+ * its .tran replaced by tran when not NULL. */
+static void load_standin(hasel_spice *s, const char *path, const char *tran)
 {
     FILE *f = fopen(path, "r");
     assert_non_null(f);
@@ -527,6 +529,7 @@ static void load_standin(hasel_spice *s, const char *path)
         buf[strcspn(buf, "\r\n")] = '\0';
         if (strncmp(buf, ".include hasel_fibre_standin.lib", 32) == 0)
             snprintf(buf, sizeof buf, ".include %s/netlists/hasel_fibre_standin.lib", HASEL_SOURCE_DIR);
+        if (tran != NULL && strncmp(buf, ".tran", 5) == 0) snprintf(buf, sizeof buf, "%s", tran);
         lines[n] = strdup(buf);
         assert_non_null(lines[n]);
         n++;
@@ -542,7 +545,8 @@ typedef struct probe {
     double window; /* > 0: the mean over [when - window, when] instead of the value at when */
 } probe;
 
-static void check_netlist(hasel_spice *s, const char *file, const probe *probes, size_t nprobes, double *got)
+static void check_netlist(hasel_spice *s, const char *file, const char *tran, const probe *probes, size_t nprobes,
+                          double *got)
 {
     char path[1024];
     snprintf(path, sizeof path, "%s/netlists/%s", HASEL_SOURCE_DIR, file);
@@ -553,12 +557,12 @@ static void check_netlist(hasel_spice *s, const char *file, const probe *probes,
     assert_int_equal(st, HASEL_OK);
     assert_true(nl->standin_included);
     assert_false(nl->has_control);
-    unsigned long calls[16] = {0};
-    assert_true(nl->n_fibres >= 1 && nl->n_fibres <= 16);
+    unsigned long calls[128] = {0};
+    assert_true(nl->n_fibres >= 1 && nl->n_fibres <= 128);
     fixed_cap fc = {nl, calls, 0};
     /* stand-in reference first: the same circuit with ngspice's fixed capacitor */
     double ref[8];
-    load_standin(s, path);
+    load_standin(s, path, tran);
     double t0 = now();
     run_ok(s, NULL, NULL, NULL);
     double t_ref = now() - t0;
@@ -566,7 +570,12 @@ static void check_netlist(hasel_spice *s, const char *file, const probe *probes,
         ref[k] = vec_at(s, probes[k].vec_a, probes[k].when, probes[k].window) -
                  (probes[k].vec_b ? vec_at(s, probes[k].vec_b, probes[k].when, probes[k].window) : 0.0);
     /* haselsim's fibre with a fixed external capacitance */
-    load_ok(s, (const char *const *)nl->lines, nl->n_lines);
+    const char **lines = malloc(nl->n_lines * sizeof *lines);
+    assert_non_null(lines);
+    for (size_t i = 0; i < nl->n_lines; ++i)
+        lines[i] = tran != NULL && strncmp(nl->lines[i], ".tran", 5) == 0 ? tran : nl->lines[i];
+    load_ok(s, lines, nl->n_lines);
+    free(lines);
     hasel_spice_callbacks cb = {fixed_source, NULL, NULL};
     t0 = now();
     run_ok(s, NULL, &cb, &fc);
@@ -589,32 +598,79 @@ static void check_netlist(hasel_spice *s, const char *file, const probe *probes,
     hasel_netlist_free(nl);
 }
 
+/* Same circuit, same element equations (Q = c0 v with c0 a parameter, or the voltage of an
+ * external source): ngspice takes the same steps and the runs agree to round-off, 1e-9.
+ * Probes on the ramp and at the hold (for the bridge: each polarity and the drift branch). */
+static const probe ramp_probes[] = {{"fp", NULL, 90e-3, 1e-9, 0}, {"fp", NULL, 20e-3, 1e-9, 0}};
+static const probe dcdc_probes[] = {{"fp", NULL, 90e-3, 1e-9, 0}, {"fp", NULL, 30e-3, 1e-9, 0}};
+static const probe bridge_probes[] = {
+    {"fa", "fb", 40e-3, 1e-9, 0}, {"fa", "fb", 90e-3, 1e-9, 0}, {"x1.d", "fb", 41e-3, 1e-9, 0}};
+/* The switching converter's pulse skipping is chaotic: the two runs' pulses drift apart, so
+ * compare the mean over the last 10 ms of the hold (20 pulses; the ripple is ~1 % peak to
+ * peak) to 0.3 %, and the value at one instant only to the ripple, 2 %. */
+static const probe boost_probes[] = {{"fp", NULL, 90e-3, 3e-3, 10e-3}, {"fp", NULL, 90e-3, 2e-2, 0}};
+/* The first and the last fibre of the 80 on the bus, on the ramp (the first 12 ms only: 80
+ * fibres cost ngspice 10 s for the whole 60 ms). */
+static const probe bus_probes[] = {{"f00", NULL, 10e-3, 1e-9, 0}, {"f79", NULL, 10e-3, 1e-9, 0}};
+
+typedef struct shipped {
+    const char *file;
+    const char *tran; /* NULL: the netlist's own */
+    const probe *probes;
+    size_t nprobes;
+} shipped;
+
+#define SHIPPED(file, tran, probes) {file, tran, probes, sizeof probes / sizeof probes[0]}
+static const shipped shipped_netlists[] = {
+    SHIPPED("ideal-ramp.cir", NULL, ramp_probes),
+    SHIPPED("hv-dcdc-optocoupler.cir", NULL, dcdc_probes),
+    SHIPPED("opto-4n25-control.cir", NULL, dcdc_probes),
+    SHIPPED("hv-mosfet-stack.cir", NULL, dcdc_probes),
+    SHIPPED("polarity-reversal.cir", NULL, bridge_probes),
+    SHIPPED("switching-boost.cir", NULL, boost_probes),
+    SHIPPED("muscle-bus-80.cir", ".tran 20u 12m", bus_probes),
+};
+#define NSHIPPED (sizeof shipped_netlists / sizeof shipped_netlists[0])
+
+static void check_shipped(hasel_spice *s, const char *file)
+{
+    for (size_t i = 0; i < NSHIPPED; ++i)
+        if (strcmp(shipped_netlists[i].file, file) == 0) {
+            double got[3];
+            check_netlist(s, file, shipped_netlists[i].tran, shipped_netlists[i].probes, shipped_netlists[i].nprobes, got);
+            if (strcmp(file, "ideal-ramp.cir") == 0) {
+                /* The ideal ramp against its closed form too: at the hold the fibre sits at 8 kV less the
+                 * leakage divider, 8 kV rleak / (rs + rleak); on the ramp it lags by tau = rs C0 = 10 us. */
+                assert_close(got[0], 8000.0 * 1e12 / (1e12 + 1e5), 1e-6, 0.0);
+                assert_close(got[1], 2e5 * (20e-3 - 1e-5), 1e-5, 0.0);
+            } else if (strcmp(file, "polarity-reversal.cir") == 0) {
+                /* drift branch after the first positive phase (40 ms, then the fibre holds its charge over
+                 * the 0.5 ms dead time): 8 kV (1 - exp(-40.5 ms / 0.3 s)), to 1 % (the fibre's own voltage
+                 * sags a little while it feeds the drift branch across the dead time) */
+                assert_close(got[2], 8000.0 * (1.0 - exp(-40.5e-3 / 0.3)), 1e-2, 0.0);
+            }
+            return;
+        }
+    print_error("netlists/%s is shipped but has no probes here: add it to shipped_netlists\n", file);
+    fail();
+}
+
+/* Every .cir of netlists/ (read from the folder, so that a new netlist cannot be left out). */
 static void test_netlists(void **state)
 {
     hasel_spice *s = *state;
-    /* Same circuit, same element equations (Q = c0 v with c0 a parameter, or the voltage of an
-     * external source): ngspice takes the same steps and the runs agree to round-off, 1e-9.
-     * Probes on the ramp and at the hold (for the bridge: each polarity and the drift branch). */
-    const probe ramp[] = {{"fp", NULL, 90e-3, 1e-9, 0}, {"fp", NULL, 20e-3, 1e-9, 0}};
-    double got[3];
-    check_netlist(s, "ideal-ramp.cir", ramp, 2, got);
-    /* The ideal ramp against its closed form too: at the hold the fibre sits at 8 kV less the
-     * leakage divider, 8 kV rleak / (rs + rleak); on the ramp it lags by tau = rs C0 = 10 us. */
-    assert_close(got[0], 8000.0 * 1e12 / (1e12 + 1e5), 1e-6, 0.0);
-    assert_close(got[1], 2e5 * (20e-3 - 1e-5), 1e-5, 0.0);
-    const probe dcdc[] = {{"fp", NULL, 90e-3, 1e-9, 0}, {"fp", NULL, 30e-3, 1e-9, 0}};
-    check_netlist(s, "hv-dcdc-optocoupler.cir", dcdc, 2, NULL);
-    const probe bridge[] = {{"fa", "fb", 40e-3, 1e-9, 0}, {"fa", "fb", 90e-3, 1e-9, 0}, {"x1.d", "fb", 41e-3, 1e-9, 0}};
-    check_netlist(s, "polarity-reversal.cir", bridge, 3, got);
-    /* drift branch after the first positive phase (40 ms, then the fibre holds its charge over
-     * the 0.5 ms dead time): 8 kV (1 - exp(-40.5 ms / 0.3 s)), to 1 % (the fibre's own voltage
-     * sags a little while it feeds the drift branch across the dead time) */
-    assert_close(got[2], 8000.0 * (1.0 - exp(-40.5e-3 / 0.3)), 1e-2, 0.0);
-    /* The switching converter's pulse skipping is chaotic: the two runs' pulses drift apart, so
-     * compare the mean over the last 10 ms of the hold (20 pulses; the ripple is ~1 % peak to
-     * peak) to 0.3 %, and the value at one instant only to the ripple, 2 %. */
-    const probe boost[] = {{"fp", NULL, 90e-3, 3e-3, 10e-3}, {"fp", NULL, 90e-3, 2e-2, 0}};
-    check_netlist(s, "switching-boost.cir", boost, 2, NULL);
+    DIR *d = opendir(HASEL_SOURCE_DIR "/netlists");
+    assert_non_null(d);
+    size_t seen = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+        const size_t len = strlen(e->d_name);
+        if (len < 5 || strcmp(e->d_name + len - 4, ".cir") != 0) continue;
+        check_shipped(s, e->d_name);
+        ++seen;
+    }
+    closedir(d);
+    /* And no probes for a netlist that is no longer shipped. */
+    assert_int_equal(seen, NSHIPPED);
 }
 
 /* ---- last: a fatal ngspice error kills ngspice for the process, cleanly ---- */
