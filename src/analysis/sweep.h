@@ -54,6 +54,9 @@ typedef struct hasel_sweep_result {
 /* Called after each point: done, total. The library prints nothing; the CLI draws the bar. */
 typedef void (*hasel_progress_fn)(size_t done, size_t total, void *user);
 
+/* One transient per value. A failed run, or with record = ringdown a decay the analysis refuses
+ * (it does not oscillate, too few samples in the hold), ends the sweep with that error prefixed
+ * "sweep value V"; out->n counts the points recorded before it. */
 int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progress_fn progress, void *user,
                     hasel_error *err);
 
