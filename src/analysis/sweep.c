@@ -259,6 +259,7 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
         pt->wall_s = r->stats.wall_s;
         status = record_point(copy, r, w, pt, err);
         if (status != HASEL_OK) {
+            out->n--; /* the point at fault is not a result */
             hasel_error_prefix(err, "sweep value %g", s->sweep_values[i]);
             break;
         }

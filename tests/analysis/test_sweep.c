@@ -140,6 +140,7 @@ static void test_failed_ringdown_is_reported(void **state)
     assert_int_equal(err.status, HASEL_EINVAL);
     assert_non_null(strstr(err.message, "sweep value 2.5"));
     assert_non_null(strstr(err.message, "no ring-down"));
+    assert_int_equal(r->n, 0); /* the point at fault is not a result */
     free(r);
 }
 
