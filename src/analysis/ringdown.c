@@ -417,7 +417,7 @@ static int fit_equilibrium(const double *t, const double *x, size_t n, double t1
     }
     double p_start[FIT_PARAMS] = {p[0] / scale, p[1] / scale, p[2] / scale, p[3], p[4]};
     gsl_vector_view pv = gsl_vector_view_array(p_start, FIT_PARAMS);
-    int info = 0;
+    int info = 0, fitted = 0;
     int st = gsl_multifit_nlinear_init(&pv.vector, &fdf, ws);
     /* GSL_EMAXITER and GSL_ENOPROG leave the best point found so far: judged below like any other. */
     if (st == GSL_SUCCESS) st = gsl_multifit_nlinear_driver(FIT_MAX_ITER, FIT_XTOL, FIT_GTOL, 0.0, NULL, NULL, &info, ws);
@@ -427,6 +427,7 @@ static int fit_equilibrium(const double *t, const double *x, size_t n, double t1
                                   gsl_vector_get(q, 2) * scale, gsl_vector_get(q, 3), gsl_vector_get(q, 4)};
         const double ssr = fit_ssr(t, x, n, first, t1, period, x_ref, fit);
         if (isfinite(ssr) && ssr < ssr0 && fit[4] > 0.5 * p[4] && fit[4] < 2.0 * p[4]) {
+            fitted = 1;
             *x_eq = x_ref + fit[0];
             /* Var(x_eq) = s^2 (J^T J)^-1_00, s^2 = ssr / (N - 5); J of the normalised model, whose
              * first parameter is x_eq / scale. */
@@ -438,6 +439,12 @@ static int fit_equilibrium(const double *t, const double *x, size_t n, double t1
     }
     gsl_matrix_free(covar);
     gsl_multifit_nlinear_free(ws);
+    if (!fitted) {
+        /* The start stands: its standard error from the normal equations of all five parameters. */
+        fit_normal(t, x, n, first, t1, period, x_ref, p, FIT_PARAMS, a, b);
+        double e0[FIT_PARAMS] = {1.0, 0.0, 0.0, 0.0, 0.0}, z[FIT_PARAMS];
+        if (solve_normal(FIT_PARAMS, a, e0, z) == 0 && z[0] > 0.0) *sd = sqrt(ssr0 / (double)(m - FIT_PARAMS) * z[0]);
+    }
     return HASEL_OK;
 }
 
