@@ -6,62 +6,92 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_sf_ellint.h>
 
 #include "geometry.h"
 
-static int pp_eval(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
-                   hasel_error *err)
+static int pp_at(const hasel_pouch *p, const hasel_kinematics *k, int precision, hasel_capacitance_value *out,
+                 hasel_error *err)
 {
     (void)precision;
     (void)err;
     const hasel_fibre *f = &p->fibre;
-    hasel_kinematics k;
-    hasel_geometry_eval(p, alpha, &k);
     const double per_length = HASEL_EPS0 * f->eps_film * f->width / (2.0 * f->thickness);
-    out->zipped = per_length * k.zipped_length;
+    out->zipped = per_length * k->zipped_length;
     out->inner = 0.0;
     out->outer = 0.0;
     out->capacitance = out->zipped;
-    out->dcapacitance = per_length * k.dzipped;
+    out->dcapacitance = per_length * k->dzipped;
     return HASEL_OK;
+}
+
+static int pp_eval(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
+                   hasel_error *err)
+{
+    hasel_kinematics k;
+    hasel_geometry_eval(p, alpha, &k);
+    return pp_at(p, &k, precision, out, err);
 }
 
 /* Past this q, k = exp(-q) is below 1e-8 and K(k') = ln(4/k) to double precision. */
 #define WEDGE_ASYMPTOTIC_Q 20.0
 
-int hasel_capacitance_wedge(double q, int precision, double *g, double *dg_dq, hasel_error *err)
+/* Arithmetic-geometric means of (1, b[i]), b[i] in (0, 1], for n of them side by side (so that
+ * their square roots overlap in the pipeline): K(k) = pi / (2 AGM(1, k')) (Gauss). The AGM
+ * converges quadratically: once the relative gap is d, the next arithmetic mean is within
+ * d^2 / 8 of the limit, so stopping at d < tol gives tol^2 / 8 (plus a few ulps of rounding); a
+ * mean already converged while the others go on stays where it is (to an ulp). */
+static void agm1(double *b, int n, double tol)
 {
-    if (!(q > 0.0) || !isfinite(q))
-        return hasel_error_set(err, HASEL_EINTERNAL, "wedge modulus parameter q = %g must be finite and > 0", q);
-    const gsl_mode_t mode = (gsl_mode_t)precision;
-    /* K(k) = R_F(0, 1 - k^2, 1); 1 - k^2 = -expm1(-2q) keeps k' accurate as k -> 1. */
-    const double kc2 = -expm1(-2.0 * q);
-    gsl_sf_result K, Kc;
-    int s = gsl_sf_ellint_RF_e(0.0, kc2, 1.0, mode, &K);
-    if (s != GSL_SUCCESS)
-        return hasel_error_set(err, HASEL_ESOLVER, "elliptic integral K failed at q = %g: %s", q, gsl_strerror(s));
-    if (q > WEDGE_ASYMPTOTIC_Q) {
-        Kc.val = log(4.0) + q;
-    } else {
-        s = gsl_sf_ellint_RF_e(0.0, exp(-2.0 * q), 1.0, mode, &Kc);
-        if (s != GSL_SUCCESS)
-            return hasel_error_set(err, HASEL_ESOLVER, "elliptic integral K' failed at q = %g: %s", q,
-                                   gsl_strerror(s));
+    double a[4] = {1.0, 1.0, 1.0, 1.0};
+    for (int it = 0; it < 64; ++it) {
+        int done = 1;
+        for (int i = 0; i < n; ++i) done &= !(a[i] - b[i] > tol * a[i]);
+        if (done) break;
+        for (int i = 0; i < n; ++i) {
+            const double m = 0.5 * (a[i] + b[i]);
+            b[i] = sqrt(a[i] * b[i]);
+            a[i] = m;
+        }
     }
-    *g = 0.5 * Kc.val / K.val;
-    *dg_dq = HASEL_PI / (4.0 * kc2 * K.val * K.val);
+    for (int i = 0; i < n; ++i) b[i] = 0.5 * (a[i] + b[i]);
+}
+
+/* n = 1 or 2 wedges at once (hasel_capacitance_wedge). The complete integrals by the AGM rather
+ * than Carlson's R_F (GSL): the same values to a few ulps at half the cost
+ * (tests/fibre/test_capacitance.c compares the two). The precision keeps GSL's meaning: double to
+ * rounding; single and approx stop at a gap of 1e-4 (error ~1e-9, inside GSL's documented 1e-7
+ * and 5e-4). 1 - k^2 = -expm1(-2q) keeps k' accurate as k -> 1. */
+static int wedges(const double *q, int n, int precision, double *g, double *dg_dq, hasel_error *err)
+{
+    double kc2[2], b[4];
+    for (int i = 0; i < n; ++i) {
+        if (!(q[i] > 0.0) || !isfinite(q[i]))
+            return hasel_error_set(err, HASEL_EINTERNAL, "wedge modulus parameter q = %g must be finite and > 0", q[i]);
+        kc2[i] = -expm1(-2.0 * q[i]);
+        b[2 * i] = sqrt(kc2[i]);  /* K(k) = pi / (2 AGM(1, k')) */
+        b[2 * i + 1] = exp(-q[i]); /* K(k') = pi / (2 AGM(1, k)) */
+    }
+    agm1(b, 2 * n, precision == HASEL_PREC_DOUBLE ? 2e-8 : 1e-4);
+    for (int i = 0; i < n; ++i) {
+        const double K = HASEL_PI_2 / b[2 * i];
+        const double Kc = q[i] > WEDGE_ASYMPTOTIC_Q ? log(4.0) + q[i] : HASEL_PI_2 / b[2 * i + 1];
+        g[i] = 0.5 * Kc / K;
+        dg_dq[i] = HASEL_PI / (4.0 * kc2[i] * K * K);
+    }
     return HASEL_OK;
 }
 
-static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
-                         hasel_error *err)
+int hasel_capacitance_wedge(double q, int precision, double *g, double *dg_dq, hasel_error *err)
+{
+    return wedges(&q, 1, precision, g, dg_dq, err);
+}
+
+static int elliptic_at(const hasel_pouch *p, const hasel_kinematics *kin, int precision,
+                       hasel_capacitance_value *out, hasel_error *err)
 {
     const hasel_fibre *f = &p->fibre;
-    const double t = f->thickness, Le = f->electrode_length;
-    hasel_kinematics k;
-    hasel_geometry_eval(p, alpha, &k);
+    const double t = f->thickness, Le = f->electrode_length, alpha = kin->alpha;
+    const hasel_kinematics k = *kin;
 
     const double per_length = HASEL_EPS0 * f->eps_film * f->width / (2.0 * t);
     out->zipped = per_length * k.zipped_length;
@@ -90,15 +120,19 @@ static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hase
         s2 = lp - r;
         ds2 = dlp - dr;
     }
-    double Lm = 0.0, dLm = 0.0;
+    /* Lm = ln |w(s2)| - ln |w(r)|, as one logarithm of the ratio of the four sines; the cotangents
+     * of the derivative from the same sines and cosines (no tan, one log instead of four). */
+    double ratio = 1.0, dLm = 0.0;
     for (int end = 0; end < 2; ++end) {
         const double x = end ? s2 : r, dx = end ? ds2 : dr, sign = end ? 1.0 : -1.0;
         const double phi = 2.0 * alpha * x / lp;
         const double dphi = 2.0 * x / lp + 2.0 * alpha * dx / lp - 2.0 * alpha * x * dlp / (lp * lp);
         const double u1 = 0.5 * phi, u2 = alpha - 0.5 * phi;
-        Lm += sign * (log(sin(u1)) - log(sin(u2)));
-        dLm += sign * (0.5 * dphi / tan(u1) - (1.0 - 0.5 * dphi) / tan(u2));
+        const double s1 = sin(u1), c1 = cos(u1), s2u = sin(u2), c2u = cos(u2);
+        ratio = end ? ratio * s1 / s2u : s2u / s1;
+        dLm += sign * (0.5 * dphi * c1 / s1 - (1.0 - 0.5 * dphi) * c2u / s2u);
     }
+    const double Lm = log(ratio);
 
     /* Inner wedge (opening 2 alpha): films in series with the liquid along each field arc. */
     const double el = f->eps_liquid, ef = f->eps_film;
@@ -116,10 +150,11 @@ static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hase
     const double p_in = HASEL_PI / (2.0 * alpha), dp_in = -HASEL_PI / (2.0 * alpha * alpha);
     const double p_out = HASEL_PI / (2.0 * (HASEL_PI - alpha));
     const double dp_out = HASEL_PI / (2.0 * (HASEL_PI - alpha) * (HASEL_PI - alpha));
-    double g_in, dg_in, g_out, dg_out;
-    int st = hasel_capacitance_wedge(p_in * Lm, precision, &g_in, &dg_in, err);
-    if (st == HASEL_OK) st = hasel_capacitance_wedge(p_out * Lm, precision, &g_out, &dg_out, err);
+    const double q[2] = {p_in * Lm, p_out * Lm};
+    double g[2], dg[2];
+    const int st = wedges(q, 2, precision, g, dg, err);
     if (st != HASEL_OK) return st;
+    const double g_in = g[0], dg_in = dg[0], g_out = g[1], dg_out = dg[1];
 
     const double scale = HASEL_EPS0 * f->width;
     out->inner = scale * eps_in * g_in;
@@ -131,12 +166,20 @@ static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hase
     return HASEL_OK;
 }
 
+static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
+                         hasel_error *err)
+{
+    hasel_kinematics k;
+    hasel_geometry_eval(p, alpha, &k);
+    return elliptic_at(p, &k, precision, out, err);
+}
+
 const hasel_capacitance_type hasel_capacitance_parallel_plate = {
-    "parallel-plate", "zipped region only, C = eps0 epsr_f w le / (2t) (Kellaris et al. 2019)", pp_eval};
+    "parallel-plate", "zipped region only, C = eps0 epsr_f w le / (2t) (Kellaris et al. 2019)", pp_eval, pp_at};
 
 const hasel_capacitance_type hasel_capacitance_elliptic = {
     "elliptic", "zipped region plus conformal-map fields in the liquid wedge and outside (paper Eq. 5-9)",
-    elliptic_eval};
+    elliptic_eval, elliptic_at};
 
 struct hasel_capacitance_table {
     const hasel_capacitance_type *model;
@@ -231,7 +274,8 @@ int hasel_capacitance_table_error(const hasel_capacitance_table *t, const hasel_
 }
 
 const hasel_capacitance_type hasel_capacitance_tabulated = {
-    "tabulated", "a model's C(alpha) tabulated once per pouch, read back as a cubic Hermite interpolant", table_eval};
+    "tabulated", "a model's C(alpha) tabulated once per pouch, read back as a cubic Hermite interpolant", table_eval,
+    NULL};
 
 const hasel_capacitance_type *const hasel_capacitance_types[] = {&hasel_capacitance_parallel_plate,
                                                                  &hasel_capacitance_elliptic, NULL};

@@ -17,11 +17,17 @@ typedef struct hasel_capacitance_value {
     double outer;        /* field outside the pouch, F */
 } hasel_capacitance_value;
 
+struct hasel_kinematics; /* geometry.h */
+
 typedef struct hasel_capacitance_type {
     const char *name;
     const char *description;
     int (*eval)(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
                 hasel_error *err);
+    /* The same at kinematics k = hasel_geometry_eval(p, alpha) the caller already has (the force
+     * needs them too: one evaluation of them fewer); NULL where a model has no such form. */
+    int (*eval_at)(const hasel_pouch *p, const struct hasel_kinematics *k, int precision,
+                   hasel_capacitance_value *out, hasel_error *err);
 } hasel_capacitance_type;
 
 extern const hasel_capacitance_type hasel_capacitance_parallel_plate;

@@ -248,15 +248,15 @@ static int refused(hasel_cost_terms *t, int status)
     return HASEL_OK;
 }
 
-/* The model at alpha: force and capacitance. */
 /* The model at the kinematics k: force and capacitance. The energy-consistent force of force.h,
  * 1/2 V^2 dC/dalpha / (dx/dalpha), from the caller's kinematics rather than computing them again. */
 static int model_at(const hasel_cost_workspace *w, const hasel_pouch *p, const hasel_kinematics *k, double *force,
                     double *cap, hasel_error *err)
 {
     const double alpha = k->alpha, voltage = p->fibre.voltage;
+    const hasel_capacitance_type *m = w->o.capacitance;
     hasel_capacitance_value cv;
-    int s = w->o.capacitance->eval(p, alpha, w->o.precision, &cv, err);
+    int s = m->eval_at != NULL ? m->eval_at(p, k, w->o.precision, &cv, err) : m->eval(p, alpha, w->o.precision, &cv, err);
     if (s != HASEL_OK) return s;
     if (!(k->dcontraction > 0.0))
         return hasel_error_set(err, HASEL_EINTERNAL, "dx/dalpha = %g at alpha = %g rad is not positive", k->dcontraction, alpha);
