@@ -35,44 +35,44 @@ static int pp_eval(const hasel_pouch *p, double alpha, int precision, hasel_capa
 /* Past this q, k = exp(-q) is below 1e-8 and K(k') = ln(4/k) to double precision. */
 #define WEDGE_ASYMPTOTIC_Q 20.0
 
-/* Arithmetic-geometric means of (1, b[i]), b[i] in (0, 1], for n of them side by side (so that
- * their square roots overlap in the pipeline): K(k) = pi / (2 AGM(1, k')) (Gauss). The AGM
- * converges quadratically: once the relative gap is d, the next arithmetic mean is within
+/* Arithmetic-geometric means of (1, b[i]), b[i] in (0, 1], four side by side (so that their
+ * square roots share the vector unit and the pipeline): K(k) = pi / (2 AGM(1, k')) (Gauss). The
+ * AGM converges quadratically: once the relative gap is d, the next arithmetic mean is within
  * d^2 / 8 of the limit, so stopping at d < tol gives tol^2 / 8 (plus a few ulps of rounding); a
  * mean already converged while the others go on stays where it is (to an ulp). */
-static void agm1(double *b, int n, double tol)
+static void agm4(double b[4], double tol)
 {
     double a[4] = {1.0, 1.0, 1.0, 1.0};
     for (int it = 0; it < 64; ++it) {
         int done = 1;
-        for (int i = 0; i < n; ++i) done &= !(a[i] - b[i] > tol * a[i]);
+        for (int i = 0; i < 4; ++i) done &= !(a[i] - b[i] > tol * a[i]);
         if (done) break;
-        for (int i = 0; i < n; ++i) {
+        for (int i = 0; i < 4; ++i) {
             const double m = 0.5 * (a[i] + b[i]);
             b[i] = sqrt(a[i] * b[i]);
             a[i] = m;
         }
     }
-    for (int i = 0; i < n; ++i) b[i] = 0.5 * (a[i] + b[i]);
+    for (int i = 0; i < 4; ++i) b[i] = 0.5 * (a[i] + b[i]);
 }
 
-/* n = 1 or 2 wedges at once (hasel_capacitance_wedge). The complete integrals by the AGM rather
- * than Carlson's R_F (GSL): the same values to a few ulps at half the cost
- * (tests/fibre/test_capacitance.c compares the two). The precision keeps GSL's meaning: double to
- * rounding; single and approx stop at a gap of 1e-4 (error ~1e-9, inside GSL's documented 1e-7
- * and 5e-4). 1 - k^2 = -expm1(-2q) keeps k' accurate as k -> 1. */
-static int wedges(const double *q, int n, int precision, double *g, double *dg_dq, hasel_error *err)
+/* Two wedges at once. The complete integrals by the AGM rather than Carlson's R_F (GSL): the
+ * same values to a few ulps at a third of the cost (tests/fibre/test_capacitance.c compares the
+ * two). The precision keeps GSL's meaning: double to rounding; single and approx stop at a gap of
+ * 1e-4 (error ~1e-9, inside GSL's documented 1e-7 and 5e-4). 1 - k^2 = -expm1(-2q) keeps k'
+ * accurate as k -> 1. */
+static int wedges(const double q[2], int precision, double g[2], double dg_dq[2], hasel_error *err)
 {
     double kc2[2], b[4];
-    for (int i = 0; i < n; ++i) {
+    for (int i = 0; i < 2; ++i) {
         if (!(q[i] > 0.0) || !isfinite(q[i]))
             return hasel_error_set(err, HASEL_EINTERNAL, "wedge modulus parameter q = %g must be finite and > 0", q[i]);
         kc2[i] = -expm1(-2.0 * q[i]);
-        b[2 * i] = sqrt(kc2[i]);  /* K(k) = pi / (2 AGM(1, k')) */
+        b[2 * i] = sqrt(kc2[i]);   /* K(k) = pi / (2 AGM(1, k')) */
         b[2 * i + 1] = exp(-q[i]); /* K(k') = pi / (2 AGM(1, k)) */
     }
-    agm1(b, 2 * n, precision == HASEL_PREC_DOUBLE ? 2e-8 : 1e-4);
-    for (int i = 0; i < n; ++i) {
+    agm4(b, precision == HASEL_PREC_DOUBLE ? 2e-8 : 1e-4);
+    for (int i = 0; i < 2; ++i) {
         const double K = HASEL_PI_2 / b[2 * i];
         const double Kc = q[i] > WEDGE_ASYMPTOTIC_Q ? log(4.0) + q[i] : HASEL_PI_2 / b[2 * i + 1];
         g[i] = 0.5 * Kc / K;
@@ -83,7 +83,12 @@ static int wedges(const double *q, int n, int precision, double *g, double *dg_d
 
 int hasel_capacitance_wedge(double q, int precision, double *g, double *dg_dq, hasel_error *err)
 {
-    return wedges(&q, 1, precision, g, dg_dq, err);
+    const double qq[2] = {q, q};
+    double gg[2], dd[2];
+    const int s = wedges(qq, precision, gg, dd, err);
+    *g = gg[0];
+    *dg_dq = dd[0];
+    return s;
 }
 
 static int elliptic_at(const hasel_pouch *p, const hasel_kinematics *kin, int precision,
@@ -152,7 +157,7 @@ static int elliptic_at(const hasel_pouch *p, const hasel_kinematics *kin, int pr
     const double dp_out = HASEL_PI / (2.0 * (HASEL_PI - alpha) * (HASEL_PI - alpha));
     const double q[2] = {p_in * Lm, p_out * Lm};
     double g[2], dg[2];
-    const int st = wedges(q, 2, precision, g, dg, err);
+    const int st = wedges(q, precision, g, dg, err);
     if (st != HASEL_OK) return st;
     const double g_in = g[0], dg_in = dg[0], g_out = g[1], dg_out = dg[1];
 

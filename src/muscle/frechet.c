@@ -41,7 +41,7 @@ typedef struct {
 
 /* Squared distances throughout: max and min commute with the monotone square root, so one sqrt
  * at the end gives the distance (to rounding), and no hypot in the hot loops. */
-static double d2(const curves *c, size_t i, size_t j)
+static inline double d2(const curves *c, size_t i, size_t j)
 {
     const double dx = c->px[i] - c->qx[j], dy = c->py[i] - c->qy[j];
     return dx * dx + dy * dy;
@@ -95,21 +95,31 @@ static void window(const curves *c, size_t i, double bound, int strict, size_t *
 
 /* Is there a coupling whose every pair is closer than the bound? Reachability on the free cells
  * (d2 < bound), one 64-bit set per row: a cell is reached from below, below-left, or its left
- * neighbour in the row; the last runs through a row's free cells by one addition (the carry
- * runs up each block of free bits from its lowest reached one). For m <= 64. */
+ * neighbour in the row. A row is scanned only where it can be reached: from the lowest cell
+ * reached below, and past the last one reached below only along a run of free cells (the
+ * distances of the other cells are never computed). For m <= 64. */
 static int beats(const curves *c, double bound)
 {
-    uint64_t reached = 0;
+    uint64_t prev = 1; /* as if the cell below (0, 0) were reached */
     size_t lo = 0, hi = 0;
     for (size_t i = 0; i < c->n; ++i) {
         window(c, i, bound, 1, &lo, &hi);
-        uint64_t free_ = 0;
-        for (size_t j = lo; j < hi; ++j) free_ |= (uint64_t)(d2(c, i, j) < bound) << j;
-        const uint64_t seeds = free_ & (i == 0 ? UINT64_C(1) : reached | reached << 1);
-        reached = (((free_ + seeds) ^ free_) & free_) | seeds;
-        if (reached == 0) return 0;
+        const uint64_t from = i == 0 ? prev : prev | prev << 1; /* cells with a reached one below or below-left */
+        uint64_t row = 0;
+        int run = 0; /* the left neighbour is reached */
+        for (size_t j = lo; j < hi; ++j) {
+            const int seeded = (int)(from >> j & 1u);
+            if (!seeded && !run) {
+                if ((from >> j) == 0) break; /* nothing reached below from here on */
+                continue;
+            }
+            run = d2(c, i, j) < bound;
+            row |= (uint64_t)run << j;
+        }
+        if (row == 0) return 0;
+        prev = row;
     }
-    return (int)(reached >> (c->m - 1) & 1u);
+    return (int)(prev >> (c->m - 1) & 1u);
 }
 
 /* The coupling table c(i, j)^2 by rows, each over its window within the bound: a cell outside

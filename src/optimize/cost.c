@@ -321,8 +321,33 @@ static int fit_nodes(hasel_cost_workspace *w, const hasel_pouch *p, double a_spl
     return fit_splines(w, err);
 }
 
+/* The node interval [x[j], x[j+1]] holding alpha, walking up from j (the states ascend, so one
+ * walk over the intervals finds them all). */
+static inline size_t interval(const hasel_cost_workspace *w, double alpha, size_t j)
+{
+    while (j + 2 < w->nodes && alpha > w->node_alpha[j + 1]) ++j;
+    return j;
+}
+
+/* The natural cubic spline's weights at alpha in interval j: value = A y_j + B y_j+1 + ca m_j + cb m_j+1. */
+static inline void spline_weights(const hasel_cost_workspace *w, size_t j, double alpha, double c[4])
+{
+    const double h = w->node_h[j], A = (w->node_alpha[j + 1] - alpha) / h, B = 1.0 - A;
+    c[0] = A;
+    c[1] = B;
+    c[2] = (A * A * A - A) * h * h / 6.0;
+    c[3] = (B * B * B - B) * h * h / 6.0;
+}
+
+static inline double spline(const hasel_cost_workspace *w, size_t curve, size_t j, const double c[4])
+{
+    return c[0] * w->node_y[curve][j] + c[1] * w->node_y[curve][j + 1] + c[2] * w->node_m[curve][j] +
+           c[3] * w->node_m[curve][j + 1];
+}
+
 /* States evenly spaced in alpha on [a, b], n of them, into the arrays from index i0; the last is b.
- * With nodes, the splines: the states ascend, so one walk over the intervals finds them all. */
+ * With nodes, the splines of F, strain and contraction; C is wanted at one state only (the
+ * efficiency's), so capacitance_at reads its spline there and the states leave it out. */
 static int states(hasel_cost_workspace *w, const hasel_pouch *p, double a, double b, size_t i0, size_t n,
                   hasel_error *err)
 {
@@ -331,20 +356,14 @@ static int states(hasel_cost_workspace *w, const hasel_pouch *p, double a, doubl
         const size_t i = i0 + k;
         double alpha = spaced(a, b, k, n);
         if (w->nodes > 0) {
-            const size_t K = w->nodes;
-            const double *x = w->node_alpha;
-            alpha = fmin(fmax(alpha, x[0]), x[K - 1]); /* stay inside the nodes' span against rounding */
-            while (j + 2 < K && alpha > x[j + 1]) ++j;
-            while (j > 0 && alpha < x[j]) --j;
-            const double h = w->node_h[j], A = (x[j + 1] - alpha) / h, B = 1.0 - A;
-            const double ca = (A * A * A - A) * h * h / 6.0, cb = (B * B * B - B) * h * h / 6.0;
-            double v[NODE_CURVES];
-            for (size_t c = 0; c < NODE_CURVES; ++c)
-                v[c] = A * w->node_y[c][j] + B * w->node_y[c][j + 1] + ca * w->node_m[c][j] + cb * w->node_m[c][j + 1];
-            w->force[i] = v[CURVE_FORCE];
-            w->capacitance[i] = v[CURVE_CAPACITANCE];
-            w->strain[i] = v[CURVE_STRAIN];
-            w->contraction[i] = v[CURVE_CONTRACTION];
+            const double lo = w->node_alpha[0], hi = w->node_alpha[w->nodes - 1];
+            alpha = alpha < lo ? lo : alpha > hi ? hi : alpha; /* stay inside the nodes' span against rounding */
+            j = interval(w, alpha, j);
+            double c[4];
+            spline_weights(w, j, alpha, c);
+            w->force[i] = spline(w, CURVE_FORCE, j, c);
+            w->strain[i] = spline(w, CURVE_STRAIN, j, c);
+            w->contraction[i] = spline(w, CURVE_CONTRACTION, j, c);
         } else {
             hasel_kinematics km;
             hasel_geometry_eval(p, alpha, &km);
@@ -357,6 +376,17 @@ static int states(hasel_cost_workspace *w, const hasel_pouch *p, double a, doubl
     }
     return HASEL_OK;
 }
+
+static double capacitance_at(const hasel_cost_workspace *w, size_t i)
+{
+    if (w->nodes == 0) return w->capacitance[i];
+    const size_t j = interval(w, w->alpha[i], 0);
+    double c[4];
+    spline_weights(w, j, w->alpha[i], c);
+    return spline(w, CURVE_CAPACITANCE, j, c);
+}
+
+static double larger(double a, double b) { return a > b ? a : b; } /* fmax of numbers, inlined */
 
 /* The strain where the force first falls to P (interpolated between states), the stop if it never
  * does, 0 if it is already below P at rest. */
@@ -412,7 +442,7 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
 
     /* Eq. 13: the largest force below the split, against the muscle's per fibre. */
     t->force = w->force[0];
-    for (size_t i = 1; i < nb; ++i) t->force = fmax(t->force, w->force[i]);
+    for (size_t i = 1; i < nb; ++i) t->force = larger(t->force, w->force[i]);
     t->force_term = fabs(t->force - o->force_target) / o->force_target;
 
     /* No-load strain: where the force first falls to zero (interpolated), else the stop. */
@@ -427,15 +457,17 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
 
     /* Eq. 14: a constant load P rises until the force first falls to P (the running minimum); the
      * best such load's work over the supply V^2 C at the state it stops in (energy.h). */
-    double running = INFINITY, best = 0.0, supply = 0.0;
+    double running = INFINITY, best = 0.0;
+    size_t i_best = n;
     for (size_t i = 0; i < n; ++i) {
-        running = fmin(running, w->force[i]);
+        running = w->force[i] < running ? w->force[i] : running;
         const double work = running * w->contraction[i];
         if (work > best) {
             best = work;
-            supply = f->voltage * f->voltage * w->capacitance[i];
+            i_best = i;
         }
     }
+    const double supply = i_best < n ? f->voltage * f->voltage * capacitance_at(w, i_best) : 0.0;
     t->efficiency = supply > 0.0 ? best / supply : 0.0;
     t->violation_of[HASEL_CONSTRAINT_EFFICIENCY] = shortfall(t->efficiency, o->min_efficiency);
 
@@ -455,7 +487,7 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
         nf = na;
         for (size_t j = 0; j < na; ++j) {
             w->fx[j] = w->strain[nb + j] / w->muscle_range;
-            w->fy[j] = f_split > 0.0 ? fmax(w->force[nb + j], 0.0) / f_split : 0.0;
+            w->fy[j] = f_split > 0.0 ? larger(w->force[nb + j], 0.0) / f_split : 0.0;
         }
     } else {
         w->fx[0] = o->split_strain / w->muscle_range; /* nothing above the split: no force there */

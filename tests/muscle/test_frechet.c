@@ -1,5 +1,6 @@
 /* Discrete Frechet distance: hand-worked cases, metric properties, bounds by the endpoint and
- * Hausdorff distances, and agreement with a separate full-table recursive implementation. */
+ * Hausdorff distances, and agreement with a separate full-table recursive implementation (to
+ * rounding with hypot, bit for bit on squared distances). */
 #include "testutil.h"
 
 #include <stdlib.h>
@@ -103,6 +104,68 @@ static void test_properties(void **state)
     }
 }
 
+/* The same recursion on squared distances, the full table: what the code's bound, bitset test
+ * and banded table must give bit for bit (they only leave out cells no optimal coupling uses). */
+static double ref_full2(const double *px, const double *py, size_t n, const double *qx, const double *qy, size_t m,
+                        double *table)
+{
+    for (size_t i = 0; i < n; ++i)
+        for (size_t j = 0; j < m; ++j) {
+            const double dx = px[i] - qx[j], dy = py[i] - qy[j], d = dx * dx + dy * dy;
+            double r;
+            if (i == 0 && j == 0) r = d;
+            else if (i == 0) r = fmax(table[j - 1], d);
+            else if (j == 0) r = fmax(table[(i - 1) * m], d);
+            else r = fmax(fmin(fmin(table[(i - 1) * m + j], table[(i - 1) * m + j - 1]), table[i * m + j - 1]), d);
+            table[i * m + j] = r;
+        }
+    return sqrt(table[n * m - 1]);
+}
+
+static void test_exact_against_full_table(void **state)
+{
+    (void)state;
+    /* Curves like the optimiser's (ascending in x: force-length curves over strain), near each
+     * other and far apart, with noise so that the greedy coupling is sometimes beaten, equal and
+     * unequal lengths, up to past the 64 points of one bitset; and curves that turn back in x. */
+    unsigned seed = 777u;
+    enum { N = 100 };
+    double ax[N], ay[N], bx[N], by[N];
+    static double table[N * N];
+    int greedy_beaten = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+        const size_t na = 2 + (size_t)rand_r(&seed) % (N - 1), nb = trial % 3 == 0 ? na : 2 + (size_t)rand_r(&seed) % (N - 1);
+        const double noise = (trial % 4) * 0.02, shift = (rand_r(&seed) / (double)RAND_MAX) * 0.5;
+        const int turns = trial % 7 == 6;
+        for (size_t i = 0; i < na; ++i) {
+            ax[i] = 0.2 + 0.8 * (double)i / (double)(na - 1) + (turns ? noise * rand_r(&seed) / RAND_MAX : 0.0);
+            ay[i] = 1.0 - ax[i] * ax[i] + noise * (rand_r(&seed) / (double)RAND_MAX - 0.5);
+        }
+        for (size_t j = 0; j < nb; ++j) {
+            bx[j] = 0.2 + (0.8 - shift) * (double)j / (double)(nb - 1);
+            by[j] = 1.0 - 1.3 * bx[j] + noise * (rand_r(&seed) / (double)RAND_MAX - 0.5);
+        }
+        const double d = frechet(ax, ay, na, bx, by, nb), ref = ref_full2(ax, ay, na, bx, by, nb, table);
+        assert_true(d == ref); /* bit for bit */
+        /* The greedy coupling's largest pair is the answer unless a better coupling exists: count
+         * the trials where it does, so that the table path is seen to run. */
+        double g = 0.0;
+        for (size_t i = 0, j = 0;;) {
+            const double dx = ax[i] - bx[j], dy = ay[i] - by[j];
+            g = fmax(g, dx * dx + dy * dy);
+            if (i + 1 == na && j + 1 == nb) break;
+            const double di = i + 1 < na ? hypot(ax[i + 1] - bx[j], ay[i + 1] - by[j]) : INFINITY;
+            const double dj = j + 1 < nb ? hypot(ax[i] - bx[j + 1], ay[i] - by[j + 1]) : INFINITY;
+            const double dd = i + 1 < na && j + 1 < nb ? hypot(ax[i + 1] - bx[j + 1], ay[i + 1] - by[j + 1]) : INFINITY;
+            if (dd <= di && dd <= dj) { ++i; ++j; }
+            else if (di <= dj) ++i;
+            else ++j;
+        }
+        greedy_beaten += sqrt(g) > ref * (1 + 1e-12);
+    }
+    assert_true(greedy_beaten > 100); /* the table path ran often, not just the shortcut */
+}
+
 static void test_errors(void **state)
 {
     (void)state;
@@ -123,6 +186,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hand_cases),
         cmocka_unit_test(test_properties),
+        cmocka_unit_test(test_exact_against_full_table),
         cmocka_unit_test(test_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
