@@ -34,6 +34,7 @@ struct hasel_cost_workspace {
     double *node_m[NODE_CURVES];     /* their natural cubic splines' second derivatives */
     double *node_h, *node_diag;      /* node spacings; the factorised spline system's pivots */
     hasel_frechet_workspace *frechet;
+    hasel_error refusal;             /* the model's reason when the last design was refused */
 };
 
 hasel_cost_options hasel_cost_default_options(void)
@@ -239,12 +240,17 @@ static void margin_violations(const hasel_cost_options *o, hasel_cost_terms *t)
     t->violation_of[HASEL_CONSTRAINT_MARGIN_AIR] = shortfall(t->air_margin, o->min_margin_air);
 }
 
-static int refused(hasel_cost_terms *t, int status)
+/* A design the model refuses: infeasible, with the model's reason kept in the workspace. Out of
+ * memory is no refusal but a failure of the run: the caller's err gets the message. */
+static int refused(hasel_cost_workspace *w, hasel_cost_terms *t, int status, hasel_error *err)
 {
-    if (status == HASEL_ENOMEM) return status;
-    t->cost = REFUSED;
-    t->violation_of[HASEL_CONSTRAINT_MODEL] = REFUSED;
-    total_violation(t);
+    if (status == HASEL_ENOMEM) {
+        if (err != NULL) *err = w->refusal;
+        w->refusal.status = HASEL_OK;
+        w->refusal.message[0] = '\0';
+        return status;
+    }
+    hasel_cost_refuse(t);
     return HASEL_OK;
 }
 
@@ -405,10 +411,13 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
 {
     const hasel_cost_options *o = &w->o;
     memset(t, 0, sizeof *t);
-    hasel_error local = {0};
+    /* The model's reasons go into the workspace, where hasel_cost_refusal finds them. */
+    hasel_error *local = &w->refusal;
+    local->status = HASEL_OK;
+    local->message[0] = '\0';
     hasel_pouch p;
-    int s = hasel_pouch_init(&p, f, &local);
-    if (s != HASEL_OK) return refused(t, s);
+    int s = hasel_pouch_init(&p, f, local);
+    if (s != HASEL_OK) return refused(w, t, s, err);
     hasel_kinematics k;
     hasel_geometry_eval(&p, p.alpha_end, &k);
     t->max_strain = k.strain;
@@ -431,13 +440,13 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
      * A stroke that never reaches the split is all "below". */
     double a_split = p.alpha_end;
     const int reaches = t->max_strain > o->split_strain;
-    if (reaches && (s = hasel_geometry_alpha_from_strain(&p, o->split_strain, &a_split, &local)) != HASEL_OK)
-        return refused(t, s);
+    if (reaches && (s = hasel_geometry_alpha_from_strain(&p, o->split_strain, &a_split, local)) != HASEL_OK)
+        return refused(w, t, s, err);
     const size_t nb = w->nb, na = w->na;
-    if (w->nodes > 0 && (s = fit_nodes(w, &p, a_split, reaches, &local)) != HASEL_OK) return refused(t, s);
-    s = states(w, &p, f->alpha0, a_split, 0, nb, &local);
-    if (s == HASEL_OK && reaches) s = states(w, &p, a_split, p.alpha_end, nb, na, &local);
-    if (s != HASEL_OK) return refused(t, s);
+    if (w->nodes > 0 && (s = fit_nodes(w, &p, a_split, reaches, local)) != HASEL_OK) return refused(w, t, s, err);
+    s = states(w, &p, f->alpha0, a_split, 0, nb, local);
+    if (s == HASEL_OK && reaches) s = states(w, &p, a_split, p.alpha_end, nb, na, local);
+    if (s != HASEL_OK) return refused(w, t, s, err);
     const size_t n = reaches ? nb + na : nb;
 
     /* Eq. 13: the largest force below the split, against the muscle's per fibre. */
@@ -501,7 +510,17 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
     return HASEL_OK;
 }
 
-void hasel_cost_refuse(hasel_cost_terms *t) { refused(t, HASEL_ESOLVER); }
+void hasel_cost_refuse(hasel_cost_terms *t)
+{
+    t->cost = REFUSED;
+    t->violation_of[HASEL_CONSTRAINT_MODEL] = REFUSED;
+    total_violation(t);
+}
+
+const char *hasel_cost_refusal(const hasel_cost_workspace *w)
+{
+    return w->refusal.status != HASEL_OK ? w->refusal.message : "";
+}
 
 void hasel_cost_add_dynamic(const hasel_cost_workspace *w, hasel_cost_terms *t, const hasel_dynamic_figures *d,
                             int tier, double t_end)

@@ -110,8 +110,14 @@ void hasel_cost_free(hasel_cost_workspace *w);
 double hasel_cost_peak_strain(const hasel_cost_workspace *w, double *alpha0);
 
 /* Evaluates fibre f (its voltage included). A design the model refuses is not an error: it comes
- * back infeasible (violation_of[MODEL] = 1e3, cost 1e3). Errors are only failures of the run. */
+ * back infeasible (violation_of[MODEL] = 1e3, cost 1e3) and hasel_cost_refusal says why. Errors
+ * are only failures of the run (out of memory, a non-finite Frechet input). */
 int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_terms *t, hasel_error *err);
+
+/* The model's reason for refusing the design of the last hasel_cost_eval on w (its message,
+ * naming the value at fault), or "" when that design was not refused. Valid until the next
+ * evaluation on w: a caller that keeps a history copies it there. */
+const char *hasel_cost_refusal(const hasel_cost_workspace *w);
 
 /* Marks t refused (as a design the model refuses: violation_of[MODEL] = 1e3, cost 1e3): for a
  * design whose dynamic run the engine cannot integrate. */

@@ -284,6 +284,16 @@ static void test_refused_and_errors(void **state)
     hasel_cost_terms t;
     assert_int_equal(hasel_cost_eval(w, &f, &t, NULL), HASEL_OK);
     assert_true(t.violation_of[HASEL_CONSTRAINT_MODEL] > 0.0 && t.violation > 0.0);
+    /* The model's own reason survives (issue 13): it names what is wrong with this design. */
+    hasel_error direct = {0};
+    hasel_pouch p;
+    assert_int_not_equal(hasel_pouch_init(&p, &f, &direct), HASEL_OK);
+    assert_string_equal(hasel_cost_refusal(w), direct.message);
+    assert_true(strlen(hasel_cost_refusal(w)) > 0);
+    f = hasel_fibre_default(); /* an accepted design clears it */
+    assert_int_equal(hasel_cost_eval(w, &f, &t, NULL), HASEL_OK);
+    assert_true(t.violation_of[HASEL_CONSTRAINT_MODEL] == 0.0);
+    assert_string_equal(hasel_cost_refusal(w), "");
     hasel_cost_free(w);
     hasel_error err = {0};
     o.points = 4;
