@@ -93,6 +93,18 @@ static void window(const curves *c, size_t i, double bound, int strict, size_t *
     *hi = b;
 }
 
+/* Index of the lowest set bit of x != 0. */
+static inline unsigned lowest_bit(uint64_t x)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    return (unsigned)__builtin_ctzll(x);
+#else
+    unsigned k = 0;
+    while (!(x & 1u)) { x >>= 1; ++k; }
+    return k;
+#endif
+}
+
 /* Is there a coupling whose every pair is closer than the bound? Reachability on the free cells
  * (d2 < bound), one 64-bit set per row: a cell is reached from below, below-left, or its left
  * neighbour in the row. A row is scanned only where it can be reached: from the lowest cell
@@ -108,10 +120,11 @@ static int beats(const curves *c, double bound)
         uint64_t row = 0;
         int run = 0; /* the left neighbour is reached */
         for (size_t j = lo; j < hi; ++j) {
-            const int seeded = (int)(from >> j & 1u);
-            if (!seeded && !run) {
-                if ((from >> j) == 0) break; /* nothing reached below from here on */
-                continue;
+            if (!run) { /* on to the next cell reached below, if any */
+                const uint64_t ahead = from >> j;
+                if (ahead == 0) break;
+                j += lowest_bit(ahead);
+                if (j >= hi) break;
             }
             run = d2(c, i, j) < bound;
             row |= (uint64_t)run << j;

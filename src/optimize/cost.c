@@ -293,16 +293,20 @@ static int fit_splines(hasel_cost_workspace *w, hasel_error *err)
     /* Rows 1 .. K-2: h[k-1] M[k-1] + 2 (h[k-1] + h[k]) M[k] + h[k] M[k+1] = rhs; M[0] = M[K-1] = 0. */
     d[1] = 2.0 * (h[0] + h[1]);
     for (size_t k = 2; k + 1 < K; ++k) d[k] = 2.0 * (h[k - 1] + h[k]) - h[k - 1] * h[k - 1] / d[k - 1];
-    for (size_t c = 0; c < NODE_CURVES; ++c) {
-        const double *y = w->node_y[c];
-        double *m = w->node_m[c];
-        m[0] = m[K - 1] = 0.0;
-        for (size_t k = 1; k + 1 < K; ++k) {
+    /* The curves inner: their four chains of divisions are independent and overlap. */
+    for (size_t c = 0; c < NODE_CURVES; ++c) w->node_m[c][0] = w->node_m[c][K - 1] = 0.0;
+    for (size_t k = 1; k + 1 < K; ++k)
+        for (size_t c = 0; c < NODE_CURVES; ++c) {
+            const double *y = w->node_y[c];
+            double *m = w->node_m[c];
             const double r = 6.0 * ((y[k + 1] - y[k]) / h[k] - (y[k] - y[k - 1]) / h[k - 1]);
             m[k] = k > 1 ? r - h[k - 1] / d[k - 1] * m[k - 1] : r;
         }
-        for (size_t k = K - 2; k >= 1; --k) m[k] = (m[k] - h[k] * m[k + 1]) / d[k];
-    }
+    for (size_t k = K - 2; k >= 1; --k)
+        for (size_t c = 0; c < NODE_CURVES; ++c) {
+            double *m = w->node_m[c];
+            m[k] = (m[k] - h[k] * m[k + 1]) / d[k];
+        }
     return HASEL_OK;
 }
 
