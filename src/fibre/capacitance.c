@@ -67,9 +67,11 @@ static int wedges(const double q[2], int precision, double g[2], double dg_dq[2]
     for (int i = 0; i < 2; ++i) {
         if (!(q[i] > 0.0) || !isfinite(q[i]))
             return hasel_error_set(err, HASEL_EINTERNAL, "wedge modulus parameter q = %g must be finite and > 0", q[i]);
-        kc2[i] = -expm1(-2.0 * q[i]);
-        b[2 * i] = sqrt(kc2[i]);   /* K(k) = pi / (2 AGM(1, k')) */
-        b[2 * i + 1] = exp(-q[i]); /* K(k') = pi / (2 AGM(1, k)) */
+        const double k = exp(-q[i]);
+        /* Past q = 1/2, k^2 < 0.37 and (1 - k)(1 + k) is accurate to an ulp: no expm1 needed. */
+        kc2[i] = q[i] > 0.5 ? (1.0 - k) * (1.0 + k) : -expm1(-2.0 * q[i]);
+        b[2 * i] = sqrt(kc2[i]); /* K(k) = pi / (2 AGM(1, k')) */
+        b[2 * i + 1] = k;        /* K(k') = pi / (2 AGM(1, k)) */
     }
     agm4(b, precision == HASEL_PREC_DOUBLE ? 2e-8 : 1e-4);
     for (int i = 0; i < 2; ++i) {
@@ -89,6 +91,25 @@ int hasel_capacitance_wedge(double q, int precision, double *g, double *dg_dq, h
     *g = gg[0];
     *dg_dq = dd[0];
     return s;
+}
+
+/* sin and cos of u1 and of u2 = alpha - u1 (0 < u1 < alpha < pi/2) from one sine and cosine: the
+ * smaller of the two directly, the other by the difference formula, where the cancellation is at
+ * most a factor 2 (sin(alpha - u) >= sin(alpha) / 2 for u <= alpha / 2): a couple of ulps. */
+static void lens_angles(double alpha, double sa, double ca, double u1, double *s1, double *c1, double *s2, double *c2)
+{
+    if (u1 <= 0.5 * alpha) {
+        *s1 = sin(u1);
+        *c1 = cos(u1);
+        *s2 = sa * *c1 - ca * *s1;
+        *c2 = ca * *c1 + sa * *s1;
+    } else {
+        const double u2 = alpha - u1;
+        *s2 = sin(u2);
+        *c2 = cos(u2);
+        *s1 = sa * *c2 - ca * *s2;
+        *c1 = ca * *c2 + sa * *s2;
+    }
 }
 
 static int elliptic_at(const hasel_pouch *p, const hasel_kinematics *kin, int precision,
@@ -132,8 +153,8 @@ static int elliptic_at(const hasel_pouch *p, const hasel_kinematics *kin, int pr
         const double x = end ? s2 : r, dx = end ? ds2 : dr, sign = end ? 1.0 : -1.0;
         const double phi = 2.0 * alpha * x / lp;
         const double dphi = 2.0 * x / lp + 2.0 * alpha * dx / lp - 2.0 * alpha * x * dlp / (lp * lp);
-        const double u1 = 0.5 * phi, u2 = alpha - 0.5 * phi;
-        const double s1 = sin(u1), c1 = cos(u1), s2u = sin(u2), c2u = cos(u2);
+        double s1, c1, s2u, c2u;
+        lens_angles(alpha, sa, ca, 0.5 * phi, &s1, &c1, &s2u, &c2u);
         ratio = end ? ratio * s1 / s2u : s2u / s1;
         dLm += sign * (0.5 * dphi * c1 / s1 - (1.0 - 0.5 * dphi) * c2u / s2u);
     }

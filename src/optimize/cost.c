@@ -33,6 +33,7 @@ struct hasel_cost_workspace {
     double *node_y[NODE_CURVES];     /* force, capacitance, strain, contraction at the nodes */
     double *node_m[NODE_CURVES];     /* their natural cubic splines' second derivatives */
     double *node_h, *node_diag;      /* node spacings; the factorised spline system's pivots */
+    double *node_inv_h, *node_h2_6;  /* 1 / h and h^2 / 6 per interval: no division per state */
     hasel_frechet_workspace *frechet;
     hasel_error refusal;             /* the model's reason when the last design was refused */
 };
@@ -153,6 +154,8 @@ int hasel_cost_alloc(hasel_cost_workspace **out, const hasel_cost_options *o, do
     if (w->nodes > 0) {
         ok &= (w->node_alpha = malloc(w->nodes * sizeof(double))) != NULL;
         ok &= (w->node_h = malloc(w->nodes * sizeof(double))) != NULL;
+        ok &= (w->node_inv_h = malloc(w->nodes * sizeof(double))) != NULL;
+        ok &= (w->node_h2_6 = malloc(w->nodes * sizeof(double))) != NULL;
         ok &= (w->node_diag = malloc(w->nodes * sizeof(double))) != NULL;
         for (size_t c = 0; c < NODE_CURVES; ++c) {
             ok &= (w->node_y[c] = malloc(w->nodes * sizeof(double))) != NULL;
@@ -200,7 +203,7 @@ void hasel_cost_free(hasel_cost_workspace *w)
 {
     if (w == NULL) return;
     double *arrays[] = {w->alpha, w->strain, w->force, w->capacitance, w->contraction, w->mx, w->my, w->fx, w->fy,
-                        w->node_alpha, w->node_h, w->node_diag};
+                        w->node_alpha, w->node_h, w->node_diag, w->node_inv_h, w->node_h2_6};
     for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; ++i) free(arrays[i]);
     for (size_t c = 0; c < NODE_CURVES; ++c) {
         free(w->node_y[c]);
@@ -289,6 +292,8 @@ static int fit_splines(hasel_cost_workspace *w, hasel_error *err)
         h[k] = x[k + 1] - x[k];
         if (!(h[k] > 0.0))
             return hasel_error_set(err, HASEL_ESOLVER, "cost: nodes not increasing at alpha = %.17g rad", x[k]);
+        w->node_inv_h[k] = 1.0 / h[k];
+        w->node_h2_6[k] = h[k] * h[k] / 6.0;
     }
     /* Rows 1 .. K-2: h[k-1] M[k-1] + 2 (h[k-1] + h[k]) M[k] + h[k] M[k+1] = rhs; M[0] = M[K-1] = 0. */
     d[1] = 2.0 * (h[0] + h[1]);
@@ -342,11 +347,11 @@ static inline size_t interval(const hasel_cost_workspace *w, double alpha, size_
 /* The natural cubic spline's weights at alpha in interval j: value = A y_j + B y_j+1 + ca m_j + cb m_j+1. */
 static inline void spline_weights(const hasel_cost_workspace *w, size_t j, double alpha, double c[4])
 {
-    const double h = w->node_h[j], A = (w->node_alpha[j + 1] - alpha) / h, B = 1.0 - A;
+    const double A = (w->node_alpha[j + 1] - alpha) * w->node_inv_h[j], B = 1.0 - A, h2_6 = w->node_h2_6[j];
     c[0] = A;
     c[1] = B;
-    c[2] = (A * A * A - A) * h * h / 6.0;
-    c[3] = (B * B * B - B) * h * h / 6.0;
+    c[2] = (A * A * A - A) * h2_6;
+    c[3] = (B * B * B - B) * h2_6;
 }
 
 static inline double spline(const hasel_cost_workspace *w, size_t curve, size_t j, const double c[4])
