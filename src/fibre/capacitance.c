@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_sf_ellint.h>
 
 #include "geometry.h"
 
@@ -85,6 +87,30 @@ static int wedges(const double q[2], int precision, double g[2], double dg_dq[2]
 
 int hasel_capacitance_wedge(double q, int precision, double *g, double *dg_dq, hasel_error *err)
 {
+    if (!(q > 0.0) || !isfinite(q))
+        return hasel_error_set(err, HASEL_EINTERNAL, "wedge modulus parameter q = %g must be finite and > 0", q);
+    const gsl_mode_t mode = (gsl_mode_t)precision;
+    /* K(k) = R_F(0, 1 - k^2, 1); 1 - k^2 = -expm1(-2q) keeps k' accurate as k -> 1. */
+    const double kc2 = -expm1(-2.0 * q);
+    gsl_sf_result K, Kc;
+    int s = gsl_sf_ellint_RF_e(0.0, kc2, 1.0, mode, &K);
+    if (s != GSL_SUCCESS)
+        return hasel_error_set(err, HASEL_ESOLVER, "elliptic integral K failed at q = %g: %s", q, gsl_strerror(s));
+    if (q > WEDGE_ASYMPTOTIC_Q) {
+        Kc.val = log(4.0) + q;
+    } else {
+        s = gsl_sf_ellint_RF_e(0.0, exp(-2.0 * q), 1.0, mode, &Kc);
+        if (s != GSL_SUCCESS)
+            return hasel_error_set(err, HASEL_ESOLVER, "elliptic integral K' failed at q = %g: %s", q,
+                                   gsl_strerror(s));
+    }
+    *g = 0.5 * Kc.val / K.val;
+    *dg_dq = HASEL_PI / (4.0 * kc2 * K.val * K.val);
+    return HASEL_OK;
+}
+
+int hasel_capacitance_wedge_fast(double q, int precision, double *g, double *dg_dq, hasel_error *err)
+{
     const double qq[2] = {q, q};
     double gg[2], dd[2];
     const int s = wedges(qq, precision, gg, dd, err);
@@ -112,8 +138,14 @@ static void lens_angles(double alpha, double sa, double ca, double u1, double *s
     }
 }
 
-static int elliptic_at(const hasel_pouch *p, const hasel_kinematics *kin, int precision,
-                       hasel_capacitance_value *out, hasel_error *err)
+/* The model at kinematics kin. fast = 0: the reference path (GSL's R_F, the lens map's four
+ * logarithms and two tangents), what every simulation uses; fast = 1: the AGM and one logarithm
+ * of a ratio of sines, the same to ~1e-15 but not bit for bit, for the optimiser's many
+ * evaluations (tests/fibre/test_capacitance.c compares the two). Both paths stay so that the
+ * simulations' results do not move by a rounding (the stored answers of chaotic runs, a switching
+ * converter, would). */
+static int elliptic_core(const hasel_pouch *p, const hasel_kinematics *kin, int precision, int fast,
+                         hasel_capacitance_value *out, hasel_error *err)
 {
     const hasel_fibre *f = &p->fibre;
     const double t = f->thickness, Le = f->electrode_length, alpha = kin->alpha;
@@ -148,17 +180,23 @@ static int elliptic_at(const hasel_pouch *p, const hasel_kinematics *kin, int pr
     }
     /* Lm = ln |w(s2)| - ln |w(r)|, as one logarithm of the ratio of the four sines; the cotangents
      * of the derivative from the same sines and cosines (no tan, one log instead of four). */
-    double ratio = 1.0, dLm = 0.0;
+    double ratio = 1.0, Lm = 0.0, dLm = 0.0;
     for (int end = 0; end < 2; ++end) {
         const double x = end ? s2 : r, dx = end ? ds2 : dr, sign = end ? 1.0 : -1.0;
         const double phi = 2.0 * alpha * x / lp;
         const double dphi = 2.0 * x / lp + 2.0 * alpha * dx / lp - 2.0 * alpha * x * dlp / (lp * lp);
-        double s1, c1, s2u, c2u;
-        lens_angles(alpha, sa, ca, 0.5 * phi, &s1, &c1, &s2u, &c2u);
-        ratio = end ? ratio * s1 / s2u : s2u / s1;
-        dLm += sign * (0.5 * dphi * c1 / s1 - (1.0 - 0.5 * dphi) * c2u / s2u);
+        if (fast) {
+            double s1, c1, s2u, c2u;
+            lens_angles(alpha, sa, ca, 0.5 * phi, &s1, &c1, &s2u, &c2u);
+            ratio = end ? ratio * s1 / s2u : s2u / s1;
+            dLm += sign * (0.5 * dphi * c1 / s1 - (1.0 - 0.5 * dphi) * c2u / s2u);
+        } else {
+            const double u1 = 0.5 * phi, u2 = alpha - 0.5 * phi;
+            Lm += sign * (log(sin(u1)) - log(sin(u2)));
+            dLm += sign * (0.5 * dphi / tan(u1) - (1.0 - 0.5 * dphi) / tan(u2));
+        }
     }
-    const double Lm = log(ratio);
+    if (fast) Lm = log(ratio);
 
     /* Inner wedge (opening 2 alpha): films in series with the liquid along each field arc. */
     const double el = f->eps_liquid, ef = f->eps_film;
@@ -178,7 +216,9 @@ static int elliptic_at(const hasel_pouch *p, const hasel_kinematics *kin, int pr
     const double dp_out = HASEL_PI / (2.0 * (HASEL_PI - alpha) * (HASEL_PI - alpha));
     const double q[2] = {p_in * Lm, p_out * Lm};
     double g[2], dg[2];
-    const int st = wedges(q, precision, g, dg, err);
+    int st = HASEL_OK;
+    if (fast) st = wedges(q, precision, g, dg, err);
+    for (int i = 0; !fast && i < 2 && st == HASEL_OK; ++i) st = hasel_capacitance_wedge(q[i], precision, &g[i], &dg[i], err);
     if (st != HASEL_OK) return st;
     const double g_in = g[0], dg_in = dg[0], g_out = g[1], dg_out = dg[1];
 
@@ -197,7 +237,13 @@ static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hase
 {
     hasel_kinematics k;
     hasel_geometry_eval(p, alpha, &k);
-    return elliptic_at(p, &k, precision, out, err);
+    return elliptic_core(p, &k, precision, 0, out, err);
+}
+
+static int elliptic_fast(const hasel_pouch *p, const hasel_kinematics *k, int precision, hasel_capacitance_value *out,
+                         hasel_error *err)
+{
+    return elliptic_core(p, k, precision, 1, out, err);
 }
 
 const hasel_capacitance_type hasel_capacitance_parallel_plate = {
@@ -205,7 +251,7 @@ const hasel_capacitance_type hasel_capacitance_parallel_plate = {
 
 const hasel_capacitance_type hasel_capacitance_elliptic = {
     "elliptic", "zipped region plus conformal-map fields in the liquid wedge and outside (paper Eq. 5-9)",
-    elliptic_eval, elliptic_at};
+    elliptic_eval, elliptic_fast};
 
 struct hasel_capacitance_table {
     const hasel_capacitance_type *model;

@@ -24,10 +24,12 @@ typedef struct hasel_capacitance_type {
     const char *description;
     int (*eval)(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
                 hasel_error *err);
-    /* The same at kinematics k = hasel_geometry_eval(p, alpha) the caller already has (the force
-     * needs them too: one evaluation of them fewer); NULL where a model has no such form. */
-    int (*eval_at)(const hasel_pouch *p, const struct hasel_kinematics *k, int precision,
-                   hasel_capacitance_value *out, hasel_error *err);
+    /* The same model at kinematics k = hasel_geometry_eval(p, alpha) the caller already has (the
+     * force needs them too), by a faster path where there is one: equal to eval to ~1e-15
+     * relative, not bit for bit, so for the optimiser's quasi-static tier, not for simulations
+     * whose results are stored. NULL where a model has no such form. */
+    int (*eval_fast)(const hasel_pouch *p, const struct hasel_kinematics *k, int precision,
+                     hasel_capacitance_value *out, hasel_error *err);
 } hasel_capacitance_type;
 
 extern const hasel_capacitance_type hasel_capacitance_parallel_plate;
@@ -65,5 +67,9 @@ const hasel_capacitance_type *hasel_capacitance_find(const char *name);
  * coplanar-strip result K(k')/(2 K(k)) with k = (r/R)^(pi/theta)). Written in q = (pi/theta) ln(R/r):
  * g = K(k')/(2K(k)), dg/dq = pi / (4 k'^2 K(k)^2) (Legendre's relation). */
 int hasel_capacitance_wedge(double q, int precision, double *g, double *dg_dq, hasel_error *err);
+
+/* The same by Gauss's AGM (K(k) = pi / (2 AGM(1, k'))), the fast path's: within a few ulps of it in
+ * double; single and approx stop the AGM at a relative gap of 1e-4 (6e-10 in g). */
+int hasel_capacitance_wedge_fast(double q, int precision, double *g, double *dg_dq, hasel_error *err);
 
 #endif

@@ -18,11 +18,11 @@ int hasel_force_energy(const hasel_pouch *p, const hasel_capacitance_type *model
                        double alpha, double voltage, double *force, hasel_capacitance_value *c,
                        hasel_error *err)
 {
+    hasel_capacitance_value v;
+    int s = model->eval(p, alpha, precision, &v, err);
+    if (s != HASEL_OK) return s;
     hasel_kinematics k;
     hasel_geometry_eval(p, alpha, &k);
-    hasel_capacitance_value v;
-    int s = model->eval_at != NULL ? model->eval_at(p, &k, precision, &v, err) : model->eval(p, alpha, precision, &v, err);
-    if (s != HASEL_OK) return s;
     if (!(k.dcontraction > 0.0))
         return hasel_error_set(err, HASEL_EINTERNAL, "dx/dalpha = %g at alpha = %g rad is not positive",
                                k.dcontraction, alpha);

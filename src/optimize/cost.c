@@ -265,7 +265,7 @@ static int model_at(const hasel_cost_workspace *w, const hasel_pouch *p, const h
     const double alpha = k->alpha, voltage = p->fibre.voltage;
     const hasel_capacitance_type *m = w->o.capacitance;
     hasel_capacitance_value cv;
-    int s = m->eval_at != NULL ? m->eval_at(p, k, w->o.precision, &cv, err) : m->eval(p, alpha, w->o.precision, &cv, err);
+    int s = m->eval_fast != NULL ? m->eval_fast(p, k, w->o.precision, &cv, err) : m->eval(p, alpha, w->o.precision, &cv, err);
     if (s != HASEL_OK) return s;
     if (!(k->dcontraction > 0.0))
         return hasel_error_set(err, HASEL_EINTERNAL, "dx/dalpha = %g at alpha = %g rad is not positive", k->dcontraction, alpha);

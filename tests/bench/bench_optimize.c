@@ -3,7 +3,10 @@
  * tests/bench/optimize-paper-qs.ini; tests/bench/optimize-driver.ini for the driver and circuit
  * tiers), with the time in each tier, on however many ranks it is started with (mpirun -np K).
  * Prints figures; asserts nothing (docs/performance.md records them).
- * Usage: bench_optimize [SCENE] [repeats (0: the search only)] */
+ * Usage: bench_optimize [SCENE] [repeats (0: the search only)] [searches (1)]: with several
+ * searches, the smallest CPU time of them is printed too (on a shared machine the figure nearest an
+ * idle one). */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -67,10 +70,20 @@ int main(int argc, char **argv)
     int st = s ? hasel_scene_load(scene, s, &err) : HASEL_ENOMEM;
     hasel_optimize_result *r = st == HASEL_OK ? hasel_optimize_alloc(s) : NULL;
     if (st == HASEL_OK && r == NULL) st = HASEL_ENOMEM;
+    const int searches = argc > 3 && atoi(argv[3]) > 1 ? atoi(argv[3]) : 1;
     struct timespec c0, c1;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
-    if (st == HASEL_OK) st = hasel_optimize_run(s, r, NULL, NULL, &err);
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+    double cpu_min = INFINITY;
+    for (int k = 0; k < searches && st == HASEL_OK; ++k) {
+        if (k > 0) {
+            hasel_optimize_free(r);
+            if ((r = hasel_optimize_alloc(s)) == NULL) st = HASEL_ENOMEM;
+        }
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+        if (st == HASEL_OK) st = hasel_optimize_run(s, r, NULL, NULL, &err);
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+        const double cpu = (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
+        if (cpu < cpu_min) cpu_min = cpu;
+    }
     if (st == HASEL_OK && root) {
         printf("# whole search: %s\nranks %d, mu %d, lambda %d, generations %d, evaluations %zu, wall %.4f s, "
                "%.2f us per evaluation; best cost %.17g, %s\n",
@@ -88,6 +101,7 @@ int main(int argc, char **argv)
     if (st == HASEL_OK)
         printf("rank %d: cpu %.4f s\n", hasel_mpi_rank(),
                (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec));
+    if (st == HASEL_OK && searches > 1) printf("rank %d: smallest cpu of %d searches %.4f s\n", hasel_mpi_rank(), searches, cpu_min);
     if (st != HASEL_OK && root) fprintf(stderr, "bench_optimize: %s\n", err.message);
     hasel_optimize_free(r);
     free(s);

@@ -178,8 +178,8 @@ static void test_elliptic_parts(void **state)
     }
 }
 
-/* The AGM of the code against GSL's Carlson R_F (a separate implementation of the complete
- * integrals, itself checked above through the asymptotes and the modular identity): g and dg/dq
+/* The fast path's AGM against GSL's Carlson R_F (a separate implementation of the complete
+ * integrals, the reference path's, checked above through the asymptotes and the modular identity): g and dg/dq
  * at q log-uniform over 1e-12 .. 300 (past 20 the code takes K(k') = ln(4/k)), in double to 1e-14 and in single and approx to 1e-8. */
 static void test_wedge_against_carlson(void **state)
 {
@@ -192,74 +192,59 @@ static void test_wedge_against_carlson(void **state)
         assert_int_equal(gsl_sf_ellint_RF_e(0.0, exp(-2.0 * q), 1.0, GSL_PREC_DOUBLE, &Kc), GSL_SUCCESS);
         const double g_ref = 0.5 * Kc.val / K.val, dg_ref = HASEL_PI / (4.0 * -expm1(-2.0 * q) * K.val * K.val);
         double g, dg;
-        assert_int_equal(hasel_capacitance_wedge(q, HASEL_PREC_DOUBLE, &g, &dg, NULL), HASEL_OK);
+        assert_int_equal(hasel_capacitance_wedge_fast(q, HASEL_PREC_DOUBLE, &g, &dg, NULL), HASEL_OK);
         assert_close(g, g_ref, 1e-14, 0.0);
         assert_close(dg, dg_ref, 1e-14, 0.0);
-        assert_int_equal(hasel_capacitance_wedge(q, HASEL_PREC_SINGLE, &g, &dg, NULL), HASEL_OK);
+        assert_int_equal(hasel_capacitance_wedge_fast(q, HASEL_PREC_SINGLE, &g, &dg, NULL), HASEL_OK);
         assert_close(g, g_ref, 1e-8, 0.0);
-        assert_int_equal(hasel_capacitance_wedge(q, HASEL_PREC_APPROX, &g, &dg, NULL), HASEL_OK);
+        assert_int_equal(hasel_capacitance_wedge_fast(q, HASEL_PREC_APPROX, &g, &dg, NULL), HASEL_OK);
         assert_close(g, g_ref, 1e-8, 0.0);
     }
 }
 
-/* The elliptic model at random designs against the values the code gave before the complete
- * integrals moved from GSL's R_F to the AGM and the lens map from four logarithms and two
- * tangents to one logarithm (recorded then, commit 6ae662b): the same model to rounding, 1e-13 in
- * C and in dC/dalpha (relative to the design's largest |dC/dalpha|). That code is checked against
- * the closed forms above, finite differences and, in tests/validation/test_capacitance_fe.c, a
- * 2-D finite-element solution. Columns: alpha0, t, w, alpha, C, dC/dalpha. */
-static const double before_agm[][6] = {
-    {0.5761124261776509, 6.5791582530732996e-05, 0.011726122697222105, 0.59600610418999578, 2.0852696990111297e-12, 2.2254312474046031e-11},
-    {0.5761124261776509, 6.5791582530732996e-05, 0.011726122697222105, 1.0734543764862736, 8.0707376179001612e-12, 6.2262474085312874e-12},
-    {0.5761124261776509, 6.5791582530732996e-05, 0.011726122697222105, 1.5509026487825515, 9.4104356311505175e-12, -2.6020482893819594e-14},
-    {1.0710551720676269, 4.4823593590326416e-05, 0.017837087201344356, 1.0810499951621724, 1.9616376957309754e-12, 1.7716694726743673e-11},
-    {1.0710551720676269, 4.4823593590326416e-05, 0.017837087201344356, 1.3209257494312618, 4.9166189667474257e-12, 7.5169189482046114e-12},
-    {1.0710551720676269, 4.4823593590326416e-05, 0.017837087201344356, 1.5608015037003511, 5.7652346527569901e-12, -1.6473309540066104e-13},
-    {0.79170295821582104, 3.5950862360629655e-05, 0.020523390078695206, 0.80728482558740255, 3.3302476700018974e-12, 4.788988993006068e-11},
-    {0.79170295821582104, 3.5950862360629655e-05, 0.020523390078695206, 1.1812496425053589, 1.4725806455108565e-11, 1.7067603893984415e-11},
-    {0.79170295821582104, 3.5950862360629655e-05, 0.020523390078695206, 1.555214459423315, 1.772109348739122e-11, 8.4680803228744507e-14},
-    {0.75409506159093931, 4.2368095138747288e-05, 0.01370490663158936, 0.77042908689501843, 2.2093012532961796e-12, 2.9054682462135796e-11},
-    {0.75409506159093931, 4.2368095138747288e-05, 0.01370490663158936, 1.162445694192918, 9.3314744003095285e-12, 9.9952181682657264e-12},
-    {0.75409506159093931, 4.2368095138747288e-05, 0.01370490663158936, 1.5544623014908174, 1.1155340505408169e-11, 1.9365509399661917e-14},
-    {0.90230640999614564, 6.0383108088459394e-05, 0.017777630841721608, 0.91567620833212071, 2.1405477112377382e-12, 1.9063394661059802e-11},
-    {0.90230640999614564, 6.0383108088459394e-05, 0.017777630841721608, 1.2365513683955212, 6.1945158315800159e-12, 7.3362109655192937e-12},
-    {0.90230640999614564, 6.0383108088459394e-05, 0.017777630841721608, 1.5574265284589215, 7.2849611691765079e-12, -1.4512189016469504e-13},
-    {0.41305998175547454, 2.0457521819256954e-05, 0.005838413257542259, 0.43621470865626299, 2.5823560107794228e-12, 5.4800370599428517e-11},
-    {0.41305998175547454, 2.0457521819256954e-05, 0.005838413257542259, 0.99192815427518555, 1.7235843004371198e-11, 1.137835069038529e-11},
-    {0.41305998175547454, 2.0457521819256954e-05, 0.005838413257542259, 1.547641599894108, 2.0073052746145676e-11, 2.1416193436659238e-13},
-    {0.70386126020637396, 3.7460522410674267e-05, 0.023692578533055529, 0.72119996153814436, 4.3058335278175885e-12, 6.3245063258925524e-11},
-    {0.70386126020637396, 3.7460522410674267e-05, 0.023692578533055529, 1.1373287935006353, 2.0350349921568438e-11, 2.0710387023565393e-11},
-    {0.70386126020637396, 3.7460522410674267e-05, 0.023692578533055529, 1.553457625463126, 2.4353947362139943e-11, 1.3569108578078638e-13},
-    {0.20668739837440075, 3.9410951810148984e-05, 0.012658155117024741, 0.22262300447390101, 5.9079469060021295e-12, 1.1577551928101175e-10},
-    {0.20668739837440075, 3.9410951810148984e-05, 0.012658155117024741, 0.60507755086190729, 2.6026051415955834e-11, 2.4062694022267214e-11},
-    {0.20668739837440075, 3.9410951810148984e-05, 0.012658155117024741, 0.98753209724991364, 3.1446208965487434e-11, 5.1616902543944129e-12},
-};
-
-static void test_elliptic_against_before(void **state)
+/* The fast path (eval_fast: the AGM, one logarithm of a ratio of sines) against the reference
+ * path (eval: GSL's R_F, four logarithms and two tangents; checked above against the closed forms,
+ * finite differences and quadrature, and in tests/validation/test_capacitance_fe.c against a 2-D
+ * finite-element solution) at random designs and states over the stroke: 1e-13 in C, and in
+ * dC/dalpha relative to the design's largest |dC/dalpha| (it passes through 0 at the stop). */
+static void test_elliptic_fast_against_reference(void **state)
 {
     (void)state;
-    const size_t n = sizeof before_agm / sizeof before_agm[0];
-    for (size_t i = 0; i < n; i += 3) {
+    unsigned seed = 2026u;
+    int designs = 0;
+    for (int d = 0; d < 60; ++d) {
         hasel_fibre f = hasel_fibre_default();
-        f.alpha0 = before_agm[i][0];
-        f.thickness = before_agm[i][1];
-        f.width = before_agm[i][2];
+        f.alpha0 = 0.1 + 1.1 * rand_r(&seed) / (double)RAND_MAX;
+        f.thickness = 10e-6 + 90e-6 * rand_r(&seed) / (double)RAND_MAX;
+        f.width = 2e-3 + 30e-3 * rand_r(&seed) / (double)RAND_MAX;
+        f.electrode_length = f.pouch_length * (0.2 + 0.8 * rand_r(&seed) / (double)RAND_MAX);
         hasel_pouch p;
-        assert_int_equal(hasel_pouch_init(&p, &f, NULL), HASEL_OK);
+        if (hasel_pouch_init(&p, &f, NULL) != HASEL_OK) continue; /* outside the model: nothing to compare */
+        ++designs;
+        enum { S = 9 };
+        hasel_capacitance_value ref[S], fast[S];
         double dmax = 0.0;
-        for (size_t k = i; k < i + 3; ++k) dmax = fmax(dmax, fabs(before_agm[k][5]));
-        for (size_t k = i; k < i + 3; ++k) {
-            hasel_capacitance_value v, u;
-            assert_int_equal(hasel_capacitance_elliptic.eval(&p, before_agm[k][3], HASEL_PREC_DOUBLE, &v, NULL), HASEL_OK);
-            assert_close(v.capacitance, before_agm[k][4], 1e-13, 0.0);
-            assert_close(v.dcapacitance, before_agm[k][5], 0.0, 1e-13 * dmax);
-            /* At the caller's kinematics: the same numbers. */
+        for (int k = 0; k < S; ++k) {
+            const double a = f.alpha0 + (p.alpha_end - f.alpha0) * (0.001 + 0.999 * k / (S - 1.0));
             hasel_kinematics km;
-            hasel_geometry_eval(&p, before_agm[k][3], &km);
-            assert_int_equal(hasel_capacitance_elliptic.eval_at(&p, &km, HASEL_PREC_DOUBLE, &u, NULL), HASEL_OK);
-            assert_true(u.capacitance == v.capacitance && u.dcapacitance == v.dcapacitance);
+            hasel_geometry_eval(&p, a, &km);
+            for (int prec = 0; prec < 2; ++prec) {
+                const int mode = prec ? HASEL_PREC_SINGLE : HASEL_PREC_DOUBLE;
+                assert_int_equal(hasel_capacitance_elliptic.eval(&p, a, mode, &ref[k], NULL), HASEL_OK);
+                assert_int_equal(hasel_capacitance_elliptic.eval_fast(&p, &km, mode, &fast[k], NULL), HASEL_OK);
+                if (prec) assert_close(fast[k].capacitance, ref[k].capacitance, 1e-8, 0.0);
+            }
+            assert_int_equal(hasel_capacitance_elliptic.eval(&p, a, HASEL_PREC_DOUBLE, &ref[k], NULL), HASEL_OK);
+            assert_int_equal(hasel_capacitance_elliptic.eval_fast(&p, &km, HASEL_PREC_DOUBLE, &fast[k], NULL), HASEL_OK);
+            dmax = fmax(dmax, fabs(ref[k].dcapacitance));
+        }
+        for (int k = 0; k < S; ++k) {
+            assert_close(fast[k].capacitance, ref[k].capacitance, 1e-13, 0.0);
+            assert_close(fast[k].inner, ref[k].inner, 1e-13, 1e-13 * ref[k].capacitance);
+            assert_close(fast[k].dcapacitance, ref[k].dcapacitance, 0.0, 1e-13 * dmax);
         }
     }
+    assert_true(designs > 30);
 }
 
 static void test_model_table(void **state)
@@ -282,7 +267,7 @@ int main(void)
         cmocka_unit_test(test_elliptic_derivative),
         cmocka_unit_test(test_elliptic_parts),
         cmocka_unit_test(test_wedge_against_carlson),
-        cmocka_unit_test(test_elliptic_against_before),
+        cmocka_unit_test(test_elliptic_fast_against_reference),
         cmocka_unit_test(test_model_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
