@@ -11,25 +11,79 @@
 
 #include "geometry.h"
 
-static int pp_eval(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
-                   hasel_error *err)
+static int pp_at(const hasel_pouch *p, const hasel_kinematics *k, int precision, hasel_capacitance_value *out,
+                 hasel_error *err)
 {
     (void)precision;
     (void)err;
     const hasel_fibre *f = &p->fibre;
-    hasel_kinematics k;
-    hasel_geometry_eval(p, alpha, &k);
     const double per_length = HASEL_EPS0 * f->eps_film * f->width / (2.0 * f->thickness);
-    out->zipped = per_length * k.zipped_length;
+    out->zipped = per_length * k->zipped_length;
     out->inner = 0.0;
     out->outer = 0.0;
     out->capacitance = out->zipped;
-    out->dcapacitance = per_length * k.dzipped;
+    out->dcapacitance = per_length * k->dzipped;
     return HASEL_OK;
+}
+
+static int pp_eval(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
+                   hasel_error *err)
+{
+    hasel_kinematics k;
+    hasel_geometry_eval(p, alpha, &k);
+    return pp_at(p, &k, precision, out, err);
 }
 
 /* Past this q, k = exp(-q) is below 1e-8 and K(k') = ln(4/k) to double precision. */
 #define WEDGE_ASYMPTOTIC_Q 20.0
+
+/* Arithmetic-geometric means of (1, b[i]), b[i] in (0, 1], four side by side (so that their
+ * square roots share the vector unit and the pipeline): K(k) = pi / (2 AGM(1, k')) (Gauss). The
+ * AGM converges quadratically: once the relative gap is d, the next arithmetic mean is within
+ * d^2 / 8 of the limit, so stopping at d < tol gives tol^2 / 8 (plus a few ulps of rounding); a
+ * mean already converged while the others go on stays where it is (to an ulp). */
+static void agm4(double b[4], double tol)
+{
+    double a[4] = {1.0, 1.0, 1.0, 1.0};
+    for (int it = 0; it < 64; ++it) {
+        int done = 1;
+        for (int i = 0; i < 4; ++i) done &= !(a[i] - b[i] > tol * a[i]);
+        if (done) break;
+        for (int i = 0; i < 4; ++i) {
+            const double m = 0.5 * (a[i] + b[i]);
+            b[i] = sqrt(a[i] * b[i]);
+            a[i] = m;
+        }
+    }
+    for (int i = 0; i < 4; ++i) b[i] = 0.5 * (a[i] + b[i]);
+}
+
+/* Two wedges at once. The complete integrals by the AGM rather than Carlson's R_F (GSL): the
+ * same values to a few ulps at a third of the cost (tests/fibre/test_capacitance.c compares the
+ * two). The precision keeps GSL's meaning: double to rounding; single and approx stop at a gap of
+ * 1e-4 (error ~1e-9, inside GSL's documented 1e-7 and 5e-4). 1 - k^2 = -expm1(-2q) keeps k'
+ * accurate as k -> 1. */
+static int wedges(const double q[2], int precision, double g[2], double dg_dq[2], hasel_error *err)
+{
+    double kc2[2], b[4];
+    for (int i = 0; i < 2; ++i) {
+        if (!(q[i] > 0.0) || !isfinite(q[i]))
+            return hasel_error_set(err, HASEL_EINTERNAL, "wedge modulus parameter q = %g must be finite and > 0", q[i]);
+        const double k = exp(-q[i]);
+        /* Past q = 1/2, k^2 < 0.37 and (1 - k)(1 + k) is accurate to an ulp: no expm1 needed. */
+        kc2[i] = q[i] > 0.5 ? (1.0 - k) * (1.0 + k) : -expm1(-2.0 * q[i]);
+        b[2 * i] = sqrt(kc2[i]); /* K(k) = pi / (2 AGM(1, k')) */
+        b[2 * i + 1] = k;        /* K(k') = pi / (2 AGM(1, k)) */
+    }
+    agm4(b, precision == HASEL_PREC_DOUBLE ? 2e-8 : 1e-4);
+    for (int i = 0; i < 2; ++i) {
+        const double K = HASEL_PI_2 / b[2 * i];
+        const double Kc = q[i] > WEDGE_ASYMPTOTIC_Q ? log(4.0) + q[i] : HASEL_PI_2 / b[2 * i + 1];
+        g[i] = 0.5 * Kc / K;
+        dg_dq[i] = HASEL_PI / (4.0 * kc2[i] * K * K);
+    }
+    return HASEL_OK;
+}
 
 int hasel_capacitance_wedge(double q, int precision, double *g, double *dg_dq, hasel_error *err)
 {
@@ -55,13 +109,47 @@ int hasel_capacitance_wedge(double q, int precision, double *g, double *dg_dq, h
     return HASEL_OK;
 }
 
-static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
-                         hasel_error *err)
+int hasel_capacitance_wedge_fast(double q, int precision, double *g, double *dg_dq, hasel_error *err)
+{
+    const double qq[2] = {q, q};
+    double gg[2], dd[2];
+    const int s = wedges(qq, precision, gg, dd, err);
+    *g = gg[0];
+    *dg_dq = dd[0];
+    return s;
+}
+
+/* sin and cos of u1 and of u2 = alpha - u1 (0 < u1 < alpha < pi/2) from one sine and cosine: the
+ * smaller of the two directly, the other by the difference formula, where the cancellation is at
+ * most a factor 2 (sin(alpha - u) >= sin(alpha) / 2 for u <= alpha / 2): a couple of ulps. */
+static void lens_angles(double alpha, double sa, double ca, double u1, double *s1, double *c1, double *s2, double *c2)
+{
+    if (u1 <= 0.5 * alpha) {
+        *s1 = sin(u1);
+        *c1 = cos(u1);
+        *s2 = sa * *c1 - ca * *s1;
+        *c2 = ca * *c1 + sa * *s1;
+    } else {
+        const double u2 = alpha - u1;
+        *s2 = sin(u2);
+        *c2 = cos(u2);
+        *s1 = sa * *c2 - ca * *s2;
+        *c1 = ca * *c2 + sa * *s2;
+    }
+}
+
+/* The model at kinematics kin. fast = 0: the reference path (GSL's R_F, the lens map's four
+ * logarithms and two tangents), what every simulation uses; fast = 1: the AGM and one logarithm
+ * of a ratio of sines, the same to ~1e-15 but not bit for bit, for the optimiser's many
+ * evaluations (tests/fibre/test_capacitance.c compares the two). Both paths stay so that the
+ * simulations' results do not move by a rounding (the stored answers of chaotic runs, a switching
+ * converter, would). */
+static int elliptic_core(const hasel_pouch *p, const hasel_kinematics *kin, int precision, int fast,
+                         hasel_capacitance_value *out, hasel_error *err)
 {
     const hasel_fibre *f = &p->fibre;
-    const double t = f->thickness, Le = f->electrode_length;
-    hasel_kinematics k;
-    hasel_geometry_eval(p, alpha, &k);
+    const double t = f->thickness, Le = f->electrode_length, alpha = kin->alpha;
+    const hasel_kinematics k = *kin;
 
     const double per_length = HASEL_EPS0 * f->eps_film * f->width / (2.0 * t);
     out->zipped = per_length * k.zipped_length;
@@ -90,15 +178,25 @@ static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hase
         s2 = lp - r;
         ds2 = dlp - dr;
     }
-    double Lm = 0.0, dLm = 0.0;
+    /* Lm = ln |w(s2)| - ln |w(r)|, as one logarithm of the ratio of the four sines; the cotangents
+     * of the derivative from the same sines and cosines (no tan, one log instead of four). */
+    double ratio = 1.0, Lm = 0.0, dLm = 0.0;
     for (int end = 0; end < 2; ++end) {
         const double x = end ? s2 : r, dx = end ? ds2 : dr, sign = end ? 1.0 : -1.0;
         const double phi = 2.0 * alpha * x / lp;
         const double dphi = 2.0 * x / lp + 2.0 * alpha * dx / lp - 2.0 * alpha * x * dlp / (lp * lp);
-        const double u1 = 0.5 * phi, u2 = alpha - 0.5 * phi;
-        Lm += sign * (log(sin(u1)) - log(sin(u2)));
-        dLm += sign * (0.5 * dphi / tan(u1) - (1.0 - 0.5 * dphi) / tan(u2));
+        if (fast) {
+            double s1, c1, s2u, c2u;
+            lens_angles(alpha, sa, ca, 0.5 * phi, &s1, &c1, &s2u, &c2u);
+            ratio = end ? ratio * s1 / s2u : s2u / s1;
+            dLm += sign * (0.5 * dphi * c1 / s1 - (1.0 - 0.5 * dphi) * c2u / s2u);
+        } else {
+            const double u1 = 0.5 * phi, u2 = alpha - 0.5 * phi;
+            Lm += sign * (log(sin(u1)) - log(sin(u2)));
+            dLm += sign * (0.5 * dphi / tan(u1) - (1.0 - 0.5 * dphi) / tan(u2));
+        }
     }
+    if (fast) Lm = log(ratio);
 
     /* Inner wedge (opening 2 alpha): films in series with the liquid along each field arc. */
     const double el = f->eps_liquid, ef = f->eps_film;
@@ -116,10 +214,13 @@ static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hase
     const double p_in = HASEL_PI / (2.0 * alpha), dp_in = -HASEL_PI / (2.0 * alpha * alpha);
     const double p_out = HASEL_PI / (2.0 * (HASEL_PI - alpha));
     const double dp_out = HASEL_PI / (2.0 * (HASEL_PI - alpha) * (HASEL_PI - alpha));
-    double g_in, dg_in, g_out, dg_out;
-    int st = hasel_capacitance_wedge(p_in * Lm, precision, &g_in, &dg_in, err);
-    if (st == HASEL_OK) st = hasel_capacitance_wedge(p_out * Lm, precision, &g_out, &dg_out, err);
+    const double q[2] = {p_in * Lm, p_out * Lm};
+    double g[2], dg[2];
+    int st = HASEL_OK;
+    if (fast) st = wedges(q, precision, g, dg, err);
+    for (int i = 0; !fast && i < 2 && st == HASEL_OK; ++i) st = hasel_capacitance_wedge(q[i], precision, &g[i], &dg[i], err);
     if (st != HASEL_OK) return st;
+    const double g_in = g[0], dg_in = dg[0], g_out = g[1], dg_out = dg[1];
 
     const double scale = HASEL_EPS0 * f->width;
     out->inner = scale * eps_in * g_in;
@@ -131,12 +232,26 @@ static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hase
     return HASEL_OK;
 }
 
+static int elliptic_eval(const hasel_pouch *p, double alpha, int precision, hasel_capacitance_value *out,
+                         hasel_error *err)
+{
+    hasel_kinematics k;
+    hasel_geometry_eval(p, alpha, &k);
+    return elliptic_core(p, &k, precision, 0, out, err);
+}
+
+static int elliptic_fast(const hasel_pouch *p, const hasel_kinematics *k, int precision, hasel_capacitance_value *out,
+                         hasel_error *err)
+{
+    return elliptic_core(p, k, precision, 1, out, err);
+}
+
 const hasel_capacitance_type hasel_capacitance_parallel_plate = {
-    "parallel-plate", "zipped region only, C = eps0 epsr_f w le / (2t) (Kellaris et al. 2019)", pp_eval};
+    "parallel-plate", "zipped region only, C = eps0 epsr_f w le / (2t) (Kellaris et al. 2019)", pp_eval, pp_at};
 
 const hasel_capacitance_type hasel_capacitance_elliptic = {
     "elliptic", "zipped region plus conformal-map fields in the liquid wedge and outside (paper Eq. 5-9)",
-    elliptic_eval};
+    elliptic_eval, elliptic_fast};
 
 struct hasel_capacitance_table {
     const hasel_capacitance_type *model;
@@ -231,7 +346,8 @@ int hasel_capacitance_table_error(const hasel_capacitance_table *t, const hasel_
 }
 
 const hasel_capacitance_type hasel_capacitance_tabulated = {
-    "tabulated", "a model's C(alpha) tabulated once per pouch, read back as a cubic Hermite interpolant", table_eval};
+    "tabulated", "a model's C(alpha) tabulated once per pouch, read back as a cubic Hermite interpolant", table_eval,
+    NULL};
 
 const hasel_capacitance_type *const hasel_capacitance_types[] = {&hasel_capacitance_parallel_plate,
                                                                  &hasel_capacitance_elliptic, NULL};

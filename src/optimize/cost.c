@@ -33,7 +33,9 @@ struct hasel_cost_workspace {
     double *node_y[NODE_CURVES];     /* force, capacitance, strain, contraction at the nodes */
     double *node_m[NODE_CURVES];     /* their natural cubic splines' second derivatives */
     double *node_h, *node_diag;      /* node spacings; the factorised spline system's pivots */
+    double *node_inv_h, *node_h2_6;  /* 1 / h and h^2 / 6 per interval: no division per state */
     hasel_frechet_workspace *frechet;
+    hasel_error refusal;             /* the model's reason when the last design was refused */
 };
 
 hasel_cost_options hasel_cost_default_options(void)
@@ -152,6 +154,8 @@ int hasel_cost_alloc(hasel_cost_workspace **out, const hasel_cost_options *o, do
     if (w->nodes > 0) {
         ok &= (w->node_alpha = malloc(w->nodes * sizeof(double))) != NULL;
         ok &= (w->node_h = malloc(w->nodes * sizeof(double))) != NULL;
+        ok &= (w->node_inv_h = malloc(w->nodes * sizeof(double))) != NULL;
+        ok &= (w->node_h2_6 = malloc(w->nodes * sizeof(double))) != NULL;
         ok &= (w->node_diag = malloc(w->nodes * sizeof(double))) != NULL;
         for (size_t c = 0; c < NODE_CURVES; ++c) {
             ok &= (w->node_y[c] = malloc(w->nodes * sizeof(double))) != NULL;
@@ -199,7 +203,7 @@ void hasel_cost_free(hasel_cost_workspace *w)
 {
     if (w == NULL) return;
     double *arrays[] = {w->alpha, w->strain, w->force, w->capacitance, w->contraction, w->mx, w->my, w->fx, w->fy,
-                        w->node_alpha, w->node_h, w->node_diag};
+                        w->node_alpha, w->node_h, w->node_diag, w->node_inv_h, w->node_h2_6};
     for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; ++i) free(arrays[i]);
     for (size_t c = 0; c < NODE_CURVES; ++c) {
         free(w->node_y[c]);
@@ -239,24 +243,29 @@ static void margin_violations(const hasel_cost_options *o, hasel_cost_terms *t)
     t->violation_of[HASEL_CONSTRAINT_MARGIN_AIR] = shortfall(t->air_margin, o->min_margin_air);
 }
 
-static int refused(hasel_cost_terms *t, int status)
+/* A design the model refuses: infeasible, with the model's reason kept in the workspace. Out of
+ * memory is no refusal but a failure of the run: the caller's err gets the message. */
+static int refused(hasel_cost_workspace *w, hasel_cost_terms *t, int status, hasel_error *err)
 {
-    if (status == HASEL_ENOMEM) return status;
-    t->cost = REFUSED;
-    t->violation_of[HASEL_CONSTRAINT_MODEL] = REFUSED;
-    total_violation(t);
+    if (status == HASEL_ENOMEM) {
+        if (err != NULL) *err = w->refusal;
+        w->refusal.status = HASEL_OK;
+        w->refusal.message[0] = '\0';
+        return status;
+    }
+    hasel_cost_refuse(t);
     return HASEL_OK;
 }
 
-/* The model at alpha: force and capacitance. */
 /* The model at the kinematics k: force and capacitance. The energy-consistent force of force.h,
  * 1/2 V^2 dC/dalpha / (dx/dalpha), from the caller's kinematics rather than computing them again. */
 static int model_at(const hasel_cost_workspace *w, const hasel_pouch *p, const hasel_kinematics *k, double *force,
                     double *cap, hasel_error *err)
 {
     const double alpha = k->alpha, voltage = p->fibre.voltage;
+    const hasel_capacitance_type *m = w->o.capacitance;
     hasel_capacitance_value cv;
-    int s = w->o.capacitance->eval(p, alpha, w->o.precision, &cv, err);
+    int s = m->eval_fast != NULL ? m->eval_fast(p, k, w->o.precision, &cv, err) : m->eval(p, alpha, w->o.precision, &cv, err);
     if (s != HASEL_OK) return s;
     if (!(k->dcontraction > 0.0))
         return hasel_error_set(err, HASEL_EINTERNAL, "dx/dalpha = %g at alpha = %g rad is not positive", k->dcontraction, alpha);
@@ -283,20 +292,26 @@ static int fit_splines(hasel_cost_workspace *w, hasel_error *err)
         h[k] = x[k + 1] - x[k];
         if (!(h[k] > 0.0))
             return hasel_error_set(err, HASEL_ESOLVER, "cost: nodes not increasing at alpha = %.17g rad", x[k]);
+        w->node_inv_h[k] = 1.0 / h[k];
+        w->node_h2_6[k] = h[k] * h[k] / 6.0;
     }
     /* Rows 1 .. K-2: h[k-1] M[k-1] + 2 (h[k-1] + h[k]) M[k] + h[k] M[k+1] = rhs; M[0] = M[K-1] = 0. */
     d[1] = 2.0 * (h[0] + h[1]);
     for (size_t k = 2; k + 1 < K; ++k) d[k] = 2.0 * (h[k - 1] + h[k]) - h[k - 1] * h[k - 1] / d[k - 1];
-    for (size_t c = 0; c < NODE_CURVES; ++c) {
-        const double *y = w->node_y[c];
-        double *m = w->node_m[c];
-        m[0] = m[K - 1] = 0.0;
-        for (size_t k = 1; k + 1 < K; ++k) {
+    /* The curves inner: their four chains of divisions are independent and overlap. */
+    for (size_t c = 0; c < NODE_CURVES; ++c) w->node_m[c][0] = w->node_m[c][K - 1] = 0.0;
+    for (size_t k = 1; k + 1 < K; ++k)
+        for (size_t c = 0; c < NODE_CURVES; ++c) {
+            const double *y = w->node_y[c];
+            double *m = w->node_m[c];
             const double r = 6.0 * ((y[k + 1] - y[k]) / h[k] - (y[k] - y[k - 1]) / h[k - 1]);
             m[k] = k > 1 ? r - h[k - 1] / d[k - 1] * m[k - 1] : r;
         }
-        for (size_t k = K - 2; k >= 1; --k) m[k] = (m[k] - h[k] * m[k + 1]) / d[k];
-    }
+    for (size_t k = K - 2; k >= 1; --k)
+        for (size_t c = 0; c < NODE_CURVES; ++c) {
+            double *m = w->node_m[c];
+            m[k] = (m[k] - h[k] * m[k + 1]) / d[k];
+        }
     return HASEL_OK;
 }
 
@@ -321,8 +336,33 @@ static int fit_nodes(hasel_cost_workspace *w, const hasel_pouch *p, double a_spl
     return fit_splines(w, err);
 }
 
+/* The node interval [x[j], x[j+1]] holding alpha, walking up from j (the states ascend, so one
+ * walk over the intervals finds them all). */
+static inline size_t interval(const hasel_cost_workspace *w, double alpha, size_t j)
+{
+    while (j + 2 < w->nodes && alpha > w->node_alpha[j + 1]) ++j;
+    return j;
+}
+
+/* The natural cubic spline's weights at alpha in interval j: value = A y_j + B y_j+1 + ca m_j + cb m_j+1. */
+static inline void spline_weights(const hasel_cost_workspace *w, size_t j, double alpha, double c[4])
+{
+    const double A = (w->node_alpha[j + 1] - alpha) * w->node_inv_h[j], B = 1.0 - A, h2_6 = w->node_h2_6[j];
+    c[0] = A;
+    c[1] = B;
+    c[2] = (A * A * A - A) * h2_6;
+    c[3] = (B * B * B - B) * h2_6;
+}
+
+static inline double spline(const hasel_cost_workspace *w, size_t curve, size_t j, const double c[4])
+{
+    return c[0] * w->node_y[curve][j] + c[1] * w->node_y[curve][j + 1] + c[2] * w->node_m[curve][j] +
+           c[3] * w->node_m[curve][j + 1];
+}
+
 /* States evenly spaced in alpha on [a, b], n of them, into the arrays from index i0; the last is b.
- * With nodes, the splines: the states ascend, so one walk over the intervals finds them all. */
+ * With nodes, the splines of F, strain and contraction; C is wanted at one state only (the
+ * efficiency's), so capacitance_at reads its spline there and the states leave it out. */
 static int states(hasel_cost_workspace *w, const hasel_pouch *p, double a, double b, size_t i0, size_t n,
                   hasel_error *err)
 {
@@ -331,20 +371,14 @@ static int states(hasel_cost_workspace *w, const hasel_pouch *p, double a, doubl
         const size_t i = i0 + k;
         double alpha = spaced(a, b, k, n);
         if (w->nodes > 0) {
-            const size_t K = w->nodes;
-            const double *x = w->node_alpha;
-            alpha = fmin(fmax(alpha, x[0]), x[K - 1]); /* stay inside the nodes' span against rounding */
-            while (j + 2 < K && alpha > x[j + 1]) ++j;
-            while (j > 0 && alpha < x[j]) --j;
-            const double h = w->node_h[j], A = (x[j + 1] - alpha) / h, B = 1.0 - A;
-            const double ca = (A * A * A - A) * h * h / 6.0, cb = (B * B * B - B) * h * h / 6.0;
-            double v[NODE_CURVES];
-            for (size_t c = 0; c < NODE_CURVES; ++c)
-                v[c] = A * w->node_y[c][j] + B * w->node_y[c][j + 1] + ca * w->node_m[c][j] + cb * w->node_m[c][j + 1];
-            w->force[i] = v[CURVE_FORCE];
-            w->capacitance[i] = v[CURVE_CAPACITANCE];
-            w->strain[i] = v[CURVE_STRAIN];
-            w->contraction[i] = v[CURVE_CONTRACTION];
+            const double lo = w->node_alpha[0], hi = w->node_alpha[w->nodes - 1];
+            alpha = alpha < lo ? lo : alpha > hi ? hi : alpha; /* stay inside the nodes' span against rounding */
+            j = interval(w, alpha, j);
+            double c[4];
+            spline_weights(w, j, alpha, c);
+            w->force[i] = spline(w, CURVE_FORCE, j, c);
+            w->strain[i] = spline(w, CURVE_STRAIN, j, c);
+            w->contraction[i] = spline(w, CURVE_CONTRACTION, j, c);
         } else {
             hasel_kinematics km;
             hasel_geometry_eval(p, alpha, &km);
@@ -357,6 +391,17 @@ static int states(hasel_cost_workspace *w, const hasel_pouch *p, double a, doubl
     }
     return HASEL_OK;
 }
+
+static double capacitance_at(const hasel_cost_workspace *w, size_t i)
+{
+    if (w->nodes == 0) return w->capacitance[i];
+    const size_t j = interval(w, w->alpha[i], 0);
+    double c[4];
+    spline_weights(w, j, w->alpha[i], c);
+    return spline(w, CURVE_CAPACITANCE, j, c);
+}
+
+static double larger(double a, double b) { return a > b ? a : b; } /* fmax of numbers, inlined */
 
 /* The strain where the force first falls to P (interpolated between states), the stop if it never
  * does, 0 if it is already below P at rest. */
@@ -375,10 +420,13 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
 {
     const hasel_cost_options *o = &w->o;
     memset(t, 0, sizeof *t);
-    hasel_error local = {0};
+    /* The model's reasons go into the workspace, where hasel_cost_refusal finds them. */
+    hasel_error *local = &w->refusal;
+    local->status = HASEL_OK;
+    local->message[0] = '\0';
     hasel_pouch p;
-    int s = hasel_pouch_init(&p, f, &local);
-    if (s != HASEL_OK) return refused(t, s);
+    int s = hasel_pouch_init(&p, f, local);
+    if (s != HASEL_OK) return refused(w, t, s, err);
     hasel_kinematics k;
     hasel_geometry_eval(&p, p.alpha_end, &k);
     t->max_strain = k.strain;
@@ -401,18 +449,18 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
      * A stroke that never reaches the split is all "below". */
     double a_split = p.alpha_end;
     const int reaches = t->max_strain > o->split_strain;
-    if (reaches && (s = hasel_geometry_alpha_from_strain(&p, o->split_strain, &a_split, &local)) != HASEL_OK)
-        return refused(t, s);
+    if (reaches && (s = hasel_geometry_alpha_from_strain(&p, o->split_strain, &a_split, local)) != HASEL_OK)
+        return refused(w, t, s, err);
     const size_t nb = w->nb, na = w->na;
-    if (w->nodes > 0 && (s = fit_nodes(w, &p, a_split, reaches, &local)) != HASEL_OK) return refused(t, s);
-    s = states(w, &p, f->alpha0, a_split, 0, nb, &local);
-    if (s == HASEL_OK && reaches) s = states(w, &p, a_split, p.alpha_end, nb, na, &local);
-    if (s != HASEL_OK) return refused(t, s);
+    if (w->nodes > 0 && (s = fit_nodes(w, &p, a_split, reaches, local)) != HASEL_OK) return refused(w, t, s, err);
+    s = states(w, &p, f->alpha0, a_split, 0, nb, local);
+    if (s == HASEL_OK && reaches) s = states(w, &p, a_split, p.alpha_end, nb, na, local);
+    if (s != HASEL_OK) return refused(w, t, s, err);
     const size_t n = reaches ? nb + na : nb;
 
     /* Eq. 13: the largest force below the split, against the muscle's per fibre. */
     t->force = w->force[0];
-    for (size_t i = 1; i < nb; ++i) t->force = fmax(t->force, w->force[i]);
+    for (size_t i = 1; i < nb; ++i) t->force = larger(t->force, w->force[i]);
     t->force_term = fabs(t->force - o->force_target) / o->force_target;
 
     /* No-load strain: where the force first falls to zero (interpolated), else the stop. */
@@ -427,15 +475,17 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
 
     /* Eq. 14: a constant load P rises until the force first falls to P (the running minimum); the
      * best such load's work over the supply V^2 C at the state it stops in (energy.h). */
-    double running = INFINITY, best = 0.0, supply = 0.0;
+    double running = INFINITY, best = 0.0;
+    size_t i_best = n;
     for (size_t i = 0; i < n; ++i) {
-        running = fmin(running, w->force[i]);
+        running = w->force[i] < running ? w->force[i] : running;
         const double work = running * w->contraction[i];
         if (work > best) {
             best = work;
-            supply = f->voltage * f->voltage * w->capacitance[i];
+            i_best = i;
         }
     }
+    const double supply = i_best < n ? f->voltage * f->voltage * capacitance_at(w, i_best) : 0.0;
     t->efficiency = supply > 0.0 ? best / supply : 0.0;
     t->violation_of[HASEL_CONSTRAINT_EFFICIENCY] = shortfall(t->efficiency, o->min_efficiency);
 
@@ -455,7 +505,7 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
         nf = na;
         for (size_t j = 0; j < na; ++j) {
             w->fx[j] = w->strain[nb + j] / w->muscle_range;
-            w->fy[j] = f_split > 0.0 ? fmax(w->force[nb + j], 0.0) / f_split : 0.0;
+            w->fy[j] = f_split > 0.0 ? larger(w->force[nb + j], 0.0) / f_split : 0.0;
         }
     } else {
         w->fx[0] = o->split_strain / w->muscle_range; /* nothing above the split: no force there */
@@ -469,7 +519,17 @@ int hasel_cost_eval(hasel_cost_workspace *w, const hasel_fibre *f, hasel_cost_te
     return HASEL_OK;
 }
 
-void hasel_cost_refuse(hasel_cost_terms *t) { refused(t, HASEL_ESOLVER); }
+void hasel_cost_refuse(hasel_cost_terms *t)
+{
+    t->cost = REFUSED;
+    t->violation_of[HASEL_CONSTRAINT_MODEL] = REFUSED;
+    total_violation(t);
+}
+
+const char *hasel_cost_refusal(const hasel_cost_workspace *w)
+{
+    return w->refusal.status != HASEL_OK ? w->refusal.message : "";
+}
 
 void hasel_cost_add_dynamic(const hasel_cost_workspace *w, hasel_cost_terms *t, const hasel_dynamic_figures *d,
                             int tier, double t_end)

@@ -7,6 +7,8 @@
 #include <gsl/gsl_deriv.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
+#include <gsl/gsl_sf_ellint.h>
+#include <stdlib.h>
 
 #include "fibre/capacitance.h"
 #include "fibre/geometry.h"
@@ -183,6 +185,75 @@ static void test_elliptic_parts(void **state)
     }
 }
 
+/* The fast path's AGM against GSL's Carlson R_F (a separate implementation of the complete
+ * integrals, the reference path's, checked above through the asymptotes and the modular identity): g and dg/dq
+ * at q log-uniform over 1e-12 .. 300 (past 20 the code takes K(k') = ln(4/k)), in double to 1e-14 and in single and approx to 1e-8. */
+static void test_wedge_against_carlson(void **state)
+{
+    (void)state;
+    unsigned seed = 99u;
+    for (int i = 0; i < 2000; ++i) {
+        const double q = 3e2 * pow(10.0, -14.5 * rand_r(&seed) / (double)RAND_MAX);
+        gsl_sf_result K, Kc;
+        assert_int_equal(gsl_sf_ellint_RF_e(0.0, -expm1(-2.0 * q), 1.0, GSL_PREC_DOUBLE, &K), GSL_SUCCESS);
+        assert_int_equal(gsl_sf_ellint_RF_e(0.0, exp(-2.0 * q), 1.0, GSL_PREC_DOUBLE, &Kc), GSL_SUCCESS);
+        const double g_ref = 0.5 * Kc.val / K.val, dg_ref = HASEL_PI / (4.0 * -expm1(-2.0 * q) * K.val * K.val);
+        double g, dg;
+        assert_int_equal(hasel_capacitance_wedge_fast(q, HASEL_PREC_DOUBLE, &g, &dg, NULL), HASEL_OK);
+        assert_close(g, g_ref, 1e-14, 0.0);
+        assert_close(dg, dg_ref, 1e-14, 0.0);
+        assert_int_equal(hasel_capacitance_wedge_fast(q, HASEL_PREC_SINGLE, &g, &dg, NULL), HASEL_OK);
+        assert_close(g, g_ref, 1e-8, 0.0);
+        assert_int_equal(hasel_capacitance_wedge_fast(q, HASEL_PREC_APPROX, &g, &dg, NULL), HASEL_OK);
+        assert_close(g, g_ref, 1e-8, 0.0);
+    }
+}
+
+/* The fast path (eval_fast: the AGM, one logarithm of a ratio of sines) against the reference
+ * path (eval: GSL's R_F, four logarithms and two tangents; checked above against the closed forms,
+ * finite differences and quadrature, and in tests/validation/test_capacitance_fe.c against a 2-D
+ * finite-element solution) at random designs and states over the stroke: 1e-13 in C, and in
+ * dC/dalpha relative to the design's largest |dC/dalpha| (it passes through 0 at the stop). */
+static void test_elliptic_fast_against_reference(void **state)
+{
+    (void)state;
+    unsigned seed = 2026u;
+    int designs = 0;
+    for (int d = 0; d < 60; ++d) {
+        hasel_fibre f = hasel_fibre_default();
+        f.alpha0 = 0.1 + 1.1 * rand_r(&seed) / (double)RAND_MAX;
+        f.thickness = 10e-6 + 90e-6 * rand_r(&seed) / (double)RAND_MAX;
+        f.width = 2e-3 + 30e-3 * rand_r(&seed) / (double)RAND_MAX;
+        f.electrode_length = f.pouch_length * (0.2 + 0.8 * rand_r(&seed) / (double)RAND_MAX);
+        hasel_pouch p;
+        if (hasel_pouch_init(&p, &f, NULL) != HASEL_OK) continue; /* outside the model: nothing to compare */
+        ++designs;
+        enum { S = 9 };
+        hasel_capacitance_value ref[S], fast[S];
+        double dmax = 0.0;
+        for (int k = 0; k < S; ++k) {
+            const double a = f.alpha0 + (p.alpha_end - f.alpha0) * (0.001 + 0.999 * k / (S - 1.0));
+            hasel_kinematics km;
+            hasel_geometry_eval(&p, a, &km);
+            for (int prec = 0; prec < 2; ++prec) {
+                const int mode = prec ? HASEL_PREC_SINGLE : HASEL_PREC_DOUBLE;
+                assert_int_equal(hasel_capacitance_elliptic.eval(&p, a, mode, &ref[k], NULL), HASEL_OK);
+                assert_int_equal(hasel_capacitance_elliptic.eval_fast(&p, &km, mode, &fast[k], NULL), HASEL_OK);
+                if (prec) assert_close(fast[k].capacitance, ref[k].capacitance, 1e-8, 0.0);
+            }
+            assert_int_equal(hasel_capacitance_elliptic.eval(&p, a, HASEL_PREC_DOUBLE, &ref[k], NULL), HASEL_OK);
+            assert_int_equal(hasel_capacitance_elliptic.eval_fast(&p, &km, HASEL_PREC_DOUBLE, &fast[k], NULL), HASEL_OK);
+            dmax = fmax(dmax, fabs(ref[k].dcapacitance));
+        }
+        for (int k = 0; k < S; ++k) {
+            assert_close(fast[k].capacitance, ref[k].capacitance, 1e-13, 0.0);
+            assert_close(fast[k].inner, ref[k].inner, 1e-13, 1e-13 * ref[k].capacitance);
+            assert_close(fast[k].dcapacitance, ref[k].dcapacitance, 0.0, 1e-13 * dmax);
+        }
+    }
+    assert_true(designs > 30);
+}
+
 static void test_model_table(void **state)
 {
     (void)state;
@@ -202,6 +273,8 @@ int main(void)
         cmocka_unit_test(test_wedge_radial_limit),
         cmocka_unit_test(test_elliptic_derivative),
         cmocka_unit_test(test_elliptic_parts),
+        cmocka_unit_test(test_wedge_against_carlson),
+        cmocka_unit_test(test_elliptic_fast_against_reference),
         cmocka_unit_test(test_model_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
