@@ -21,10 +21,13 @@ const char *const hasel_netlist_fibre_subckt[] = {
     "* C(t) in farads is the voltage of node c, set by the bridge's source callback for v.<instance>.vcap.",
     "* No DC value on an external source: ngspice 39 segfaults with one. c0 is the stand-in's, unused here.",
     "Vcap c 0 external",
-    "Cf p n Q='v(c)*v(p,n)'",
+    "* Charge retention (docs/dynamics.md): Cf is the active layer, p-d; Rdrift injects charge across it",
+    "* into the trapped-charge capacitance Cdrift, d-n. cdrift = 0: off (Cdrift 1 F, shorted by Rdoff).",
+    "Cf p d Q='v(c)*v(p,d)'",
     "Rleak p n {rleak}",
-    "Rdrift p d {rdrift}",
-    "Cdrift d n {cdrift}",
+    "Rdrift p d {cdrift > 0 ? rdrift : 1e30}",
+    "Cdrift d n {cdrift > 0 ? cdrift : 1}",
+    "Rdoff d n {cdrift > 0 ? 1e30 : 1}",
     ".ends hasel_fibre",
     NULL};
 

@@ -64,6 +64,7 @@ typedef struct {
     hasel_transient_stepper *st;
     double t_c, alpha_c, rate_c; /* committed state */
     long ip, in;                 /* indices of its nodes in the accepted vector (-1: ground) */
+    long id;                     /* its internal node d, between the active layer and the trapped charge */
     long iq;                     /* the vector holding its capacitor's charge (-1: none) */
     double bkpt;                 /* the stop time last given to ngspice as a breakpoint (0: none) */
     double cache_t, cache_c;     /* the capacitance last answered, and for which t; valid while */
@@ -228,11 +229,15 @@ static int index_vectors(cosim_ctx *c, hasel_error *err)
         s = node_index(names, n, c->nl->fibres[i].node_p, &f->ip, err);
         if (s == HASEL_OK) s = node_index(names, n, c->nl->fibres[i].node_n, &f->in, err);
         if (s != HASEL_OK) break;
+        /* The mechanics see the active layer, p to d (docs/dynamics.md, "Charge retention"). */
+        char dname[300];
+        snprintf(dname, sizeof dname, "%s.d", c->nl->fibres[i].instance);
+        f->id = find_vector(names, n, dname);
         /* A hasel_fibre defined in an included file (an exported table fibre, docs/spice-export.md)
          * would stand in for haselsim's own: its control source would be missing. */
         char vname[300]; /* instance names of any length (the audit's test: 70 characters) */
         snprintf(vname, sizeof vname, "%s#branch", c->nl->fibres[i].source);
-        if (find_vector(names, n, vname) < 0)
+        if (find_vector(names, n, vname) < 0 || f->id < 0)
             return hasel_error_set(err, HASEL_EINVAL,
                                    "%s: fibre %s is not haselsim's hasel_fibre (an included file defines a subcircuit "
                                    "of that name, e.g. an exported table fibre: include it only in netlists for "
@@ -395,9 +400,10 @@ static int fibre_commit(cosim_ctx *c, size_t i, hasel_error *err)
     return HASEL_OK;
 }
 
-/* One fibre at an accepted point: its voltage v joins its history; advance its mechanics to t
- * when due (or follow the prescribed path) and track its margins at the angle the circuit used. */
-static int fibre_accept(cosim_ctx *c, size_t i, double t, double v, hasel_error *err)
+/* One fibre at an accepted point: its active layer's voltage v joins its history; advance its
+ * mechanics to t when due (or follow the prescribed path) and track its margins at the angle the
+ * circuit used, for the larger of the terminal and active-layer voltages, vb (docs/dynamics.md). */
+static int fibre_accept(cosim_ctx *c, size_t i, double t, double v, double vb, hasel_error *err)
 {
     fibre_state *f = &c->f[i];
     double alpha = f->alpha_c;
@@ -414,7 +420,7 @@ static int fibre_accept(cosim_ctx *c, size_t i, double t, double v, hasel_error 
         if (advance_due(c, i, t, v)) s = fibre_commit(c, i, err);
         if (s == HASEL_OK) s = circuit_alpha(c, i, t, &alpha, err);
     }
-    if (s == HASEL_OK) track_margins(c, i, t, v, alpha);
+    if (s == HASEL_OK) track_margins(c, i, t, vb, alpha);
     if (s == HASEL_OK && c->o->path == NULL) s = stop_breakpoint(c, i, t, err);
     return s;
 }
@@ -433,10 +439,12 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
     double total = 0.0;
     for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) {
         fibre_state *f = &c->f[i];
-        const double v = vec(values, f->ip) - vec(values, f->in);
-        if (!isfinite(v) || fabs(v) > 1e9)
+        /* v across the terminals (the circuit's view, with the fibre's current), va across the
+         * active layer (the variable capacitor: what makes the force and takes the charge q). */
+        const double v = vec(values, f->ip) - vec(values, f->in), va = vec(values, f->ip) - values[f->id];
+        if (!isfinite(v) || fabs(v) > 1e9 || !isfinite(va) || fabs(va) > 1e9)
             return hasel_error_set(err, HASEL_ESOLVER, "fibre %s: the circuit ran away (%.3g V across the fibre) at t = %.9g s",
-                                   c->nl->fibres[i].instance, v, t);
+                                   c->nl->fibres[i].instance, isfinite(v) && fabs(v) <= 1e9 ? va : v, t);
         double cur = 0.0;
         for (size_t k = 0; k < f->nt; ++k) cur += f->ts[k] * vec(values, f->ti[k]);
         total += cur;
@@ -445,12 +453,12 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
         sr->i[sr->n * c->nf + i] = cur;
         const double q = f->iq >= 0 ? values[f->iq] : 0.0;
         if (r->npoints > 0) {
-            r->charge_energy[i] += 0.5 * (v + f->v_last) * (q - f->q_last);
-            if (t > c->t_last) f->dvdt = (v - f->v_last) / (t - c->t_last);
+            r->charge_energy[i] += 0.5 * (va + f->v_last) * (q - f->q_last);
+            if (t > c->t_last) f->dvdt = (va - f->v_last) / (t - c->t_last);
         }
-        f->v_last = v;
+        f->v_last = va;
         f->q_last = q;
-        s = fibre_accept(c, i, t, v, err);
+        s = fibre_accept(c, i, t, va, fmax(fabs(v), fabs(va)), err);
     }
     if (s != HASEL_OK) return s;
     if (r->npoints > 0) {
