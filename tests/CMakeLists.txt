@@ -101,6 +101,12 @@ add_test(NAME cli_conventions COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_
 set_tests_properties(cli_conventions PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 
+# Charge retention in the force: closed form, ngspice alone, the exact ODE with the mechanics' C(t).
+add_test(NAME cli_retention COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_retention.sh $<TARGET_FILE:haselsim_cli>
+  ${PROJECT_SOURCE_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_retention PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
+
 # Fuzz harnesses: replayed on their seeds and saved crashes in every build, fuzzed with HASEL_FUZZ.
 add_subdirectory(fuzz)
 # The hard-case suite (stress scenes).

@@ -7,8 +7,9 @@
  * the netlist pulls the stand-in definition in with `.include hasel_fibre_standin.lib` (a fixed
  * 100 pF, so that the netlist also runs alone in ngspice). Instance parameters, the same in the
  * stand-in and in haselsim's subcircuit: c0 (stand-in capacitance, F; ignored by haselsim),
- * rleak (leakage, ohm), rdrift and cdrift (the series RC drift branch, ohm and F; cdrift = 0, the
- * default, turns it off). */
+ * rleak (leakage, ohm), rdrift and cdrift (charge retention: injection across the active layer
+ * p-d and the trapped charge d-n in series with it, ohm and F; cdrift = 0, the default, turns it
+ * off). The active layer's voltage, v(p, <instance>.d), is what the mechanics see. */
 #ifndef HASEL_NETLIST_H
 #define HASEL_NETLIST_H
 

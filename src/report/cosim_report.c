@@ -366,8 +366,19 @@ int hasel_report_cosim_plot(const hasel_cosim_result *r, const char *title, cons
         const size_t fs = f != NULL ? f->n / 4000 + 1 : 1;
         fprintf(g, "$m%zu << EOD\n", i);
         for (size_t k = 0; f != NULL && k < f->n; k += fs)
-            fprintf(g, "%.9g %.9g\n", ts * f->samples[k].time, 100 * f->samples[k].strain);
+            fprintf(g, "%.9g %.9g %.9g\n", ts * f->samples[k].time, 100 * f->samples[k].strain, vs * f->samples[k].voltage);
         fprintf(g, "EOD\n");
+    }
+    /* A fibre with charge retention: its active layer's voltage (what its mechanics see) beside the
+     * terminal voltage, when the two part by more than 1 % of the peak (docs/dynamics.md). */
+    int active[4] = {0, 0, 0, 0};
+    for (size_t i = 0; i < shown; ++i) {
+        const hasel_transient_result *f = r->fibre[i];
+        for (size_t k = 0, j = 0; f != NULL && k < f->n && !active[i]; ++k) {
+            while (j + 1 < sr->n && sr->t[j + 1] <= f->samples[k].time) ++j;
+            active[i] = sr->n > 0 && sr->t[j] == f->samples[k].time &&
+                        fabs(f->samples[k].voltage - sr->v[j * sr->nfibres + i]) > 1e-2 * vpeak;
+        }
     }
     fputs("set multiplot layout 3,1 title ", g);
     hasel_plot_put_text(g, title);
@@ -376,6 +387,11 @@ int hasel_report_cosim_plot(const hasel_cosim_result *r, const char *title, cons
     for (size_t i = 0; i < shown; ++i) {
         fprintf(g, "%s$c u 1:%zu w l lw 2 t ", i ? ", " : "", 4 + i);
         hasel_plot_put_text(g, r->fibre_name[i]);
+    }
+    for (size_t i = 0; i < shown; ++i) {
+        if (!active[i]) continue;
+        fprintf(g, ", $m%zu u 1:3 w l lw 1 dt 2 t ", i);
+        hasel_plot_put_textf(g, "%s active layer", r->fibre_name[i]);
     }
     fprintf(g, "\nset ylabel 'current (%sA)'\nset y2label 'source power (%sW)'\nset ytics nomirror\nset y2tics\n"
                "plot $c u 1:2 w l lw 2 t 'into the fibres', $c u 1:3 axes x1y2 w l t 'sources'\n",

@@ -606,10 +606,12 @@ static void test_netlists(void **state)
     check_netlist(s, "hv-dcdc-optocoupler.cir", dcdc, 2, NULL);
     const probe bridge[] = {{"fa", "fb", 40e-3, 1e-9, 0}, {"fa", "fb", 90e-3, 1e-9, 0}, {"x1.d", "fb", 41e-3, 1e-9, 0}};
     check_netlist(s, "polarity-reversal.cir", bridge, 3, got);
-    /* drift branch after the first positive phase (40 ms, then the fibre holds its charge over
-     * the 0.5 ms dead time): 8 kV (1 - exp(-40.5 ms / 0.3 s)), to 1 % (the fibre's own voltage
-     * sags a little while it feeds the drift branch across the dead time) */
-    assert_close(got[2], 8000.0 * (1.0 - exp(-40.5e-3 / 0.3)), 1e-2, 0.0);
+    /* trapped charge after the first positive phase (40 ms at 8 kV, then the 0.5 ms dead time):
+     * the node d between the active layer (100 pF) and cdrift (1 nF) goes as
+     * 8 kV (1 - k exp(-t / tau)), k = cdrift / (c0 + cdrift), tau = rdrift (c0 + cdrift) = 0.33 s
+     * (docs/dynamics.md, "Charge retention"), to 1 % (the supply sags by ~0.3 % during the phase) */
+    const double k = 1e-9 / (100e-12 + 1e-9), tau = 300e6 * (100e-12 + 1e-9);
+    assert_close(got[2], 8000.0 * (1.0 - k * exp(-40e-3 / tau)), 1e-2, 0.0);
     /* The switching converter's pulse skipping is chaotic: the two runs' pulses drift apart, so
      * compare the mean over the last 10 ms of the hold (20 pulses; the ripple is ~1 % peak to
      * peak) to 0.3 %, and the value at one instant only to the ripple, 2 %. */
