@@ -22,12 +22,12 @@ const char *const hasel_netlist_fibre_subckt[] = {
     "* No DC value on an external source: ngspice 39 segfaults with one. c0 is the stand-in's, unused here.",
     "Vcap c 0 external",
     "* Charge retention (docs/dynamics.md): Cf is the active layer, p-d; Rdrift injects charge across it",
-    "* into the trapped-charge capacitance Cdrift, d-n. cdrift = 0: off (Cdrift 1 F, shorted by Rdoff).",
+    "* into the trapped-charge capacitance Cdrift, d-n. cdrift = 0: off (Cdrift 1 F, shorted by Rdoff = 1 mohm).",
     "Cf p d Q='v(c)*v(p,d)'",
     "Rleak p n {rleak}",
     "Rdrift p d {cdrift > 0 ? rdrift : 1e30}",
     "Cdrift d n {cdrift > 0 ? cdrift : 1}",
-    "Rdoff d n {cdrift > 0 ? 1e30 : 1}",
+    "Rdoff d n {cdrift > 0 ? 1e30 : 1m}",
     ".ends hasel_fibre",
     NULL};
 
