@@ -611,6 +611,8 @@ static const probe bridge_probes[] = {
 static const probe boost_probes[] = {{"fp", NULL, 90e-3, 3e-3, 10e-3}, {"fp", NULL, 90e-3, 2e-2, 0}};
 /* The first and the last fibre of the 80 on the bus, on the ramp (the first 12 ms only: 80
  * fibres cost ngspice 10 s for the whole 60 ms). */
+/* The DC hold with retention: the fibre and the trapped-charge node d, 0.3 s into the hold. */
+static const probe hold_probes[] = {{"fp", NULL, 0.3, 1e-9, 0}, {"x1.d", NULL, 0.3, 1e-9, 0}};
 static const probe bus_probes[] = {{"f00", NULL, 10e-3, 1e-9, 0}, {"f79", NULL, 10e-3, 1e-9, 0}};
 
 typedef struct shipped {
@@ -629,6 +631,7 @@ static const shipped shipped_netlists[] = {
     SHIPPED("polarity-reversal.cir", NULL, bridge_probes),
     SHIPPED("switching-boost.cir", NULL, boost_probes),
     SHIPPED("muscle-bus-80.cir", ".tran 20u 12m", bus_probes),
+    SHIPPED("dc-hold-retention.cir", ".tran 100u 0.4", hold_probes),
 };
 #define NSHIPPED (sizeof shipped_netlists / sizeof shipped_netlists[0])
 
@@ -644,10 +647,17 @@ static void check_shipped(hasel_spice *s, const char *file)
                 assert_close(got[0], 8000.0 * 1e12 / (1e12 + 1e5), 1e-6, 0.0);
                 assert_close(got[1], 2e5 * (20e-3 - 1e-5), 1e-5, 0.0);
             } else if (strcmp(file, "polarity-reversal.cir") == 0) {
-                /* drift branch after the first positive phase (40 ms, then the fibre holds its charge over
-                 * the 0.5 ms dead time): 8 kV (1 - exp(-40.5 ms / 0.3 s)), to 1 % (the fibre's own voltage
-                 * sags a little while it feeds the drift branch across the dead time) */
-                assert_close(got[2], 8000.0 * (1.0 - exp(-40.5e-3 / 0.3)), 1e-2, 0.0);
+                /* trapped charge after the first positive phase (40 ms at 8 kV, then the 0.5 ms dead
+                 * time): the node d between the active layer (100 pF) and cdrift (1 nF) goes as
+                 * 8 kV (1 - k exp(-t / tau)), k = cdrift / (c0 + cdrift), tau = rdrift (c0 + cdrift) =
+                 * 0.33 s (docs/dynamics.md, "Charge retention"), to 1 % (the supply sags by ~0.3 %). */
+                const double k = 1e-9 / (100e-12 + 1e-9), tau = 300e6 * (100e-12 + 1e-9);
+                assert_close(got[2], 8000.0 * (1.0 - k * exp(-40e-3 / tau)), 1e-2, 0.0);
+            } else if (strcmp(file, "dc-hold-retention.cir") == 0) {
+                /* The same closed form under the DC hold, 0.3 s into it (the 1 ms rise counted from its
+                 * middle), to 3e-3 (the drift current's drop across rs, ~3 V). */
+                const double k = 1e-9 / (100e-12 + 1e-9), tau = 300e6 * (100e-12 + 1e-9);
+                assert_close(got[1], 8000.0 * (1.0 - k * exp(-(0.3 - 0.5e-3) / tau)), 3e-3, 0.0);
             }
             return;
         }
