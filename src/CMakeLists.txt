@@ -6,7 +6,7 @@ set(HASEL_LIB_SOURCES
   muscle/muscle.c muscle/frechet.c
   scene/inifile.c scene/modelfile.c scene/scene.c scene/scene_optimize.c
   effects/inertia.c effects/viscous.c effects/rayleigh.c effects/leakage.c effects/load_damper.c
-  effects/compliance.c
+  effects/compliance.c effects/load.c effects/breakdown.c effects/contact.c effects/table.c
   solve/drive.c solve/model.c solve/transient.c solve/cosim.c solve/cosim_child.c
   analysis/freqresp.c report/freqresp_report.c
   analysis/curve.c analysis/sweep.c analysis/ringdown.c analysis/severity.c analysis/bundle.c analysis/muscle_circuit.c

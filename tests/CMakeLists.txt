@@ -40,6 +40,7 @@ set_tests_properties(test_ngspice_bridge PROPERTIES
 hasel_add_test(test_netlist circuit/test_netlist.c)
 hasel_add_test(test_netlist_policy circuit/test_netlist_policy.c)
 hasel_add_test(test_netlist_cards circuit/test_netlist_cards.c)
+hasel_add_test(test_effects effects/test_effects.c)
 hasel_add_test(test_transient solve/test_transient.c)
 hasel_add_test(test_waveforms solve/test_waveforms.c)
 hasel_add_test(test_cosim_circuit solve/test_cosim_circuit.c)

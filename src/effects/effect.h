@@ -1,27 +1,35 @@
-/* One physical effect of the dynamics: the interface every file in effects/ fills. An effect adds
- * to the moving mass, to the damping on the load coordinate, or to a conductance across the fibres;
- * its dissipation is then damping * v^2 (+ pouch_damping * u^2 for the pouch's own rate u) +
- * conductance * V^2, which is exactly the integrand of its
- * loss in the energy books, so the books close by construction. The model (solve/model.h) is the
- * list of the effects the scene turned on; an effect that is off is not in the list at all. */
+/* One piece of physics of the dynamics: the interface every file in effects/ fills, on the pattern
+ * of a SPICE device. A type carries its scene keys, its own parameter struct (filled once, at
+ * setup, which also validates), its terms at a state (mass, damping, conductance, a conservative
+ * force and its potential), an optional monitor after each accepted step, an optional impact law at
+ * the stops, and its entries in the energy books (a named loss, a named store). The books close by
+ * construction: an effect's loss is the time integral of damping v^2 + pouch_damping u^2 +
+ * conductance V^2 (plus what its impact law takes), its store is potential + 1/2 mass v^2.
+ * The model (solve/model.h) is the list of the effects of hasel_effect_table the scene turns on; an
+ * effect that is off is not in the list at all. docs/architecture.md "Adding an effect". */
 #ifndef HASEL_EFFECT_H
 #define HASEL_EFFECT_H
 
+#include <stddef.h>
+
 #include "../fibre/geometry.h"
+#include "../scene/inifile.h"
 #include "../status.h"
 
 struct hasel_scene;
+struct hasel_transient_result;
 
-/* The state an effect sees: the fibre geometry, the capacitor voltage, the load velocity, and the
- * totals of mass and stiffness (for stiffness- and mass-proportional damping). */
+/* The state an effect sees. The terms do not depend on the velocities (the first-order balance
+ * solves for them from the terms): velocity and pouch_rate are 0 for terms and known to monitor. */
 typedef struct hasel_effect_state {
     const hasel_pouch *pouch;
-    int count;          /* fibres in parallel */
-    const hasel_kinematics *k;
-    double velocity;    /* m/s, contraction rate of the load coordinate */
-    double voltage;     /* V across the fibres */
-    double mass;        /* kg, total moving mass */
-    double stiffness;   /* N/m, total stiffness acting on the load coordinate now */
+    int count;                 /* fibres in parallel */
+    const hasel_kinematics *k; /* the pouch at alpha */
+    double x;                  /* m, contraction of the load coordinate (= k->contraction with rigid films) */
+    double velocity;           /* m/s, contraction rate of the load coordinate */
+    double voltage;            /* V across the fibres */
+    double mass;               /* kg: terms: the moving mass of the effects before this one in the list */
+    double stiffness;          /* N/m: terms: the stiffness of the effects before this one (Rayleigh's K) */
 } hasel_effect_state;
 
 typedef struct hasel_effect_terms {
@@ -29,29 +37,106 @@ typedef struct hasel_effect_terms {
     double dmass;         /* kg/rad, d mass / d alpha (the kinetic energy is 1/2 mass v^2) */
     double damping;       /* N s/m: force -damping * v on the load coordinate */
     double pouch_damping; /* N s/m: on the pouch's own contraction rate (the same as the load's with
-                             rigid films; different when film_compliance puts a spring between them) */
+                             rigid films; different when film compliance puts a spring between them) */
     double conductance;   /* S, across all fibres */
+    double force;         /* N, conservative, on the load coordinate, positive when it contracts it */
+    double pouch_force;   /* N, conservative, on the pouch's contraction (rigid films: the same coordinate) */
+    double stiffness;     /* N/m, -d(force)/dx of the above at this state (Rayleigh's b K) */
+    double potential;     /* J, of the conservative forces: force = -dU/dx, pouch_force = -dU/dx(alpha) */
 } hasel_effect_terms;
 
-/* Coefficients an effect computes once, at setup. */
-typedef struct hasel_effect_params {
-    double c[4];
+/* Which of the books' fixed totals an effect's store adds to (transient.h hasel_energy_books). */
+enum hasel_store_kind { HASEL_STORE_MECHANICAL = 0, HASEL_STORE_KINETIC = 1, HASEL_STORE_ELASTIC = 2 };
+
+/* flags */
+#define HASEL_EFFECT_SPLITS_LOAD 1u /* its force acts between pouch and load: the load gets its own
+                                       coordinate (a state of the stepper) and its own stop */
+
+/* A scene key of an effect: an inifile key whose offset is into struct hasel_scene, its default
+ * (numbers and switches), and the switch that must be on for it to be given (NULL: none). */
+typedef struct hasel_effect_key {
+    hasel_ini_key ini;
+    double dflt;
+    const char *requires;
+} hasel_effect_key;
+
+/* Key table rows (in the effect files, which include scene/scene.h): a number in [lo, hi] (open
+ * ends by the flags) defaulting to def, given only with the switch req on; an [effects] switch. */
+#define HASEL_EFFECT_NUM(sec, key, field, lo_, open, hi_, hopen, def, req)                                    \
+    {{.section = sec, .name = key, .kind = HASEL_INI_NUMBER, .offset = offsetof(struct hasel_scene, field),     \
+      .lo = lo_, .lo_open = open, .hi = hi_, .hi_open = hopen},                                                  \
+     def, req}
+#define HASEL_EFFECT_SWITCH(key, field, def)                                                                   \
+    {{.section = "effects", .name = key, .kind = HASEL_INI_SWITCH, .offset = offsetof(struct hasel_scene, field)}, \
+     def, NULL}
+
+/* Storage of one effect's parameter struct inside the model: no allocation, copied with the model. */
+#define HASEL_EFFECT_PARAMS_MAX 64
+typedef union hasel_effect_params {
+    max_align_t align_;
+    unsigned char bytes[HASEL_EFFECT_PARAMS_MAX];
 } hasel_effect_params;
 
 typedef struct hasel_effect_type {
-    const char *name; /* its [effects] key */
-    const char *loss; /* its key in the energy books' losses, or NULL when it stores, not dissipates */
-    int (*setup)(hasel_effect_params *p, const struct hasel_scene *s, const hasel_pouch *pouch, hasel_error *err);
-    void (*terms)(const hasel_effect_params *p, const hasel_effect_state *st, hasel_effect_terms *out);
+    const char *name;                 /* its name in the model's list and the run summary */
+    const hasel_effect_key *keys;     /* its scene keys, nkeys of them */
+    size_t nkeys;
+    size_t params_size;               /* sizeof its parameter struct (<= HASEL_EFFECT_PARAMS_MAX) */
+    unsigned flags;                   /* HASEL_EFFECT_* */
+    int (*wanted)(const struct hasel_scene *s); /* whether the scene turns it on */
+    /* Fills the parameter struct p from the scene, refusing what it cannot integrate (path:line-free
+     * messages naming the scene file and the value). */
+    int (*setup)(void *p, const struct hasel_scene *s, const hasel_pouch *pouch, hasel_error *err);
+    void (*terms)(const void *p, const hasel_effect_state *st, hasel_effect_terms *out);
+    /* Optional (NULL): after each accepted step and each recorded sample, with the velocities known. */
+    void (*monitor)(const void *p, const hasel_effect_state *st, double t, struct hasel_transient_result *r);
+    /* Optional (NULL): the contact law at a stop that catches the mass moving at *velocity: sets the
+     * velocity after the impact and returns the energy it takes (J, booked as its loss). */
+    double (*impact)(const void *p, double mass, double *velocity);
+    const char *loss;  /* its key in the energy books' losses, or NULL when it dissipates nothing */
+    const char *store; /* its key in the books' stores, or NULL when it stores nothing */
+    int store_kind;    /* enum hasel_store_kind of its store */
+    const char *circuit; /* what it becomes inside a netlist's fibre (an instance parameter), or NULL */
 } hasel_effect_type;
 
+/* The registry: every effect, in the order the model evaluates them (mass and stiffness first, so
+ * that Rayleigh's a M + b K sees them), NULL-terminated. */
+extern const hasel_effect_type *const hasel_effect_table[];
+
 extern const hasel_effect_type hasel_effect_inertia;
+extern const hasel_effect_type hasel_effect_load;
+extern const hasel_effect_type hasel_effect_film_compliance;
 extern const hasel_effect_type hasel_effect_viscous;
 extern const hasel_effect_type hasel_effect_rayleigh;
 extern const hasel_effect_type hasel_effect_leakage;
 extern const hasel_effect_type hasel_effect_load_damper;
+extern const hasel_effect_type hasel_effect_breakdown;
+extern const hasel_effect_type hasel_effect_contact;
 
-/* Elastic films (film_compliance): the stiffness of one fibre's films in tension, N/m. */
+/* The scene keys of every effect appended to keys (room for max), their offsets moved by base (the
+ * offset of the hasel_scene inside the loader's target). Returns how many, 0 if they do not fit. */
+size_t hasel_effect_scene_keys(hasel_ini_key *keys, size_t max, size_t base);
+
+/* The defaults of every effect's keys written into s. */
+void hasel_effect_scene_defaults(struct hasel_scene *s);
+
+/* The effect key that must be on for the given key, NULL if none or unknown. */
+const char *hasel_effect_key_requires(const char *section, const char *name);
+
+/* Whether the scene's switch (an int field) named by an [effects] key is on. */
+int hasel_effect_switch_on(const struct hasel_scene *s, const char *name);
+
+/* Parameters of the effects that other modules use. */
+typedef struct hasel_film_params {
+    double stiffness; /* N/m, all fibres */
+} hasel_film_params;
+
+typedef struct hasel_load_params {
+    double force;     /* N, constant, opposing contraction */
+    double stiffness; /* N/m, spring from the rest position */
+} hasel_load_params;
+
+/* Elastic films (film_compliance): the stiffness of one fibre's films in tension, E (2 t w) / Lp, N/m. */
 double hasel_effect_film_stiffness(const hasel_pouch *pouch, double youngs_modulus);
 
 /* The viscous damping coefficient of one fibre at a state, N s/m (docs/dynamics.md). */

@@ -169,26 +169,46 @@ double hasel_effect_fibre_mass(const hasel_pouch *p, double liquid_density, doub
     return rho_w * liquid_mass_per_density_width(p, alpha) + film_per_length * k.free_length / 3.0;
 }
 
-static int inertia_setup(hasel_effect_params *p, const struct hasel_scene *s, const hasel_pouch *pouch,
-                         hasel_error *err)
+typedef struct {
+    double load_mass;      /* kg, [load] mass */
+    double count;          /* fibres in parallel */
+    double liquid_density; /* kg/m^3 */
+    double film_density;   /* kg/m^3 */
+} inertia_params;
+
+static const hasel_effect_key inertia_keys[] = {
+    HASEL_EFFECT_SWITCH("inertia", inertia, 1),
+    HASEL_EFFECT_NUM("load", "mass", load_mass, 0.0, 0, 1e4, 0, 0.0, NULL),
+};
+
+static int inertia_wanted(const hasel_scene *s) { return s->inertia; }
+
+static int inertia_setup(void *pv, const hasel_scene *s, const hasel_pouch *pouch, hasel_error *err)
 {
+    inertia_params *p = pv;
     const double per_fibre = hasel_effect_fibre_mass(pouch, s->design.liquid.density, s->design.film.density,
                                                      pouch->fibre.alpha0, NULL);
     if (!(s->load_mass + per_fibre > 0.0))
         return hasel_error_set(err, HASEL_EINVAL, "%s: inertia is on but the moving mass is zero", s->path);
-    p->c[0] = s->load_mass;
-    p->c[1] = s->count;
-    p->c[2] = s->design.liquid.density;
-    p->c[3] = s->design.film.density;
+    p->load_mass = s->load_mass;
+    p->count = s->count;
+    p->liquid_density = s->design.liquid.density;
+    p->film_density = s->design.film.density;
     return HASEL_OK;
 }
 
-static void inertia_terms(const hasel_effect_params *p, const hasel_effect_state *st, hasel_effect_terms *out)
+static void inertia_terms(const void *pv, const hasel_effect_state *st, hasel_effect_terms *out)
 {
+    const inertia_params *p = pv;
     double dm = 0.0;
-    const double m = hasel_effect_fibre_mass(st->pouch, p->c[2], p->c[3], st->k->alpha, &dm);
-    out->mass = p->c[0] + p->c[1] * m;
-    out->dmass = p->c[1] * dm;
+    const double m = hasel_effect_fibre_mass(st->pouch, p->liquid_density, p->film_density, st->k->alpha, &dm);
+    out->mass = p->load_mass + p->count * m;
+    out->dmass = p->count * dm;
 }
 
-const hasel_effect_type hasel_effect_inertia = {"inertia", NULL, inertia_setup, inertia_terms};
+/* Kinetic energy is a store, not a loss. */
+const hasel_effect_type hasel_effect_inertia = {
+    .name = "inertia", .keys = inertia_keys, .nkeys = sizeof inertia_keys / sizeof inertia_keys[0],
+    .params_size = sizeof(inertia_params), .wanted = inertia_wanted, .setup = inertia_setup,
+    .terms = inertia_terms, .store = "kinetic", .store_kind = HASEL_STORE_KINETIC,
+};

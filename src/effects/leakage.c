@@ -1,21 +1,38 @@
-/* Leakage: conduction through the films, a resistance across each fibre. */
+/* Leakage: conduction through the films, a resistance across each fibre. Inside a netlist's fibre it
+ * is the instance's rleak (docs/netlists.md). */
 #include "effect.h"
 
 #include "../scene/scene.h"
 
-static int leakage_setup(hasel_effect_params *p, const struct hasel_scene *s, const hasel_pouch *pouch,
-                         hasel_error *err)
+typedef struct {
+    double conductance; /* S, all fibres */
+} leakage_params;
+
+static const hasel_effect_key leakage_keys[] = {
+    HASEL_EFFECT_SWITCH("leakage", leakage, 0),
+    HASEL_EFFECT_NUM("effects", "leakage_resistance", leakage_resistance, 1.0, 0, 1e18, 0, 1e12, "leakage"),
+};
+
+static int leakage_wanted(const hasel_scene *s) { return s->leakage; }
+
+static int leakage_setup(void *pv, const hasel_scene *s, const hasel_pouch *pouch, hasel_error *err)
 {
     (void)pouch;
     (void)err;
-    p->c[0] = s->count / s->leakage_resistance;
+    leakage_params *p = pv;
+    p->conductance = s->count / s->leakage_resistance;
     return HASEL_OK;
 }
 
-static void leakage_terms(const hasel_effect_params *p, const hasel_effect_state *st, hasel_effect_terms *out)
+static void leakage_terms(const void *pv, const hasel_effect_state *st, hasel_effect_terms *out)
 {
     (void)st;
-    out->conductance = p->c[0];
+    const leakage_params *p = pv;
+    out->conductance = p->conductance;
 }
 
-const hasel_effect_type hasel_effect_leakage = {"leakage", "leakage", leakage_setup, leakage_terms};
+const hasel_effect_type hasel_effect_leakage = {
+    .name = "leakage", .keys = leakage_keys, .nkeys = sizeof leakage_keys / sizeof leakage_keys[0],
+    .params_size = sizeof(leakage_params), .wanted = leakage_wanted, .setup = leakage_setup,
+    .terms = leakage_terms, .loss = "leakage", .circuit = "rleak",
+};

@@ -23,20 +23,34 @@ double hasel_effect_viscous_coefficient(const hasel_pouch *p, double viscosity, 
     return bulk + 6.0 * viscosity * f->width / sa * log(s_max / s_min) * front_per_load * front_per_load;
 }
 
-static int viscous_setup(hasel_effect_params *p, const struct hasel_scene *s, const hasel_pouch *pouch,
-                         hasel_error *err)
+typedef struct {
+    double viscosity; /* Pa s, of the liquid */
+} viscous_params;
+
+static const hasel_effect_key viscous_keys[] = {
+    HASEL_EFFECT_SWITCH("viscous", viscous, 1),
+};
+
+static int viscous_wanted(const hasel_scene *s) { return s->viscous; }
+
+static int viscous_setup(void *pv, const hasel_scene *s, const hasel_pouch *pouch, hasel_error *err)
 {
     (void)pouch;
+    viscous_params *p = pv;
     if (!(s->design.liquid.viscosity > 0.0))
         return hasel_error_set(err, HASEL_EINVAL, "%s: viscous is on but the liquid '%s' has no viscosity", s->path,
                                s->design.liquid.name);
-    p->c[0] = s->design.liquid.viscosity;
+    p->viscosity = s->design.liquid.viscosity;
     return HASEL_OK;
 }
 
-static void viscous_terms(const hasel_effect_params *p, const hasel_effect_state *st, hasel_effect_terms *out)
+static void viscous_terms(const void *pv, const hasel_effect_state *st, hasel_effect_terms *out)
 {
-    out->pouch_damping = st->count * hasel_effect_viscous_coefficient(st->pouch, p->c[0], st->k);
+    const viscous_params *p = pv;
+    out->pouch_damping = st->count * hasel_effect_viscous_coefficient(st->pouch, p->viscosity, st->k);
 }
 
-const hasel_effect_type hasel_effect_viscous = {"viscous", "viscous", viscous_setup, viscous_terms};
+const hasel_effect_type hasel_effect_viscous = {
+    .name = "viscous", .keys = viscous_keys, .nkeys = 1, .params_size = sizeof(viscous_params),
+    .wanted = viscous_wanted, .setup = viscous_setup, .terms = viscous_terms, .loss = "viscous",
+};

@@ -43,8 +43,9 @@ void hasel_report_run_json_fill(void *object, const hasel_scene *s, const hasel_
     snprintf(capname, sizeof capname, "capacitance:%s", m->capacitance->name);
     cJSON_AddItemToArray(fx, cJSON_CreateString(capname));
     for (size_t i = 0; i < m->neffects; ++i) cJSON_AddItemToArray(fx, cJSON_CreateString(m->effect[i]->name));
-    if (m->elastic_films) cJSON_AddItemToArray(fx, cJSON_CreateString("film_compliance"));
-    if (m->monitor_breakdown) cJSON_AddItemToArray(fx, cJSON_CreateString("breakdown"));
+    /* (breakdown switched on after assembly, optimize/driver.c, is not in the list) */
+    if (m->monitor_breakdown && hasel_model_effect_params(m, &hasel_effect_breakdown) == NULL)
+        cJSON_AddItemToArray(fx, cJSON_CreateString("breakdown"));
     if (m->series_resistance > 0.0) cJSON_AddItemToArray(fx, cJSON_CreateString("series_resistance"));
     if (m->input == NULL && m->drive.waveform >= 0 && m->drive.waveform <= HASEL_WAVE_FILE)
         cJSON_AddStringToObject(root, "waveform", hasel_waveform_names[m->drive.waveform]);

@@ -3,6 +3,7 @@
 #include "scene.h"
 
 #include "../circuit/netlist.h"
+#include "../effects/effect.h"
 #include "../solve/cosim.h"
 
 #include <ctype.h>
@@ -22,9 +23,9 @@
  * value past them is a typo, and integrating it only ends in a solver failure. */
 #define T_MAX 1e5      /* s: ramp, hold, fall (a day) */
 #define T_MIN 1e-12    /* s: a nonzero ramp, hold or fall shorter than this is refused (0 is a step) */
-#define R_MAX 1e18     /* ohm */
-#define FORCE_MAX 1e6  /* N */
-#define MASS_MAX 1e4   /* kg */
+#define R_MAX 1e18     /* ohm (the effects' keys state their own ranges, effects/) */
+#define FORCE_MAX 1e6  /* N: a load sweep's values, as [load] force (effects/load.c) */
+#define MASS_MAX 1e4   /* kg: a mass sweep's values, as [load] mass (effects/inertia.c) */
 #define SCALE_MAX 100  /* a size sweep's factor on every length of the design */
 
 /* What the file is read into: the scene itself, and what needs work after reading (the design and
@@ -101,24 +102,10 @@ static const hasel_ini_key scene_keys[] = {
     TEXT("drive", "points", HASEL_INI_STRING, points_text),
     TEXT("drive", "file", HASEL_INI_PATH, s.drive_file),
 
-    NUM("load", "force", s.load_force, 0.0, 0, FORCE_MAX, 0),
-    NUM("load", "mass", s.load_mass, 0.0, 0, MASS_MAX, 0),
-    NUM("load", "damping", s.load_damping, 0.0, 0, 1e8, 0),
-    NUM("load", "stiffness", s.load_stiffness, 0.0, 0, 1e9, 0),
-
-    /* The seven effect switches first, in the order of enum hasel_effect_bit. */
+    /* [load] and the effects' own [effects] keys come from their key tables (effects/effect.h),
+     * appended at load; the capacitance model and its precision are not effects. */
     CHOICE("effects", "capacitance", capacitance, NULL), /* names filled in from hasel_capacitance_types */
-    SWITCH("effects", "inertia", s.inertia),
-    SWITCH("effects", "viscous", s.viscous),
-    SWITCH("effects", "film_compliance", s.film_compliance),
-    SWITCH("effects", "rayleigh", s.rayleigh),
-    SWITCH("effects", "leakage", s.leakage),
-    SWITCH("effects", "breakdown", s.breakdown),
     CHOICE("effects", "elliptic_precision", s.precision, precision_names),
-    NUM("effects", "rayleigh_mass", s.rayleigh_mass, 0.0, 0, 1e6, 0),
-    NUM("effects", "rayleigh_stiffness", s.rayleigh_stiffness, 0.0, 0, 1.0, 0),
-    NUM("effects", "leakage_resistance", s.leakage_resistance, 1.0, 0, R_MAX, 0),
-    NUM("effects", "breakdown_threshold", s.breakdown_threshold, 0.0, 1, 1e3, 0),
 
     TEXT("sweep", "parameter", HASEL_INI_STRING, sweep_parameter),
     {FIELD("sweep", "values", HASEL_INI_LIST, s.sweep_values), .size = sizeof(((hasel_scene *)0)->sweep_values),
@@ -175,11 +162,11 @@ _Static_assert(NKEYS <= SCENE_KEYS_MAX, "raise SCENE_KEYS_MAX");
 static const char *const effect_keys[] = {"capacitance", "inertia", "viscous", "film_compliance",
                                           "rayleigh", "leakage", "breakdown"};
 
-/* The line of a key in the file, 0 if it was not given. */
+/* The line of a key in the file (the scene's keys and the effects'), 0 if it was not given. */
 static unsigned given(const scene_file *f, const char *section, const char *name)
 {
-    for (size_t i = 0; i < NKEYS; ++i)
-        if (strcmp(scene_keys[i].section, section) == 0 && strcmp(scene_keys[i].name, name) == 0) return f->seen[i];
+    for (size_t i = 0; i < f->nkeys; ++i)
+        if (strcmp(f->keys[i].section, section) == 0 && strcmp(f->keys[i].name, name) == 0) return f->seen[i];
     return 0;
 }
 
@@ -257,12 +244,7 @@ void hasel_scene_defaults(hasel_scene *s)
     s->fall = 40e-3;
     s->capacitance = &hasel_capacitance_elliptic;
     s->precision = HASEL_PREC_DOUBLE;
-    s->inertia = 1; /* the transient needs them */
-    s->viscous = 1;
-    s->rayleigh_mass = 10.0;
-    s->rayleigh_stiffness = 1e-7;
-    s->leakage_resistance = 1e12;
-    s->breakdown_threshold = 1.0;
+    hasel_effect_scene_defaults(s); /* inertia and viscous on: the transient needs them */
     s->sweep_parameter = HASEL_SWEEP_LOAD_FORCE;
     s->sweep_record = HASEL_RECORD_STATIC_STRAIN;
     s->reference_strain = 0.05;
@@ -631,14 +613,13 @@ static int check_frequency_response(scene_file *f, const char *path, hasel_error
 static int check_effects(const scene_file *f, const char *path, hasel_error *err)
 {
     const hasel_scene *s = &f->s;
-    if (given(f, "effects", "leakage_resistance") && !s->leakage)
-        return hasel_error_set(err, HASEL_EINVAL, "%s: [effects] leakage_resistance is given but [effects] leakage is off",
-                               at(f, path, "effects", "leakage_resistance", NULL, NULL).text);
-    static const char *const rayleigh_keys[] = {"rayleigh_mass", "rayleigh_stiffness"};
-    for (size_t i = 0; i < 2; ++i)
-        if (given(f, "effects", rayleigh_keys[i]) && !s->rayleigh)
-            return hasel_error_set(err, HASEL_EINVAL, "%s: [effects] %s is given but [effects] rayleigh is off",
-                                   at(f, path, "effects", rayleigh_keys[i], NULL, NULL).text, rayleigh_keys[i]);
+    /* An effect's key given while its switch is off would have no effect: refused. */
+    for (size_t i = 0; i < f->nkeys; ++i) {
+        const char *req = f->seen[i] ? hasel_effect_key_requires(f->keys[i].section, f->keys[i].name) : NULL;
+        if (req != NULL && !hasel_effect_switch_on(s, req))
+            return hasel_error_set(err, HASEL_EINVAL, "%s:%u: [%s] %s is given but [effects] %s is off", path, f->seen[i],
+                                   f->keys[i].section, f->keys[i].name, req);
+    }
     if (s->analysis != HASEL_ANALYSIS_CURVE && !s->inertia && !s->viscous && !(s->load_damping > 0.0) && !s->rayleigh)
         return hasel_error_set(err, HASEL_EINVAL,
                                "%s: [scene] analysis = %s: transient needs inertia or a dissipative effect "
@@ -875,6 +856,9 @@ static int load(scene_file *f, const char *path, hasel_error *err)
     const size_t nopt = hasel_optimize_keys(f->keys + NKEYS, SCENE_KEYS_MAX - NKEYS, offsetof(scene_file, s.optimize));
     if (nopt == 0) return hasel_error_set(err, HASEL_EINTERNAL, "the scene's key table is full: raise SCENE_KEYS_MAX");
     f->nkeys = NKEYS + nopt;
+    const size_t nfx = hasel_effect_scene_keys(f->keys + f->nkeys, SCENE_KEYS_MAX - f->nkeys, offsetof(scene_file, s));
+    if (nfx == 0) return hasel_error_set(err, HASEL_EINTERNAL, "the scene's key table is full: raise SCENE_KEYS_MAX");
+    f->nkeys += nfx;
     size_t ncap = 0;
     for (const hasel_capacitance_type *const *t = hasel_capacitance_types; *t != NULL; ++t) {
         if (ncap == CAPACITANCE_NAMES_MAX) return hasel_error_set(err, HASEL_EINTERNAL, "too many capacitance models");

@@ -6,13 +6,26 @@
 
 #include "../scene/scene.h"
 
-static int add_effect(hasel_model *m, const hasel_effect_type *t, const hasel_scene *s, hasel_error *err)
+int hasel_model_add_effect(hasel_model *m, const hasel_effect_type *t, const hasel_scene *s, hasel_error *err)
 {
-    if (m->neffects == HASEL_MODEL_MAX_EFFECTS) return hasel_error_set(err, HASEL_EINTERNAL, "too many effects");
+    if (m->neffects == HASEL_MODEL_MAX_EFFECTS)
+        return hasel_error_set(err, HASEL_EINTERNAL, "model: more than %d effects (raise HASEL_MODEL_MAX_EFFECTS)",
+                               HASEL_MODEL_MAX_EFFECTS);
+    if (t->params_size > sizeof m->params[0])
+        return hasel_error_set(err, HASEL_EINTERNAL, "effect %s: its parameters take %zu bytes, more than %zu", t->name,
+                               t->params_size, sizeof m->params[0]);
+    memset(&m->params[m->neffects], 0, sizeof m->params[0]);
     int st = t->setup(&m->params[m->neffects], s, &m->pouch, err);
     if (st != HASEL_OK) return st;
     m->effect[m->neffects++] = t;
     return HASEL_OK;
+}
+
+const void *hasel_model_effect_params(const hasel_model *m, const hasel_effect_type *t)
+{
+    for (size_t i = 0; i < m->neffects; ++i)
+        if (m->effect[i] == t) return &m->params[i];
+    return NULL;
 }
 
 int hasel_model_assemble(hasel_model *m, const hasel_scene *s, hasel_error *err)
@@ -28,36 +41,29 @@ int hasel_model_assemble(hasel_model *m, const hasel_scene *s, hasel_error *err)
                              s->duty, s->drive_points, s->drive_npoints};
     if (m->drive.waveform != HASEL_WAVE_RAMP) m->drive.voltage = hasel_drive_peak(&m->drive);
     m->series_resistance = s->series_resistance;
-    m->load_force = s->load_force;
-    m->load_stiffness = s->load_stiffness;
-    m->monitor_breakdown = s->breakdown;
-
-    /* Inertia first: the effects after it (Rayleigh's a M) see the total moving mass. */
-    if (s->inertia && (st = add_effect(m, &hasel_effect_inertia, s, err))) return st;
-    if (s->viscous && (st = add_effect(m, &hasel_effect_viscous, s, err))) return st;
-    if (s->rayleigh && (st = add_effect(m, &hasel_effect_rayleigh, s, err))) return st;
-    if (s->leakage && (st = add_effect(m, &hasel_effect_leakage, s, err))) return st;
-    if (s->load_damping > 0.0 && (st = add_effect(m, &hasel_effect_load_damper, s, err))) return st;
+    for (const hasel_effect_type *const *t = hasel_effect_table; *t != NULL; ++t)
+        if ((*t)->wanted(s) && (st = hasel_model_add_effect(m, *t, s, err))) return st;
+    for (size_t i = 0; i < m->neffects; ++i)
+        if (m->effect[i]->flags & HASEL_EFFECT_SPLITS_LOAD) m->elastic_films = 1;
+    const hasel_load_params *load = hasel_model_effect_params(m, &hasel_effect_load);
+    if (load != NULL) {
+        m->load_force = load->force;
+        m->load_stiffness = load->stiffness;
+    }
+    const hasel_film_params *film = hasel_model_effect_params(m, &hasel_effect_film_compliance);
+    if (film != NULL) m->film_stiffness = film->stiffness;
+    m->monitor_breakdown = hasel_model_effect_params(m, &hasel_effect_breakdown) != NULL;
     if (s->inertia) {
+        /* The moving mass at rest, summed over the list as the stepper does. */
         hasel_kinematics k0;
         hasel_geometry_eval(&m->pouch, m->pouch.fibre.alpha0, &k0);
-        hasel_effect_state es = {&m->pouch, m->count, &k0, 0.0, 0.0, 0.0, 0.0};
-        hasel_effect_terms t0 = {0, 0, 0, 0, 0};
-        hasel_effect_inertia.terms(&m->params[0], &es, &t0);
+        hasel_effect_state es = {&m->pouch, m->count, &k0, k0.contraction, 0.0, 0.0, 0.0, 0.0};
+        for (size_t i = 0; i < m->neffects; ++i) {
+            hasel_effect_terms t0 = {0};
+            m->effect[i]->terms(&m->params[i], &es, &t0);
+            m->mass += t0.mass;
+        }
         m->inertial = 1;
-        m->mass = t0.mass;
-    }
-    if (s->film_compliance) {
-        if (!(s->design.film.youngs_modulus > 0.0))
-            return hasel_error_set(err, HASEL_EINVAL, "%s: film_compliance is on but the film '%s' has no youngs_modulus",
-                                   s->path, s->design.film.name);
-        if (!s->inertia || !s->viscous)
-            return hasel_error_set(err, HASEL_EINVAL,
-                                   "%s: film_compliance needs inertia and viscous on (the films sit between the pouch's "
-                                   "viscous zipping and the moving load)",
-                                   s->path);
-        m->elastic_films = 1;
-        m->film_stiffness = s->count * hasel_effect_film_stiffness(&m->pouch, s->design.film.youngs_modulus);
     }
     if (!m->inertial && !s->viscous && !(s->load_damping > 0.0) && !s->rayleigh)
         return hasel_error_set(err, HASEL_EINVAL, "%s: transient needs inertia or a dissipative effect", s->path);
@@ -69,16 +75,6 @@ int hasel_model_assemble(hasel_model *m, const hasel_scene *s, hasel_error *err)
                                "%s: without inertia the damping must be positive: rayleigh b K is %g s x %g N/m and "
                                "there is no viscous effect or load damping",
                                s->path, s->rayleigh ? s->rayleigh_stiffness : 0.0, s->load_stiffness);
-    if (m->elastic_films && s->design.film.tensile_strength > 0.0) {
-        /* Linear elastic films: beyond their tensile strength the model (and the fibre) has failed. */
-        const double f_max = s->count * s->design.film.tensile_strength * 2.0 * s->design.fibre.thickness *
-                             s->design.fibre.width;
-        if (s->load_force > f_max)
-            return hasel_error_set(err, HASEL_ERANGE,
-                                   "%s: [load] force = %g N exceeds what the films can carry (%g N at the film's "
-                                   "tensile strength %g Pa)",
-                                   s->path, s->load_force, f_max, s->design.film.tensile_strength);
-    }
     if (m->series_resistance > 0.0) {
         /* The charge state's time constant RC far below the drive's makes (V_s - q/C)/R a
          * cancellation whose relative error is rtol t_drive / RC: refuse it rather than return books
@@ -111,6 +107,6 @@ void hasel_model_describe(const hasel_model *m, char *out, size_t size)
 {
     size_t n = (size_t)snprintf(out, size, "%s capacitance", m->capacitance->name);
     for (size_t i = 0; i < m->neffects && n < size; ++i) n += (size_t)snprintf(out + n, size - n, ",%s", m->effect[i]->name);
-    if (n < size) n += (size_t)snprintf(out + n, size - n, ",%s", m->elastic_films ? "film_compliance" : "rigid films");
+    if (!m->elastic_films && n < size) n += (size_t)snprintf(out + n, size - n, ",rigid films");
     if (m->series_resistance > 0.0 && n < size) snprintf(out + n, size - n, ",series resistance");
 }

@@ -7,7 +7,7 @@
 #include "../fibre/capacitance.h"
 #include "drive.h"
 
-#define HASEL_MODEL_MAX_EFFECTS 8
+#define HASEL_MODEL_MAX_EFFECTS 16 /* >= the rows of hasel_effect_table (checked at assembly) */
 
 struct hasel_scene;
 
@@ -24,13 +24,16 @@ typedef struct hasel_model {
     hasel_voltage_input input; /* NULL: the ideal drive; else the voltage comes from here */
     void *input_user;
     double series_resistance; /* ohm; 0 = ideal source across the fibres */
-    double load_force;        /* N, constant, opposing contraction */
-    double load_stiffness;    /* N/m */
+    /* Summaries of the effects in the list, for the linearisations and checks outside the stepper
+     * (analysis/freqresp.c, tests/stress): copies of their parameters, set at assembly. */
+    double load_force;        /* N, constant, opposing contraction (the load effect) */
+    double load_stiffness;    /* N/m (the load effect) */
     int inertial;             /* 1: second order (mass), 0: first order (dissipation balances force) */
     double mass;              /* kg, total moving mass at rest when inertial (it varies with alpha) */
-    int elastic_films;        /* film_compliance: a spring of film_stiffness between pouch and load */
-    double film_stiffness;    /* N/m, all fibres */
-    int monitor_breakdown;
+    int elastic_films;        /* an effect with HASEL_EFFECT_SPLITS_LOAD (film_compliance) is in the list */
+    double film_stiffness;    /* N/m, all fibres (the film_compliance effect) */
+    int monitor_breakdown;    /* the breakdown effect is in the list; a caller may also set it after assembly
+                                 (optimize/driver.c): the stepper then runs the breakdown monitor too */
     /* Hill's quick release (force-velocity sweeps): from t = 0 the fibre is clamped isometric at
      * clamp_alpha (rigid films: the pouch; elastic films: the load at x(clamp_alpha)), released
      * onto its load at clamp_release. clamp_release = 0: no clamp, the run starts at rest. */
@@ -38,8 +41,15 @@ typedef struct hasel_model {
     double clamp_release; /* s */
     size_t neffects;
     const hasel_effect_type *effect[HASEL_MODEL_MAX_EFFECTS];
-    hasel_effect_params params[HASEL_MODEL_MAX_EFFECTS];
+    hasel_effect_params params[HASEL_MODEL_MAX_EFFECTS]; /* each effect's own parameter struct */
 } hasel_model;
+
+/* Sets up effect t from the scene and appends it to the model's list (assembly does this for every
+ * effect of hasel_effect_table the scene turns on). */
+int hasel_model_add_effect(hasel_model *m, const hasel_effect_type *t, const struct hasel_scene *s, hasel_error *err);
+
+/* The parameter struct of effect t in the model's list, NULL when it is not in the list. */
+const void *hasel_model_effect_params(const hasel_model *m, const hasel_effect_type *t);
 
 /* Builds the model from the scene (whose design is already checked); refuses what cannot be integrated. */
 int hasel_model_assemble(hasel_model *m, const struct hasel_scene *s, hasel_error *err);

@@ -18,7 +18,6 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include "../fibre/breakdown.h"
 #include "../fibre/force.h"
 
 #define MAX_EVENTS 100000 /* contact chatter beyond this is reported, not integrated for ever */
@@ -31,13 +30,15 @@ typedef struct {
     int mode;
     int iy, iv, iq, n; /* indices of the load coordinate, its velocity and the charge in y (-1 if absent) */
     size_t nq;         /* quadratures */
+    int qslot[HASEL_MODEL_MAX_EFFECTS]; /* each effect's loss quadrature in q, -1 if it has none */
     double force_hair; /* N: a force this small does not release a held stop */
     double held_alpha; /* rad: where the event found the stop (within root tolerance of the nominal) */
     int nroots;        /* 2 (the pouch's stops), 4 with elastic films (the films' slack point, the load's stop) */
     int load_held;     /* elastic films: 1 the load rests on its geometric stop (y = x(alpha_end)), v = 0;
                           2 the load is clamped (a force-velocity sweep's isometric phase) */
     double x_end;      /* m, the geometric stroke x(alpha_end): the load's stop with slack films */
-    double contact_loss; /* J, booked at the inelastic impacts so far */
+    double contact_loss; /* J, booked at the inelastic impacts so far (all contact laws) */
+    double impact_loss[HASEL_MODEL_MAX_EFFECTS]; /* J, of each effect's contact law so far */
     long impacts;        /* inelastic impacts so far (a stop caught a moving mass) */
     double clamp_end;  /* s: until then the pouch is clamped isometric at clamp_alpha (0: no clamp) */
     hasel_error model_failure; /* the last failure of an evaluation (CVODES may recover from it) */
@@ -69,11 +70,22 @@ static int evaluation_failed(run_ctx *c)
     return hasel_error_set(c->err, HASEL_ESOLVER, "%s", c->model_failure.message);
 }
 
+/* The quadratures: supply, returned, series resistance, then one per effect whose loss is a
+ * dissipation (an effect with a contact law books what it takes at the impacts instead). */
+static size_t quad_slots(const hasel_model *m, int *slot)
+{
+    size_t n = Q_EFFECTS;
+    for (size_t i = 0; i < m->neffects; ++i)
+        slot[i] = m->effect[i]->loss != NULL && m->effect[i]->impact == NULL ? (int)n++ : -1;
+    return n;
+}
+
 /* Everything the callbacks and the recorder need at one (t, y). */
 typedef struct {
     double alpha, x, v, u, vs, dvs, vc, q, C, dC, force, f_cons, f_load, load_accel, current, alpha_rate, tension;
     double damping, pouch_damping, conductance, mass, dmass, stiffness;
-    double loss_power[HASEL_MODEL_MAX_EFFECTS];
+    double loss_power[HASEL_MODEL_MAX_EFFECTS]; /* W, each effect's dissipation */
+    double store[HASEL_MODEL_MAX_EFFECTS];      /* J, each effect's store: potential + 1/2 mass v^2 */
     hasel_kinematics k;
 } eval_t;
 
@@ -110,33 +122,34 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
     e->q = (c->iq >= 0) ? y[c->iq] : e->C * e->vs;
     e->vc = (c->iq >= 0) ? e->q / e->C : e->vs;
     e->force = 0.5 * e->vc * e->vc * e->dC / e->k.dcontraction;
-    /* The films carry tension only: slack (the load nearer the seal than the zipping allows) they
-     * carry nothing and add no stiffness. The kink is an event (roots), never stepped across. */
-    const double stretch = e->k.contraction - e->x;
-    const int taut = m->elastic_films && stretch > 0.0;
-    e->stiffness = m->load_stiffness + (taut ? m->film_stiffness : 0.0);
 
-    /* Effects: damping coefficients and conductances do not depend on the velocities. The mass is
-     * accumulated as the list goes (inertia comes first), so Rayleigh's a M sees all of it. */
-    hasel_effect_state es = {&m->pouch, m->count, &e->k, 0.0, e->vc, 0.0, e->stiffness};
+    /* The effects' terms, summed. Damping coefficients and conductances do not depend on the
+     * velocities. Mass and stiffness accumulate as the list goes (inertia, the load and the films
+     * come first), so Rayleigh's a M + b K sees all of them. */
+    hasel_effect_state es = {&m->pouch, m->count, &e->k, e->x, 0.0, e->vc, 0.0, 0.0};
     hasel_effect_terms terms[HASEL_MODEL_MAX_EFFECTS];
-    e->damping = e->pouch_damping = e->conductance = e->mass = e->dmass = 0.0;
+    double f_load = 0.0, f_pouch = 0.0;
+    e->damping = e->pouch_damping = e->conductance = e->mass = e->dmass = e->stiffness = 0.0;
     for (size_t i = 0; i < m->neffects; ++i) {
-        terms[i] = (hasel_effect_terms){0, 0, 0, 0, 0};
+        terms[i] = (hasel_effect_terms){0};
         m->effect[i]->terms(&m->params[i], &es, &terms[i]);
         e->mass += terms[i].mass;
         e->dmass += terms[i].dmass;
+        e->stiffness += terms[i].stiffness;
         es.mass = e->mass;
+        es.stiffness = e->stiffness;
         e->damping += terms[i].damping;
         e->pouch_damping += terms[i].pouch_damping;
         e->conductance += terms[i].conductance;
+        f_load += terms[i].force;
+        f_pouch += terms[i].pouch_force;
     }
     if (m->elastic_films) {
         /* Pouch and load are separate, joined by the films: the pouch zips viscously against the
          * film tension, the load moves under the tension and its own forces. */
-        e->tension = taut ? m->film_stiffness * stretch : 0.0;
-        e->f_cons = e->force - e->tension;
-        e->f_load = e->tension - m->load_force - m->load_stiffness * e->x;
+        e->tension = -f_pouch;
+        e->f_cons = e->force + f_pouch;
+        e->f_load = f_load;
         e->v = c->load_held ? 0.0 : y[c->iv];
         e->u = held ? 0.0 : e->f_cons / e->pouch_damping;
         const double mass_rate = held ? 0.0 : e->dmass * e->u / e->k.dcontraction; /* dM/dt */
@@ -144,7 +157,7 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
                                      : (e->f_load - e->damping * e->v - 0.5 * mass_rate * e->v) / e->mass;
     } else {
         e->tension = 0.0;
-        e->f_cons = e->force - m->load_force - m->load_stiffness * e->x;
+        e->f_cons = e->force + f_pouch + f_load;
         e->f_load = e->f_cons;
         const double c_all = e->damping + e->pouch_damping;
         if (held) e->v = 0.0;
@@ -156,9 +169,11 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
         e->load_accel = held ? 0.0 : (m->inertial ? (e->f_cons - c_all * e->v - 0.5 * mass_rate * e->v) / e->mass : 0.0);
     }
     e->alpha_rate = held ? 0.0 : e->u / e->k.dcontraction;
-    for (size_t i = 0; i < m->neffects; ++i)
+    for (size_t i = 0; i < m->neffects; ++i) {
         e->loss_power[i] = terms[i].damping * e->v * e->v + terms[i].pouch_damping * e->u * e->u +
                            terms[i].conductance * e->vc * e->vc;
+        e->store[i] = terms[i].potential + 0.5 * terms[i].mass * e->v * e->v;
+    }
     if (c->iq >= 0) e->current = (e->vs - e->vc) / m->series_resistance;
     else e->current = e->dC * e->alpha_rate * e->vs + e->C * e->dvs + e->conductance * e->vs;
     if (isfinite(e->force) && isfinite(e->v) && isfinite(e->u) && isfinite(e->current) && isfinite(e->load_accel)) return 0;
@@ -201,7 +216,8 @@ static int quad_rhs(double t, N_Vector yv, N_Vector qdot, void *user)
     qd[Q_SUPPLY] = p;
     qd[Q_RETURNED] = p < 0.0 ? -p : 0.0;
     qd[Q_SERIES] = (c->iq >= 0) ? e.current * e.current * c->m->series_resistance : 0.0;
-    for (size_t i = 0; i < c->m->neffects; ++i) qd[Q_EFFECTS + i] = e.loss_power[i];
+    for (size_t i = 0; i < c->m->neffects; ++i)
+        if (c->qslot[i] >= 0) qd[c->qslot[i]] = e.loss_power[i];
     return 0;
 }
 
@@ -310,22 +326,16 @@ static void track(const run_ctx *c, double t, const eval_t *e, hasel_transient_r
     if (!(isfinite(e->x) && isfinite(e->current) && isfinite(e->vc))) return;
     if (e->x / h0 > r->max_strain) r->max_strain = e->x / h0;
     if (fabs(e->current) > r->peak_current) r->peak_current = fabs(e->current);
-    if (c->m->monitor_breakdown && e->vc != 0.0) {
-        hasel_breakdown b;
-        hasel_breakdown_eval(&c->m->pouch, fabs(e->vc), &b);
-        double lowest = 0.0;
-        if (b.film_margin > 0.0 && (r->min_film_margin == 0.0 || b.film_margin < r->min_film_margin)) {
-            r->min_film_margin = b.film_margin;
-            lowest = 1.0;
-        }
-        if (b.liquid_margin > 0.0 && (r->min_liquid_margin == 0.0 || b.liquid_margin < r->min_liquid_margin)) {
-            r->min_liquid_margin = b.liquid_margin;
-            lowest = 1.0;
-        }
-        if (b.air_margin > 0.0 && (r->min_air_margin == 0.0 || b.air_margin < r->min_air_margin))
-            r->min_air_margin = b.air_margin;
-        if (lowest > 0.0) r->min_margin_time = t;
+    const hasel_model *m = c->m;
+    const hasel_effect_state es = {&m->pouch, m->count, &e->k, e->x, e->v, e->vc, e->mass, e->stiffness};
+    int breakdown_seen = 0;
+    for (size_t i = 0; i < m->neffects; ++i) {
+        if (m->effect[i]->monitor == NULL) continue;
+        m->effect[i]->monitor(&m->params[i], &es, t, r);
+        breakdown_seen |= m->effect[i] == &hasel_effect_breakdown;
     }
+    /* Switched on after assembly (model.h monitor_breakdown): the same monitor. */
+    if (m->monitor_breakdown && !breakdown_seen) hasel_effect_breakdown.monitor(NULL, &es, t, r);
 }
 
 static int record(run_ctx *c, double t, const double *y, const double *q, hasel_transient_result *r, double h0)
@@ -354,7 +364,7 @@ static int record(run_ctx *c, double t, const double *y, const double *q, hasel_
     };
     s.dissipated = q[Q_SERIES];
     for (size_t i = 0; i < c->m->neffects; ++i)
-        if (c->m->effect[i]->loss != NULL) s.dissipated += q[Q_EFFECTS + i];
+        if (c->qslot[i] >= 0) s.dissipated += q[c->qslot[i]];
     const double vals[] = {s.voltage,  s.charge,      s.current,       s.alpha,          s.velocity,
                            s.force,    s.strain,      s.contraction,   s.supply_energy,  s.field_energy,
                            s.kinetic_energy};
@@ -429,15 +439,29 @@ static void release_clamp(run_ctx *c)
     if (c->mode == HASEL_MODE_CLAMPED) c->mode = HASEL_MODE_FREE;
 }
 
+/* A stop catches the mass moving at *v: the model's contact law (the first effect with an impact
+ * law; assembly always adds the contact effect) sets the velocity after and books what it takes. */
+static void impact(run_ctx *c, double mass, double *v)
+{
+    const hasel_model *m = c->m;
+    if (*v != 0.0) c->impacts++;
+    for (size_t i = 0; i < m->neffects; ++i) {
+        if (m->effect[i]->impact == NULL) continue;
+        const double lost = m->effect[i]->impact(&m->params[i], mass, v);
+        c->impact_loss[i] += lost;
+        c->contact_loss += lost;
+        return;
+    }
+    *v = 0.0; /* no law in the list (a model built by hand): perfectly inelastic, unbooked */
+}
+
 /* The load meets its geometric stop (elastic films gone slack): perfectly inelastic, like a rigid
  * stop; held there while the net force on it pushes into the stop. */
 static int load_stop(run_ctx *c, double t, double *y)
 {
     eval_t hit;
     if (evaluate(c, t, y, &hit) != 0) return evaluation_failed(c);
-    c->contact_loss += 0.5 * hit.mass * y[c->iv] * y[c->iv];
-    if (y[c->iv] != 0.0) c->impacts++;
-    y[c->iv] = 0.0;
+    impact(c, hit.mass, &y[c->iv]);
     c->load_held = 1;
     eval_t h;
     if (evaluate(c, t, y, &h) != 0) return evaluation_failed(c);
@@ -473,9 +497,7 @@ static int handle_event(run_ctx *c, double t, double *y, const int *found)
         /* Rigid films: the stop catches the moving mass, perfectly inelastically. */
         eval_t hit;
         if (evaluate(c, t, y, &hit) != 0) return evaluation_failed(c);
-        c->contact_loss += 0.5 * hit.mass * y[c->iv] * y[c->iv];
-        if (y[c->iv] != 0.0) c->impacts++;
-        y[c->iv] = 0.0;
+        impact(c, hit.mass, &y[c->iv]);
     }
     c->mode = at_end ? HASEL_MODE_HELD_END : HASEL_MODE_HELD_REST;
     /* Held only if the net force keeps it there; else it leaves at once. */
@@ -492,7 +514,8 @@ struct hasel_transient_stepper {
     run_ctx c;
     integrator in;
     hasel_error *err;
-    double t, h0, x_init, elastic_init, t0_wall;
+    double t, h0, t0_wall;
+    double store_init[HASEL_MODEL_MAX_EFFECTS]; /* J, each effect's store at the start */
     double last_t, last_v; /* the last point track_step saw: time and load velocity */
     int pending;           /* an event at root_t (state root_y, root_q) beyond the last target */
     int found[4], root_found[4]; /* the roots of the event being handled, of the pending one */
@@ -565,7 +588,8 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
 
     run_ctx *c = &st->c;
     *c = (run_ctx){.m = m, .mode = HASEL_MODE_FREE, .iy = -1, .iv = -1, .iq = -1, .n = 1,
-                   .nq = Q_EFFECTS + m->neffects, .nroots = m->elastic_films ? 4 : 2, .err = err};
+                   .nroots = m->elastic_films ? 4 : 2, .err = err};
+    c->nq = quad_slots(m, c->qslot);
     if (o->wall_limit > 0.0) c->deadline = clock_s() + o->wall_limit;
     c->force_hair = 1e-12 * (1.0 + m->load_force + m->count * hasel_force_kellaris(&m->pouch, m->pouch.fibre.alpha0,
                                                                                       m->drive.voltage));
@@ -651,11 +675,7 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     if (status == HASEL_OK && c->mode == HASEL_MODE_HELD_REST && e_init.f_cons > c->force_hair) c->mode = HASEL_MODE_FREE;
     /* Books start from the state before t = 0: no field (a first jump of the source is booked by
      * source_jump), the load where it hangs. */
-    if (status == HASEL_OK) {
-        st->x_init = e_init.x;
-        const double stretch_init = fmax(0.0, e_init.k.contraction - e_init.x);
-        st->elastic_init = 0.5 * m->film_stiffness * stretch_init * stretch_init;
-    }
+    if (status == HASEL_OK) memcpy(st->store_init, e_init.store, sizeof st->store_init);
     if (status == HASEL_OK) status = start_integrator(in, c, o, 0.0, 1);
     if (status == HASEL_OK) status = record(c, 0.0, y, q, r, st->h0);
     if (status == HASEL_OK) mark(st);
@@ -830,21 +850,29 @@ int hasel_transient_end(hasel_transient_stepper *st)
         b->supply = q[Q_SUPPLY];
         b->returned = q[Q_RETURNED];
         b->stored = 0.5 * e.C * e.vc * e.vc;
-        b->mechanical = m->load_force * (e.x - st->x_init) +
-                        0.5 * m->load_stiffness * (e.x * e.x - st->x_init * st->x_init);
-        b->kinetic = 0.5 * e.mass * e.v * e.v;
-        const double stretch = fmax(0.0, e.k.contraction - e.x);
-        b->elastic = 0.5 * m->film_stiffness * stretch * stretch - st->elastic_init;
-        b->nlosses = 0;
+        /* Each effect books its own store (change since the start) and loss (its quadrature and
+         * what its contact law took); the stores add up by kind into the fixed totals. */
+        b->mechanical = b->kinetic = b->elastic = 0.0;
+        b->nlosses = b->nstores = 0;
         b->loss_name[b->nlosses] = "series_resistance";
         b->loss[b->nlosses++] = q[Q_SERIES];
         for (size_t i = 0; i < m->neffects; ++i) {
-            if (m->effect[i]->loss == NULL) continue;
-            b->loss_name[b->nlosses] = m->effect[i]->loss;
-            b->loss[b->nlosses++] = q[Q_EFFECTS + i];
+            const hasel_effect_type *t = m->effect[i];
+            if (b->nlosses == HASEL_BOOKS_MAX_LOSSES || b->nstores == HASEL_BOOKS_MAX_STORES)
+                return hasel_error_set(st->err, HASEL_EINTERNAL, "the energy books are full at effect %s", t->name);
+            if (t->loss != NULL) {
+                b->loss_name[b->nlosses] = t->loss;
+                b->loss[b->nlosses++] = (c->qslot[i] >= 0 ? q[c->qslot[i]] : 0.0) + c->impact_loss[i];
+            }
+            if (t->store != NULL) {
+                const double d = e.store[i] - st->store_init[i];
+                b->store_name[b->nstores] = t->store;
+                b->store[b->nstores++] = d;
+                if (t->store_kind == HASEL_STORE_KINETIC) b->kinetic += d;
+                else if (t->store_kind == HASEL_STORE_ELASTIC) b->elastic += d;
+                else b->mechanical += d;
+            }
         }
-        b->loss_name[b->nlosses] = "contact";
-        b->loss[b->nlosses++] = c->contact_loss;
         /* Relative to the energy that flowed: the net supply can be a small difference of large
          * flows (charging, then discharge back into the source). */
         double rest = b->stored + b->mechanical + b->kinetic + b->elastic, scale = fabs(b->supply) + b->returned;
@@ -890,7 +918,8 @@ int hasel_transient_rhs(const hasel_model *m, double t, const double *y, double 
                         double *current, hasel_error *err)
 {
     run_ctx c = {.m = m, .mode = HASEL_MODE_FREE, .iy = -1, .iv = -1, .iq = -1, .n = 1,
-                 .nq = Q_EFFECTS + m->neffects, .nroots = m->elastic_films ? 4 : 2, .err = err};
+                 .nroots = m->elastic_films ? 4 : 2, .err = err};
+    c.nq = quad_slots(m, c.qslot);
     if (m->elastic_films) c.iy = c.n++;
     if (m->inertial) c.iv = c.n++;
     if (m->series_resistance > 0.0) c.iq = c.n++;

@@ -48,15 +48,20 @@ enum hasel_contact_mode {
     HASEL_MODE_CLAMPED = 3       /* isometric clamp at the force-velocity sweep's reference strain */
 };
 
-#define HASEL_BOOKS_MAX_LOSSES 8
+/* Each effect of the model books at most one loss and one store, the series resistance one loss. */
+#define HASEL_BOOKS_MAX_LOSSES (HASEL_MODEL_MAX_EFFECTS + 1)
+#define HASEL_BOOKS_MAX_STORES HASEL_MODEL_MAX_EFFECTS
 
 typedef struct hasel_energy_books {
     double supply;          /* J, net energy from the source */
     double returned;        /* J, energy the source took back (>= 0; part of supply's net) */
     double stored;          /* J, change of field energy */
-    double mechanical;      /* J, work done on the load (constant force and spring) */
-    double kinetic;         /* J, change of kinetic energy */
-    double elastic;         /* J, change of the films' elastic energy (film_compliance) */
+    double mechanical;      /* J, work done on the load (constant force and spring): the mechanical stores */
+    double kinetic;         /* J, change of kinetic energy: the kinetic stores */
+    double elastic;         /* J, change of the films' elastic energy (film_compliance): the elastic stores */
+    size_t nstores;         /* each effect's store by name (effect.h), change since t = 0 */
+    const char *store_name[HASEL_BOOKS_MAX_STORES];
+    double store[HASEL_BOOKS_MAX_STORES]; /* J */
     size_t nlosses;
     const char *loss_name[HASEL_BOOKS_MAX_LOSSES];
     double loss[HASEL_BOOKS_MAX_LOSSES]; /* J */

@@ -602,7 +602,7 @@ static void test_effect_off_is_absent(void **state)
     assemble_ok(&ma, &sa);
     assemble_ok(&mb, &sb);
     assemble_ok(&mc, &sc);
-    assert_int_equal(ma.neffects, 2); /* inertia, viscous */
+    assert_int_equal(ma.neffects, 4); /* inertia, the load (1 N), viscous, the contact law */
     assert_int_equal(mb.neffects, ma.neffects);
     assert_int_equal(mc.neffects, ma.neffects);
     for (size_t i = 0; i < ma.neffects; ++i) {
