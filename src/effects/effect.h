@@ -30,6 +30,7 @@ typedef struct hasel_effect_state {
     double voltage;            /* V across the fibres */
     double mass;               /* kg: terms: the moving mass of the effects before this one in the list */
     double stiffness;          /* N/m: terms: the stiffness of the effects before this one (Rayleigh's K) */
+    const double *z;           /* terms and rates: the effect's own extra states (nstates of them), else NULL */
 } hasel_effect_state;
 
 typedef struct hasel_effect_terms {
@@ -88,6 +89,11 @@ typedef struct hasel_effect_type {
      * messages naming the scene file and the value). */
     int (*setup)(void *p, const struct hasel_scene *s, const hasel_pouch *pouch, hasel_error *err);
     void (*terms)(const void *p, const hasel_effect_state *st, hasel_effect_terms *out);
+    /* Optional extra states, integrated with the others from 0 at t = 0: their rates at a state
+     * (velocities known), their absolute scale (the solver's atol is atol * state_scale). */
+    size_t nstates;
+    double state_scale;
+    void (*rates)(const void *p, const hasel_effect_state *st, double *zdot);
     /* Optional (NULL): after each accepted step and each recorded sample, with the velocities known. */
     void (*monitor)(const void *p, const hasel_effect_state *st, double t, struct hasel_transient_result *r);
     /* Optional (NULL): the contact law at a stop that catches the mass moving at *velocity: sets the

@@ -57,7 +57,7 @@ int hasel_model_assemble(hasel_model *m, const hasel_scene *s, hasel_error *err)
         /* The moving mass at rest, summed over the list as the stepper does. */
         hasel_kinematics k0;
         hasel_geometry_eval(&m->pouch, m->pouch.fibre.alpha0, &k0);
-        hasel_effect_state es = {&m->pouch, m->count, &k0, k0.contraction, 0.0, 0.0, 0.0, 0.0};
+        hasel_effect_state es = {&m->pouch, m->count, &k0, k0.contraction, 0.0, 0.0, 0.0, 0.0, NULL};
         for (size_t i = 0; i < m->neffects; ++i) {
             hasel_effect_terms t0 = {0};
             m->effect[i]->terms(&m->params[i], &es, &t0);

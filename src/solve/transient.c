@@ -29,6 +29,7 @@ typedef struct {
     const hasel_model *m;
     int mode;
     int iy, iv, iq, n; /* indices of the load coordinate, its velocity and the charge in y (-1 if absent) */
+    int iz[HASEL_MODEL_MAX_EFFECTS]; /* index of each effect's first extra state in y, -1 if it has none */
     size_t nq;         /* quadratures */
     int qslot[HASEL_MODEL_MAX_EFFECTS]; /* each effect's loss quadrature in q, -1 if it has none */
     double force_hair; /* N: a force this small does not release a held stop */
@@ -71,13 +72,35 @@ static int evaluation_failed(run_ctx *c)
 }
 
 /* The quadratures: supply, returned, series resistance, then one per effect whose loss is a
- * dissipation (an effect with a contact law books what it takes at the impacts instead). */
+ * dissipation (an effect with a contact law books what it takes at the impacts instead), and one,
+ * always zero, for the kinetic store: CVODES's quadrature error norm is a mean over the slots, and
+ * this is the set the model has always integrated (one per effect of mass, damping or conductance),
+ * so the solver's steps, and the stored answers, stay as they were. */
 static size_t quad_slots(const hasel_model *m, int *slot)
 {
     size_t n = Q_EFFECTS;
     for (size_t i = 0; i < m->neffects; ++i)
-        slot[i] = m->effect[i]->loss != NULL && m->effect[i]->impact == NULL ? (int)n++ : -1;
+        slot[i] = (m->effect[i]->loss != NULL && m->effect[i]->impact == NULL) ||
+                          (m->effect[i]->store_kind == HASEL_STORE_KINETIC && m->effect[i]->store != NULL)
+                      ? (int)n++
+                      : -1;
     return n;
+}
+
+/* The states in y: alpha, then the load coordinate, its velocity, the charge, each present or not,
+ * then the effects' extra states. */
+static void layout(run_ctx *c)
+{
+    const hasel_model *m = c->m;
+    c->iy = c->iv = c->iq = -1;
+    c->n = 1;
+    if (m->elastic_films) c->iy = c->n++;
+    if (m->inertial) c->iv = c->n++;
+    if (m->series_resistance > 0.0) c->iq = c->n++;
+    for (size_t i = 0; i < m->neffects; ++i) {
+        c->iz[i] = m->effect[i]->nstates > 0 ? c->n : -1;
+        c->n += (int)m->effect[i]->nstates;
+    }
 }
 
 /* Everything the callbacks and the recorder need at one (t, y). */
@@ -126,12 +149,13 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
     /* The effects' terms, summed. Damping coefficients and conductances do not depend on the
      * velocities. Mass and stiffness accumulate as the list goes (inertia, the load and the films
      * come first), so Rayleigh's a M + b K sees all of them. */
-    hasel_effect_state es = {&m->pouch, m->count, &e->k, e->x, 0.0, e->vc, 0.0, 0.0};
+    hasel_effect_state es = {&m->pouch, m->count, &e->k, e->x, 0.0, e->vc, 0.0, 0.0, NULL};
     hasel_effect_terms terms[HASEL_MODEL_MAX_EFFECTS];
     double f_load = 0.0, f_pouch = 0.0;
     e->damping = e->pouch_damping = e->conductance = e->mass = e->dmass = e->stiffness = 0.0;
     for (size_t i = 0; i < m->neffects; ++i) {
         terms[i] = (hasel_effect_terms){0};
+        es.z = c->iz[i] >= 0 ? y + c->iz[i] : NULL;
         m->effect[i]->terms(&m->params[i], &es, &terms[i]);
         e->mass += terms[i].mass;
         e->dmass += terms[i].dmass;
@@ -184,12 +208,18 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
     return 1; /* recoverable for CVODES: it retries with a smaller step */
 }
 
-static void rates(const run_ctx *c, const eval_t *e, double *yd)
+static void rates(const run_ctx *c, const double *y, const eval_t *e, double *yd)
 {
+    const hasel_model *m = c->m;
     yd[0] = e->alpha_rate;
     if (c->iy >= 0) yd[c->iy] = e->v;
     if (c->iv >= 0) yd[c->iv] = e->load_accel;
     if (c->iq >= 0) yd[c->iq] = e->current - e->conductance * e->vc;
+    for (size_t i = 0; i < m->neffects; ++i) {
+        if (c->iz[i] < 0) continue;
+        const hasel_effect_state es = {&m->pouch, m->count, &e->k, e->x, e->v, e->vc, e->mass, e->stiffness, y + c->iz[i]};
+        m->effect[i]->rates(&m->params[i], &es, yd + c->iz[i]);
+    }
 }
 
 static int rhs(double t, N_Vector yv, N_Vector ydotv, void *user)
@@ -201,7 +231,7 @@ static int rhs(double t, N_Vector yv, N_Vector ydotv, void *user)
     eval_t e;
     int s = evaluate(c, t, y, &e);
     if (s != 0) return s;
-    rates(c, &e, yd);
+    rates(c, y, &e, yd);
     return 0;
 }
 
@@ -327,7 +357,7 @@ static void track(const run_ctx *c, double t, const eval_t *e, hasel_transient_r
     if (e->x / h0 > r->max_strain) r->max_strain = e->x / h0;
     if (fabs(e->current) > r->peak_current) r->peak_current = fabs(e->current);
     const hasel_model *m = c->m;
-    const hasel_effect_state es = {&m->pouch, m->count, &e->k, e->x, e->v, e->vc, e->mass, e->stiffness};
+    const hasel_effect_state es = {&m->pouch, m->count, &e->k, e->x, e->v, e->vc, e->mass, e->stiffness, NULL};
     int breakdown_seen = 0;
     for (size_t i = 0; i < m->neffects; ++i) {
         if (m->effect[i]->monitor == NULL) continue;
@@ -587,15 +617,12 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     r->min_air_margin = 0.0;
 
     run_ctx *c = &st->c;
-    *c = (run_ctx){.m = m, .mode = HASEL_MODE_FREE, .iy = -1, .iv = -1, .iq = -1, .n = 1,
-                   .nroots = m->elastic_films ? 4 : 2, .err = err};
+    *c = (run_ctx){.m = m, .mode = HASEL_MODE_FREE, .nroots = m->elastic_films ? 4 : 2, .err = err};
+    layout(c);
     c->nq = quad_slots(m, c->qslot);
     if (o->wall_limit > 0.0) c->deadline = clock_s() + o->wall_limit;
     c->force_hair = 1e-12 * (1.0 + m->load_force + m->count * hasel_force_kellaris(&m->pouch, m->pouch.fibre.alpha0,
                                                                                       m->drive.voltage));
-    if (m->elastic_films) c->iy = c->n++;
-    if (m->inertial) c->iv = c->n++;
-    if (m->series_resistance > 0.0) c->iq = c->n++;
     st->h0 = m->pouch.length0;
 
     integrator *in = &st->in;
@@ -642,6 +669,12 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     at[0] = o->atol * film_scale;
     if (c->iv >= 0) at[c->iv] = o->atol * film_scale;
     if (c->iq >= 0) at[c->iq] = o->atol * q_ref;
+    for (size_t i = 0; i < m->neffects; ++i)
+        for (size_t j = 0; c->iz[i] >= 0 && j < m->effect[i]->nstates; ++j) {
+            const double scale = m->effect[i]->state_scale > 0.0 ? m->effect[i]->state_scale : 1.0;
+            at[c->iz[i] + (int)j] = o->atol * scale;
+            y[c->iz[i] + (int)j] = 0.0;
+        }
     for (size_t i = 0; i < c->nq; ++i) q[i] = 0.0;
 
     /* Initial state: at rest; on the rest stop unless the source's first value already pulls. */
@@ -911,21 +944,33 @@ int hasel_transient_run(const hasel_model *m, const hasel_transient_options *o, 
 
 size_t hasel_transient_nstates(const hasel_model *m)
 {
-    return 1u + (m->elastic_films != 0) + (m->inertial != 0) + (m->series_resistance > 0.0);
+    size_t n = 1u + (m->elastic_films != 0) + (m->inertial != 0) + (m->series_resistance > 0.0);
+    for (size_t i = 0; i < m->neffects; ++i) n += m->effect[i]->nstates;
+    return n;
+}
+
+int hasel_transient_effect_states(const hasel_transient_stepper *st, const hasel_effect_type *t, double *z, size_t n)
+{
+    const double *y = N_VGetArrayPointer(st->in.y);
+    for (size_t i = 0; i < st->m->neffects; ++i) {
+        if (st->m->effect[i] != t || st->c.iz[i] < 0) continue;
+        if (n != t->nstates)
+            return hasel_error_set(st->err, HASEL_EINVAL, "effect %s has %zu states, not %zu", t->name, t->nstates, n);
+        memcpy(z, y + st->c.iz[i], n * sizeof *z);
+        return HASEL_OK;
+    }
+    return hasel_error_set(st->err, HASEL_EINVAL, "effect %s has no states in this model", t->name);
 }
 
 int hasel_transient_rhs(const hasel_model *m, double t, const double *y, double *ydot, double *contraction,
                         double *current, hasel_error *err)
 {
-    run_ctx c = {.m = m, .mode = HASEL_MODE_FREE, .iy = -1, .iv = -1, .iq = -1, .n = 1,
-                 .nroots = m->elastic_films ? 4 : 2, .err = err};
+    run_ctx c = {.m = m, .mode = HASEL_MODE_FREE, .nroots = m->elastic_films ? 4 : 2, .err = err};
     c.nq = quad_slots(m, c.qslot);
-    if (m->elastic_films) c.iy = c.n++;
-    if (m->inertial) c.iv = c.n++;
-    if (m->series_resistance > 0.0) c.iq = c.n++;
+    layout(&c);
     eval_t e;
     if (evaluate(&c, t, y, &e) != 0) return evaluation_failed(&c);
-    rates(&c, &e, ydot);
+    rates(&c, y, &e, ydot);
     *contraction = e.x;
     *current = e.current;
     return HASEL_OK;

@@ -99,11 +99,13 @@ int hasel_transient_end(hasel_transient_stepper *st);
 /* alpha and d alpha/dt of the committed state (a query: it changes nothing). */
 int hasel_transient_state(const hasel_transient_stepper *st, double *alpha, double *alpha_rate);
 double hasel_transient_time(const hasel_transient_stepper *st);
+/* The committed values of effect t's extra states (effect.h nstates, n of them) into z. */
+int hasel_transient_effect_states(const hasel_transient_stepper *st, const hasel_effect_type *t, double *z, size_t n);
 void hasel_transient_stepper_free(hasel_transient_stepper *st);
 
 /* The model's equations off the stops, for linearisations (analysis/freqresp.c): the states are
  * y = (alpha; the load coordinate if film_compliance; the load velocity if inertial; the charge if
- * a series resistance), nstates of them; ydot their rates, and the load's contraction (m) and the
+ * a series resistance; the effects' extra states, in the list's order), nstates of them; ydot their rates, and the load's contraction (m) and the
  * source current (A) at (t, y). */
 size_t hasel_transient_nstates(const hasel_model *m);
 int hasel_transient_rhs(const hasel_model *m, double t, const double *y, double *ydot, double *contraction,

@@ -44,7 +44,7 @@ static hasel_effect_terms terms_of(fixture *f, const hasel_effect_type *t, const
 static hasel_effect_state state_at(fixture *f, double alpha, hasel_kinematics *k, double x)
 {
     hasel_geometry_eval(&f->p, alpha, k);
-    return (hasel_effect_state){&f->p, f->s.count, k, x, 0.0, 0.0, 0.0, 0.0};
+    return (hasel_effect_state){&f->p, f->s.count, k, x, 0.0, 0.0, 0.0, 0.0, NULL};
 }
 
 /* The lubrication wedge's dissipation per unit load speed^2 by quadrature of 12 mu U^2 / h with
@@ -310,6 +310,79 @@ static void test_registry(void **state)
     assert_true(HASEL_BOOKS_MAX_LOSSES >= HASEL_MODEL_MAX_EFFECTS + 1);
 }
 
+/* An extra state through the stepper: a meter whose state integrates G V^2 (the leakage's power).
+ * With an ideal source the fibres see V_s, so at the end it holds the closed form
+ * G V^2 (ramp/3 + hold + fall/3) whatever the fibre does (docs/dynamics.md). */
+typedef struct {
+    double conductance; /* S */
+} meter_params;
+
+static int meter_setup(void *pv, const hasel_scene *s, const hasel_pouch *pouch, hasel_error *err)
+{
+    (void)pouch;
+    (void)err;
+    ((meter_params *)pv)->conductance = s->count / s->leakage_resistance;
+    return HASEL_OK;
+}
+
+static void meter_terms(const void *pv, const hasel_effect_state *st, hasel_effect_terms *out)
+{
+    (void)pv;
+    (void)st;
+    (void)out;
+}
+
+static void meter_rates(const void *pv, const hasel_effect_state *st, double *zdot)
+{
+    zdot[0] = ((const meter_params *)pv)->conductance * st->voltage * st->voltage;
+}
+
+static int meter_wanted(const hasel_scene *s)
+{
+    (void)s;
+    return 0;
+}
+
+static const hasel_effect_type meter = {
+    .name = "meter", .params_size = sizeof(meter_params), .wanted = meter_wanted, .setup = meter_setup,
+    .terms = meter_terms, .nstates = 1, .state_scale = 1e-3, .rates = meter_rates,
+};
+
+static void test_extra_state(void **state)
+{
+    (void)state;
+    fixture f;
+    setup_fixture(&f);
+    f.s.load_force = 1.0;
+    f.s.load_mass = 10e-3;
+    f.s.leakage_resistance = 1e9;
+    f.s.rtol = 1e-8;
+    hasel_model m;
+    hasel_error err = {0};
+    assert_int_equal(hasel_model_assemble(&m, &f.s, &err), HASEL_OK);
+    const size_t n0 = hasel_transient_nstates(&m);
+    assert_int_equal(hasel_model_add_effect(&m, &meter, &f.s, &err), HASEL_OK);
+    assert_int_equal(hasel_transient_nstates(&m), n0 + 1);
+    hasel_transient_result *r = hasel_transient_alloc();
+    const hasel_transient_options o = {f.s.rtol, f.s.atol, 0.0, f.s.t_end, 201, 0.0};
+    hasel_transient_stepper *st = NULL;
+    int rc = hasel_transient_begin(&m, &o, r, &st, &err);
+    if (rc == HASEL_OK) rc = hasel_transient_advance(st, o.t_end, 1);
+    double z = 0.0;
+    if (rc == HASEL_OK) rc = hasel_transient_effect_states(st, &meter, &z, 1);
+    if (rc == HASEL_OK) rc = hasel_transient_end(st);
+    if (rc != HASEL_OK) print_error("%s\n", err.message);
+    assert_int_equal(rc, HASEL_OK);
+    const double V = f.s.voltage, G = 1.0 / 1e9;
+    const double expect = G * V * V * (f.s.ramp / 3.0 + f.s.hold + f.s.fall / 3.0);
+    print_message("  meter %.10e J, G V^2 (ramp/3 + hold + fall/3) = %.10e J\n", z, expect);
+    assert_close(z, expect, 1e-6, 0.0);
+    /* The meter is no physics: the books close without it. */
+    assert_true(r->books.balance_error_rel < 1e-6);
+    hasel_transient_stepper_free(st);
+    hasel_transient_free(r);
+}
+
 static void write_scene(char *path, size_t size, const char *text)
 {
     snprintf(path, size, "/tmp/hasel-test-effects-XXXXXX");
@@ -373,6 +446,7 @@ int main(void)
         cmocka_unit_test(test_film_compliance), cmocka_unit_test(test_load_damper),
         cmocka_unit_test(test_breakdown_monitor), cmocka_unit_test(test_contact),
         cmocka_unit_test(test_registry),       cmocka_unit_test(test_scene_keys),
+        cmocka_unit_test(test_extra_state),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
