@@ -63,6 +63,8 @@ void hasel_report_run_json_fill(void *object, const hasel_scene *s, const hasel_
     add_number(e, "elastic_J", b->elastic);
     cJSON *l = cJSON_AddObjectToObject(e, "losses_J");
     for (size_t i = 0; i < b->nlosses; ++i) add_number(l, b->loss_name[i], b->loss[i]);
+    cJSON *sto = cJSON_AddObjectToObject(e, "stores_J"); /* each effect's store, by its name */
+    for (size_t i = 0; i < b->nstores; ++i) add_number(sto, b->store_name[i], b->store[i]);
     add_number(e, "balance_error_rel", b->balance_error_rel);
     cJSON *so = cJSON_AddObjectToObject(root, "solver");
     add_number(so, "steps", (double)r->stats.steps);
