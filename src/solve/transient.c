@@ -20,6 +20,10 @@
 
 #include "../fibre/force.h"
 
+/* The books hold one loss per effect and the series resistance's, one store per effect. */
+_Static_assert(HASEL_BOOKS_MAX_LOSSES >= HASEL_MODEL_MAX_EFFECTS + 1 && HASEL_BOOKS_MAX_STORES >= HASEL_MODEL_MAX_EFFECTS,
+               "the energy books must hold every effect's entries");
+
 #define MAX_EVENTS 100000 /* contact chatter beyond this is reported, not integrated for ever */
 
 /* Quadrature slots. */
@@ -891,8 +895,6 @@ int hasel_transient_end(hasel_transient_stepper *st)
         b->loss[b->nlosses++] = q[Q_SERIES];
         for (size_t i = 0; i < m->neffects; ++i) {
             const hasel_effect_type *t = m->effect[i];
-            if (b->nlosses == HASEL_BOOKS_MAX_LOSSES || b->nstores == HASEL_BOOKS_MAX_STORES)
-                return hasel_error_set(st->err, HASEL_EINTERNAL, "the energy books are full at effect %s", t->name);
             if (t->loss != NULL) {
                 b->loss_name[b->nlosses] = t->loss;
                 b->loss[b->nlosses++] = (c->qslot[i] >= 0 ? q[c->qslot[i]] : 0.0) + c->impact_loss[i];
