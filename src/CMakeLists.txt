@@ -2,14 +2,14 @@
 set(HASEL_LIB_SOURCES
   circuit/ngspice_bridge.c circuit/netlist.c circuit/netlist_cards.c circuit/audit.c circuit/netlist_policy.c
   status.c units.c sys/cleanup.c sys/blob.c sys/sandbox.c
-  fibre/fibre.c fibre/geometry.c fibre/capacitance.c fibre/force.c fibre/breakdown.c fibre/energy.c
+  fibre/fibre.c fibre/geometry.c fibre/capacitance.c fibre/force.c fibre/breakdown.c fibre/energy.c fibre/elastica.c fibre/lens_modes.c
   muscle/muscle.c muscle/frechet.c
   scene/inifile.c scene/modelfile.c scene/scene.c scene/scene_optimize.c
   effects/inertia.c effects/viscous.c effects/rayleigh.c effects/leakage.c effects/load_damper.c
   effects/compliance.c effects/load.c effects/breakdown.c effects/contact.c effects/table.c
   solve/drive.c solve/model.c solve/transient.c solve/cosim.c solve/cosim_child.c
   analysis/freqresp.c report/freqresp_report.c
-  analysis/curve.c analysis/sweep.c analysis/ringdown.c analysis/severity.c analysis/bundle.c analysis/muscle_circuit.c
+  analysis/curve.c analysis/sweep.c analysis/ringdown.c analysis/severity.c analysis/bundle.c analysis/root.c analysis/muscle_circuit.c
   optimize/es.c optimize/cost.c optimize/distribute.c optimize/circuit_eval.c optimize/driver.c analysis/optimize.c
   report/outfile.c report/outdir.c report/plot.c report/curve_report.c report/spice_export.c report/run_report.c report/cosim_report.c
   report/sweep_report.c report/severity_report.c report/muscle_report.c report/optimize_report.c)
