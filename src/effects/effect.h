@@ -85,8 +85,8 @@ typedef struct hasel_effect_type {
     size_t params_size;               /* sizeof its parameter struct (<= HASEL_EFFECT_PARAMS_MAX) */
     unsigned flags;                   /* HASEL_EFFECT_* */
     int (*wanted)(const struct hasel_scene *s); /* whether the scene turns it on */
-    /* Fills the parameter struct p from the scene, refusing what it cannot integrate (path:line-free
-     * messages naming the scene file and the value). */
+    /* Fills the parameter struct p from the scene, refusing what it cannot integrate (the message
+     * names the scene file and the value at fault). */
     int (*setup)(void *p, const struct hasel_scene *s, const hasel_pouch *pouch, hasel_error *err);
     void (*terms)(const void *p, const hasel_effect_state *st, hasel_effect_terms *out);
     /* Optional extra states, integrated with the others from 0 at t = 0: their rates at a state
