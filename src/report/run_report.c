@@ -43,8 +43,9 @@ void hasel_report_run_json_fill(void *object, const hasel_scene *s, const hasel_
     snprintf(capname, sizeof capname, "capacitance:%s", m->capacitance->name);
     cJSON_AddItemToArray(fx, cJSON_CreateString(capname));
     for (size_t i = 0; i < m->neffects; ++i) cJSON_AddItemToArray(fx, cJSON_CreateString(m->effect[i]->name));
-    if (m->elastic_films) cJSON_AddItemToArray(fx, cJSON_CreateString("film_compliance"));
-    if (m->monitor_breakdown) cJSON_AddItemToArray(fx, cJSON_CreateString("breakdown"));
+    /* (breakdown switched on after assembly, optimize/driver.c, is not in the list) */
+    if (m->monitor_breakdown && hasel_model_effect_params(m, &hasel_effect_breakdown) == NULL)
+        cJSON_AddItemToArray(fx, cJSON_CreateString("breakdown"));
     if (m->series_resistance > 0.0) cJSON_AddItemToArray(fx, cJSON_CreateString("series_resistance"));
     if (m->input == NULL && m->drive.waveform >= 0 && m->drive.waveform <= HASEL_WAVE_FILE)
         cJSON_AddStringToObject(root, "waveform", hasel_waveform_names[m->drive.waveform]);
@@ -62,6 +63,8 @@ void hasel_report_run_json_fill(void *object, const hasel_scene *s, const hasel_
     add_number(e, "elastic_J", b->elastic);
     cJSON *l = cJSON_AddObjectToObject(e, "losses_J");
     for (size_t i = 0; i < b->nlosses; ++i) add_number(l, b->loss_name[i], b->loss[i]);
+    cJSON *sto = cJSON_AddObjectToObject(e, "stores_J"); /* each effect's store, by its name */
+    for (size_t i = 0; i < b->nstores; ++i) add_number(sto, b->store_name[i], b->store[i]);
     add_number(e, "balance_error_rel", b->balance_error_rel);
     cJSON *so = cJSON_AddObjectToObject(root, "solver");
     add_number(so, "steps", (double)r->stats.steps);
