@@ -86,7 +86,7 @@ set_tests_properties(cli_confinement PROPERTIES
 
 # Stored answers of every example (tests/examples/answers/; refresh: build/tests/answers build/haselsim . --refresh).
 # Normal build only: the sanitizer build runs the same code paths through the unit and CLI tests.
-add_executable(answers examples/answers.c)
+add_executable(answers examples/answers.c examples/schema.c)
 target_link_libraries(answers PRIVATE PkgConfig::CJSON m hasel_warnings)
 if(NOT HASEL_SANITIZE)
   add_test(NAME examples_answers COMMAND answers $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR})

@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../solve/model.h"
+#include "../solve/cosim_scene.h"
 
 int hasel_muscle_circuit(hasel_bundle *b, const hasel_scene *s, hasel_cosim_result *r, hasel_error *err)
 {
@@ -30,11 +30,8 @@ int hasel_muscle_circuit(hasel_bundle *b, const hasel_scene *s, hasel_cosim_resu
         st = hasel_model_assemble(&models[i], one, err);
         if (st != HASEL_OK) hasel_error_prefix(err, "muscle fibre %zu", i);
     }
-    hasel_cosim_options o;
-    hasel_cosim_options_from_scene(&o, s);
-    o.models = models;
-    o.nmodels = n;
-    if (st == HASEL_OK) st = hasel_cosim_run(&models[0], s->netlist, &o, r, err);
+    const hasel_cosim_scene_extra x = {models, n, NULL, NULL, NULL, NULL};
+    if (st == HASEL_OK) st = hasel_cosim_scene_run(s, &x, NULL, r, err);
     /* The voltages the circuit holds the fibres at: at the last accepted point not after
      * [muscle] circuit_time (default: the end of the run). Not the peak: a fibre that moves
      * swings its own voltage (V dC/dt through the driver's resistance) before it settles. */

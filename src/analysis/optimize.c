@@ -94,19 +94,11 @@ static int eval_quasistatic(void *user, size_t i, hasel_cost_terms *out, hasel_e
     return hasel_cost_eval(c->cost, &f, out, err);
 }
 
-/* The scene's own design: [fibre] with the [drive] voltage. */
-static hasel_fibre scene_fibre(const hasel_scene *s)
-{
-    hasel_fibre f = s->design.fibre;
-    f.voltage = s->voltage;
-    return f;
-}
-
 static int eval_reference(void *user, size_t i, hasel_cost_terms *out, hasel_error *err)
 {
     const run_context *c = user;
     (void)i;
-    const hasel_fibre f = scene_fibre(c->s);
+    const hasel_fibre f = hasel_scene_fibre(c->s);
     return hasel_cost_eval(c->cost, &f, out, err);
 }
 
@@ -399,7 +391,7 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
         /* The scene's own design, evaluated the same way, outside the search (in the archive's
          * spare last slot). */
         hasel_optimize_member *ref = &c.archive[total];
-        const hasel_fibre f = scene_fibre(s);
+        const hasel_fibre f = hasel_scene_fibre(s);
         ref->design[HASEL_OPT_WIDTH] = f.width;
         ref->design[HASEL_OPT_ALPHA0] = f.alpha0;
         ref->design[HASEL_OPT_THICKNESS] = f.thickness;

@@ -10,7 +10,7 @@
 #include "../fibre/breakdown.h"
 #include "../fibre/force.h"
 #include "../fibre/geometry.h"
-#include "../solve/cosim.h"
+#include "../solve/cosim_scene.h"
 #include "../solve/transient.h"
 #include "../effects/effect.h"
 #include "sweep.h"
@@ -78,8 +78,7 @@ static int eq_residual(const eq_ctx *q, double a, double *g, hasel_error *err)
 int hasel_severity_equilibrium(const hasel_scene *s, double E, double nu, double load, double *strain,
                                double *stress, hasel_error *err)
 {
-    hasel_fibre f = s->design.fibre;
-    f.voltage = s->voltage;
+    const hasel_fibre f = hasel_scene_fibre(s);
     hasel_pouch p;
     int st = hasel_pouch_init(&p, &f, err);
     if (st != HASEL_OK) return st;
@@ -185,11 +184,8 @@ static int run_cycle(const hasel_scene *s, const hasel_pouch *p, cycle_scan *c, 
          * put across it (driver overshoot included). */
         hasel_cosim_result *r = hasel_cosim_alloc();
         if (r == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-        hasel_cosim_options o;
-        hasel_cosim_options_from_scene(&o, s);
-        st = hasel_cosim_run(&m, s->netlist, &o, r, err);
+        st = hasel_cosim_scene_run(s, NULL, NULL, r, err);
         for (size_t i = 0; st == HASEL_OK && i < r->nfibres; ++i) scan_cycle(s, p, r->fibre[i], c);
-        if (st == HASEL_OK && r->nfibres == 0) st = hasel_error_set(err, HASEL_EINVAL, "%s: the netlist has no fibres", s->netlist);
         hasel_cosim_free(r);
         return st;
     }
@@ -512,8 +508,7 @@ static void electrical_modes(const hasel_scene *s, const hasel_pouch *p, const c
 int hasel_severity_run(const hasel_scene *s, hasel_severity_result *r, hasel_error *err)
 {
     memset(r, 0, sizeof *r);
-    hasel_fibre f = s->design.fibre;
-    f.voltage = s->voltage;
+    const hasel_fibre f = hasel_scene_fibre(s);
     hasel_pouch p;
     int st = hasel_pouch_init(&p, &f, err);
     if (st != HASEL_OK) return st;

@@ -7,8 +7,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../fibre/breakdown.h"
 #include "../fibre/force.h"
 #include "../report/cosim_report.h"
+#include "../solve/cosim_scene.h"
 #include "../solve/model.h"
 #include "../solve/transient.h"
 
@@ -278,7 +280,7 @@ static void record_netlist(const hasel_cosim_result *r, hasel_sweep_point *pt)
         if (r->fibre[i] != NULL && r->fibre[i]->max_strain > pt->stroke) pt->stroke = r->fibre[i]->max_strain;
         const double x[3] = {r->margins[i].film, r->margins[i].liquid, r->margins[i].air};
         for (int k = 0; k < 3; ++k)
-            if (x[k] > 0.0 && (*m[k] == 0.0 || x[k] < *m[k])) *m[k] = x[k];
+            hasel_margin_lower(m[k], x[k]);
         double peak = 0.0;
         for (size_t k = 0; k < sr->n; ++k) peak = fmax(peak, fabs(sr->v[k * sr->nfibres + i]));
         for (size_t k = 0; peak > 0.0 && k < sr->n; ++k)
@@ -295,25 +297,18 @@ static void record_netlist(const hasel_cosim_result *r, hasel_sweep_point *pt)
     }
 }
 
-int hasel_sweep_netlist_run(const hasel_scene *s, const hasel_cosim_options *base, hasel_sweep_result *out,
-                            hasel_progress_fn progress, void *user, hasel_error *err)
+int hasel_sweep_netlist_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progress_fn progress, void *user,
+                            hasel_error *err)
 {
     out->n = 0;
-    hasel_model m;
-    int st = hasel_model_assemble(&m, s, err);
+    int st = HASEL_OK;
     for (size_t i = 0; st == HASEL_OK && i < s->sweep_count; ++i) {
-        hasel_cosim_options o;
-        hasel_cosim_options_from_scene(&o, s);
-        o.trust_netlist = base->trust_netlist;
-        o.policy_roots = base->policy_roots;
-        o.progress = base->progress;
-        o.progress_user = base->progress_user;
         char params[sizeof s->netlist_params + 96];
         snprintf(params, sizeof params, "%s%s%s=%.17g", s->netlist_params, s->netlist_params[0] ? " " : "",
                  s->sweep_netlist_param, s->sweep_values[i]);
-        o.params = params;
+        const hasel_cosim_scene_extra x = {NULL, 0, NULL, params, NULL, NULL};
         hasel_cosim_result *r = hasel_cosim_alloc();
-        st = r != NULL ? hasel_cosim_run(&m, s->netlist, &o, r, err)
+        st = r != NULL ? hasel_cosim_scene_run(s, &x, NULL, r, err)
                        : hasel_error_set(err, HASEL_ENOMEM, "out of memory for the sweep");
         if (st == HASEL_OK) {
             hasel_sweep_point *pt = &out->points[out->n++];

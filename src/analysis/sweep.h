@@ -58,10 +58,10 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
                     hasel_error *err);
 
 /* parameter = netlist:NAME: one co-simulation per value with NAME=value added to the scene's
- * [drive] parameters (range-checked against the netlist's *@range). base holds what the caller
- * decides (trust_netlist, policy_roots, progress); the rest comes from the scene. */
-int hasel_sweep_netlist_run(const hasel_scene *s, const hasel_cosim_options *base, hasel_sweep_result *out,
-                            hasel_progress_fn progress, void *user, hasel_error *err);
+ * [drive] parameters (range-checked against the netlist's *@range), through the scene's one
+ * co-simulation entry point (solve/cosim_scene.h: trust, allowed folders and progress from the scene). */
+int hasel_sweep_netlist_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progress_fn progress, void *user,
+                            hasel_error *err);
 
 /* The equilibrium strain at the end of the hold: the mean strain over its last quarter. */
 double hasel_sweep_static_strain(const hasel_scene *s, const hasel_transient_result *r);

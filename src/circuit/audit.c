@@ -2,6 +2,8 @@
  * currents, with Tellegen's theorem as the completeness check. */
 #include "audit.h"
 
+#include "fibre_names.h"
+
 #include <ctype.h>
 #include <math.h>
 #include <stdio.h>
@@ -204,8 +206,8 @@ static long fibre_of(const char *name, const hasel_netlist *nl, int *port)
         if (strncasecmp(name + 2, inst, len) != 0 || name[2 + len] != '.') continue;
         const char *base = name + 3 + len;
         if (strchr(base, '.') != NULL) continue;
-        *port = strcmp(base, "vcap") == 0 || strcmp(base, "gcf") == 0 || strcmp(base, "lcf") == 0 ||
-                strcmp(base, "bcf") == 0;
+        *port = strcmp(base, HASEL_FIBRE_CAP_SOURCE) == 0 || strcmp(base, "g" HASEL_FIBRE_CAPACITOR) == 0 ||
+                strcmp(base, "l" HASEL_FIBRE_CAPACITOR) == 0 || strcmp(base, "b" HASEL_FIBRE_CAPACITOR) == 0;
         return (long)i;
     }
     return -1;

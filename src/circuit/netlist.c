@@ -3,6 +3,8 @@
  * (no parameters, no expressions): ngspice does that, and reports its own errors. */
 #include "netlist.h"
 
+#include "fibre_names.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <limits.h>
@@ -15,6 +17,7 @@
 
 #define NETLIST_MAX_BYTES (16u << 20)
 
+/* The names of its elements and nodes are also in fibre_names.h (the code that finds them). */
 const char *const hasel_netlist_fibre_subckt[] = {
     "* haselsim: hasel_fibre with its capacitance from haselsim (replaces " HASEL_NETLIST_STANDIN ")",
     ".subckt hasel_fibre p n c0=100p rleak=1t rdrift=1t cdrift=0",
@@ -138,7 +141,7 @@ static int add_fibre(builder *b, char *logical, unsigned line, const char *subck
     /* Instance parameters trail the subcircuit name; "params:" may precede them. */
     size_t last = n;
     while (last > 1 && (strchr(tok[last - 1], '=') != NULL || strcasecmp(tok[last - 1], "params:") == 0)) --last;
-    if (last < 2 || strcasecmp(tok[last - 1], "hasel_fibre") != 0) return HASEL_OK; /* not a fibre */
+    if (last < 2 || strcasecmp(tok[last - 1], HASEL_FIBRE_SUBCKT) != 0) return HASEL_OK; /* not a fibre */
     const char *inst = tok[0];
     if (subckt != NULL)
         return hasel_error_set(err, HASEL_EINVAL,
@@ -188,7 +191,7 @@ static int add_fibre(builder *b, char *logical, unsigned line, const char *subck
     nl->n_fibres++; /* counted now so that free releases whatever was allocated */
     if (!f->instance || !f->node_p || !f->node_n || !f->params || !f->source)
         return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
-    snprintf(f->source, sl, "v.%s.vcap", inst);
+    snprintf(f->source, sl, "v.%s." HASEL_FIBRE_CAP_SOURCE, inst);
     lower(f->source);
     lower(f->node_p);
     lower(f->node_n);
@@ -316,7 +319,7 @@ static int prepare(builder *b, const char *text, hasel_error *err)
                 nl->has_control = 1;
             } else if (strcmp(word, ".subckt") == 0) {
                 char name[128] = "";
-                if (sscanf(rest, "%127s", name) == 1 && strcasecmp(name, "hasel_fibre") == 0)
+                if (sscanf(rest, "%127s", name) == 1 && strcasecmp(name, HASEL_FIBRE_SUBCKT) == 0)
                     st = hasel_error_set(err, HASEL_EINVAL,
                                          "%s:%u: the netlist defines hasel_fibre itself: include %s instead, so that "
                                          "haselsim can replace it",

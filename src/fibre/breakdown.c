@@ -44,3 +44,12 @@ double hasel_breakdown_voltage(const hasel_pouch *p)
     }
     return v;
 }
+
+int hasel_margin_known(double margin) { return margin > 0.0; }
+
+int hasel_margin_lower(double *min, double margin)
+{
+    if (!hasel_margin_known(margin) || (hasel_margin_known(*min) && !(margin < *min))) return 0;
+    *min = margin;
+    return 1;
+}

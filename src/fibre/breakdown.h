@@ -22,6 +22,14 @@ typedef struct hasel_breakdown {
 /* Film and liquid fields and margins (air_gap and air_margin are set too). */
 void hasel_breakdown_eval(const hasel_pouch *p, double voltage, hasel_breakdown *b);
 
+/* A margin of 0 is "not known" (no field: no voltage yet, or no strength given), the convention
+ * of hasel_breakdown, hasel_transient_result and hasel_cosim_margins. The smallest margin over a run
+ * is kept with hasel_margin_lower: it returns 1 (and sets *min) when margin is known and below
+ * *min, or *min is still unknown; an unknown margin never replaces a known one. Summaries print an
+ * unknown margin as null (hasel_margin_known). */
+int hasel_margin_known(double margin);
+int hasel_margin_lower(double *min, double margin);
+
 /* Paschen's law for air at 101.325 kPa: breakdown voltage of a uniform gap d, V (constants
  * A = 15 /(cm Torr), B = 365 V/(cm Torr), secondary emission 0.01; below the Paschen minimum,
  * about 11 um, the minimum itself, which is the conservative value). */

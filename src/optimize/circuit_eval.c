@@ -1,5 +1,6 @@
 /* One candidate through the driver netlist (see circuit_eval.h): the model is assembled from a
- * copy of the scene with the candidate's fibre, exactly as cli/run.c's netlist path does. The
+ * copy of the scene with the candidate's fibre (hasel_circuit_scene), through the one entry point
+ * of a scene's co-simulation (solve/cosim_scene.h), as the transient of a netlist scene. The
  * candidate's voltage reaches the circuit as a [drive] parameter override of one .param. */
 #include "circuit_eval.h"
 
@@ -13,7 +14,7 @@
 #include <unistd.h>
 
 #include "../circuit/netlist.h"
-#include "../solve/cosim.h"
+#include "../solve/cosim_scene.h"
 #include "driver.h"
 
 /* The scene's [drive] parameters with `param=value` added for the candidate's voltage: the
@@ -39,17 +40,8 @@ int hasel_circuit_eval(const hasel_scene *s, const hasel_fibre *f, double target
         hasel_cosim_free(r);
         return hasel_error_set(err, HASEL_ENOMEM, "circuit tier: out of memory");
     }
-    *sc = *s;
-    sc->design.fibre = *f;
-    sc->voltage = f->voltage;
-    hasel_model m;
-    int st = hasel_model_assemble(&m, sc, err);
-    if (st == HASEL_OK) st = hasel_circuit_params(s, f->voltage, sc->netlist_params, sizeof sc->netlist_params, err);
-    hasel_cosim_options o;
-    hasel_cosim_options_from_scene(&o, sc);
-    if (st == HASEL_OK) st = hasel_cosim_run(&m, sc->netlist, &o, r, err);
-    if (st == HASEL_OK && r->nfibres == 0)
-        st = hasel_error_set(err, HASEL_EINVAL, "the netlist has no fibre");
+    int st = hasel_circuit_scene(s, f, sc, err);
+    if (st == HASEL_OK) st = hasel_cosim_scene_run(sc, NULL, NULL, r, err);
     if (st == HASEL_OK) {
         hasel_dynamic_figures_of(r->fibre[0], target_strain, out);
         /* The circuit's own figures where it has them: every source, every fibre. */
@@ -76,8 +68,7 @@ int hasel_circuit_scene(const hasel_scene *s, const hasel_fibre *f, hasel_scene 
 {
     *out = *s;
     out->analysis = HASEL_ANALYSIS_TRANSIENT;
-    out->design.fibre = *f;
-    out->voltage = f->voltage;
+    hasel_scene_set_fibre(out, f);
     return hasel_circuit_params(s, f->voltage, out->netlist_params, sizeof out->netlist_params, err);
 }
 

@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../solve/cosim.h"
+#include "../solve/cosim_scene.h"
 #include "circuit_eval.h"
 #include "distribute.h"
 
@@ -63,23 +63,16 @@ static int held_run(const hasel_scene *s, const hasel_fibre *f, double alpha, ha
 {
     hasel_scene *sc = malloc(sizeof *sc);
     if (sc == NULL) return hasel_error_set(err, HASEL_ENOMEM, "driver tier: out of memory");
-    *sc = *s;
-    sc->design.fibre = *f;
-    sc->voltage = f->voltage;
-    hasel_model m;
-    int st = hasel_model_assemble(&m, sc, err);
-    if (st == HASEL_OK) st = hasel_circuit_params(s, f->voltage, sc->netlist_params, sizeof sc->netlist_params, err);
-    hasel_cosim_options o;
-    hasel_cosim_options_from_scene(&o, sc);
     hold_path hp = {alpha};
-    o.path = held;
-    o.path_user = &hp;
+    const hasel_cosim_scene_extra x = {NULL, 0, NULL, NULL, held, &hp};
+    hasel_model m;
+    int st = hasel_circuit_scene(s, f, sc, err);
+    if (st == HASEL_OK) st = hasel_cosim_scene_run(sc, &x, &m, r, err);
     if (st == HASEL_OK) {
         hasel_capacitance_value cv;
         st = m.capacitance->eval(&m.pouch, alpha, m.precision, &cv, err);
         *cap = m.count * cv.capacitance + m.stray_capacitance;
     }
-    if (st == HASEL_OK) st = hasel_cosim_run(&m, sc->netlist, &o, r, err);
     if (st == HASEL_OK && (r->nfibres != 1 || r->series.n < 2))
         st = hasel_error_set(err, HASEL_EINVAL, "%s: the driver tier needs a netlist with one fibre (it has %zu)", s->netlist,
                              r->nfibres);
@@ -304,8 +297,7 @@ int hasel_driver_eval(const hasel_driver *d, const hasel_scene *s, const hasel_f
     hasel_model m;
     if (st == HASEL_OK) {
         *sc = *s;
-        sc->design.fibre = *f;
-        sc->voltage = f->voltage;
+        hasel_scene_set_fibre(sc, f);
         st = hasel_model_assemble(&m, sc, err);
     }
     if (st == HASEL_OK) {

@@ -7,6 +7,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "../fibre/breakdown.h"
 #include "../units.h"
 #include "plot.h"
 #include "run_report.h"
@@ -99,8 +100,7 @@ static worst worst_of(const hasel_cosim_result *r, int region)
     for (size_t i = 0; i < r->nfibres; ++i) {
         const hasel_cosim_margins *m = &r->margins[i];
         const double x = region == 0 ? m->film : region == 1 ? m->liquid : m->air;
-        if (x > 0.0 && (w.margin == 0.0 || x < w.margin)) {
-            w.margin = x;
+        if (hasel_margin_lower(&w.margin, x)) {
             w.fibre = i;
             w.t = region == 0 ? m->film_t : region == 1 ? m->liquid_t : m->air_t;
             w.alpha = region == 0 ? m->film_alpha : region == 1 ? m->liquid_alpha : NAN;
@@ -119,9 +119,9 @@ static void breakdown_json(cJSON *root, const hasel_scene *s, const hasel_cosim_
     int region = -1;
     for (int k = 0; k < 3; ++k) {
         const worst w = worst_of(r, k);
-        if (w.margin > 0.0) num(bd, keys[k], w.margin);
-        else cJSON_AddNullToObject(bd, keys[k]);
-        if (w.margin > 0.0 && (lowest.margin == 0.0 || w.margin < lowest.margin)) {
+        num(bd, keys[k], hasel_margin_known(w.margin) ? w.margin : NAN);
+        double least = lowest.margin;
+        if (hasel_margin_lower(&least, w.margin)) {
             lowest = w;
             region = k;
         }
@@ -166,6 +166,7 @@ void hasel_report_cosim_json_fill(void *object, const hasel_scene *s, const hase
     cJSON_AddStringToObject(root, "scene", s->name);
     cJSON_AddStringToObject(root, "analysis", "transient");
     cJSON_AddStringToObject(root, "drive", "netlist");
+    hasel_report_model_json_fill(root, m, 0); /* the model's drive is not used: the netlist drives */
     cJSON *dr = cJSON_AddObjectToObject(root, "driver");
     cJSON_AddStringToObject(dr, "netlist", s->netlist);
     num(dr, "elements", (double)hasel_audit_count(r->audit));
@@ -211,19 +212,13 @@ void hasel_report_cosim_json_fill(void *object, const hasel_scene *s, const hase
     cJSON *fa = cJSON_AddArrayToObject(root, "fibres");
     for (size_t i = 0; i < r->nfibres; ++i) {
         cJSON *fo = cJSON_CreateObject();
-        cJSON_AddStringToObject(fo, "instance", r->fibre_name[i]);
+        const hasel_cosim_margins *mg = &r->margins[i];
+        const double margins[3] = {mg->film, mg->liquid, mg->air};
+        hasel_report_fibre_json_fill(fo, s, m, r->fibre[i], r->fibre_name[i], margins);
         double cap, branches;
         hasel_cosim_fibre_energy(r, i, &cap, &branches);
         num(fo, "circuit_energy_J", cap);
         num(fo, "circuit_charge_energy_J", r->charge_energy[i]);
-        const hasel_cosim_margins *mg = &r->margins[i];
-        cJSON *mo = cJSON_AddObjectToObject(fo, "margins");
-        num(mo, "film", mg->film);
-        num(mo, "liquid", mg->liquid);
-        num(mo, "air", mg->air);
-        hasel_report_run_json_fill(fo, s, m, r->fibre[i]);
-        cJSON_DeleteItemFromObject(fo, "scene");
-        cJSON_DeleteItemFromObject(fo, "breakdown");
         cJSON_AddItemToArray(fa, fo);
     }
 }
@@ -272,7 +267,7 @@ void hasel_report_cosim_text(FILE *fp, const hasel_scene *s, const hasel_cosim_r
             1e6 * r->rms_fibre_current);
     for (int k = 0; k < 3; ++k) {
         const worst w = worst_of(r, k);
-        if (w.margin <= 0.0) continue;
+        if (!hasel_margin_known(w.margin)) continue;
         const int flag = w.margin < fmax(1.0, s->breakdown_threshold);
         fprintf(fp, "breakdown margin, %-22s %.3g at t = %.4g ms, fibre %s%s\n", region_names[k], w.margin, 1e3 * w.t,
                 r->fibre_name[w.fibre], flag ? "  << BELOW THRESHOLD" : "");

@@ -7,6 +7,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "../fibre/breakdown.h"
 #include "plot.h"
 
 static const char *const analysis_names[] = {"curve", "transient", "sweep", "severity", "muscle", "optimize"};
@@ -32,12 +33,9 @@ static void add_number(cJSON *o, const char *key, double x)
     else cJSON_AddNullToObject(o, key);
 }
 
-void hasel_report_run_json_fill(void *object, const hasel_scene *s, const hasel_model *m,
-                                const hasel_transient_result *r)
+void hasel_report_model_json_fill(void *object, const hasel_model *m, int with_waveform)
 {
     cJSON *root = object;
-    cJSON_AddStringToObject(root, "scene", s->name);
-    cJSON_AddStringToObject(root, "analysis", analysis_names[s->analysis]);
     cJSON *fx = cJSON_AddArrayToObject(root, "effects");
     char capname[64];
     snprintf(capname, sizeof capname, "capacitance:%s", m->capacitance->name);
@@ -46,14 +44,27 @@ void hasel_report_run_json_fill(void *object, const hasel_scene *s, const hasel_
     if (m->elastic_films) cJSON_AddItemToArray(fx, cJSON_CreateString("film_compliance"));
     if (m->monitor_breakdown) cJSON_AddItemToArray(fx, cJSON_CreateString("breakdown"));
     if (m->series_resistance > 0.0) cJSON_AddItemToArray(fx, cJSON_CreateString("series_resistance"));
-    if (m->input == NULL && m->drive.waveform >= 0 && m->drive.waveform <= HASEL_WAVE_FILE)
+    if (with_waveform && m->input == NULL && m->drive.waveform >= 0 && m->drive.waveform <= HASEL_WAVE_FILE)
         cJSON_AddStringToObject(root, "waveform", hasel_waveform_names[m->drive.waveform]);
-    add_number(root, "fibres", m->count);
-    add_number(root, "max_strain", r->max_strain);
-    add_number(root, "final_strain", r->final_strain);
-    add_number(root, "peak_current_A", r->peak_current);
+}
+
+static void add_margin(cJSON *o, const char *key, double margin)
+{
+    add_number(o, key, hasel_margin_known(margin) ? margin : NAN);
+}
+
+void hasel_report_fibre_json_fill(void *object, const hasel_scene *s, const hasel_model *m,
+                                  const hasel_transient_result *r, const char *instance, const double margins[3])
+{
+    cJSON *fo = object;
+    if (instance != NULL) cJSON_AddStringToObject(fo, "instance", instance);
+    else cJSON_AddNullToObject(fo, "instance");
+    add_number(fo, "count", m->count);
+    add_number(fo, "max_strain", r->max_strain);
+    add_number(fo, "final_strain", r->final_strain);
+    add_number(fo, "peak_current_A", r->peak_current);
     const hasel_energy_books *b = &r->books;
-    cJSON *e = cJSON_AddObjectToObject(root, "energy");
+    cJSON *e = cJSON_AddObjectToObject(fo, "energy");
     add_number(e, "supply_J", b->supply);
     add_number(e, "returned_J", b->returned);
     add_number(e, "stored_J", b->stored);
@@ -63,7 +74,7 @@ void hasel_report_run_json_fill(void *object, const hasel_scene *s, const hasel_
     cJSON *l = cJSON_AddObjectToObject(e, "losses_J");
     for (size_t i = 0; i < b->nlosses; ++i) add_number(l, b->loss_name[i], b->loss[i]);
     add_number(e, "balance_error_rel", b->balance_error_rel);
-    cJSON *so = cJSON_AddObjectToObject(root, "solver");
+    cJSON *so = cJSON_AddObjectToObject(fo, "solver");
     add_number(so, "steps", (double)r->stats.steps);
     add_number(so, "rhs_evals", (double)r->stats.rhs_evals);
     add_number(so, "rejected", (double)r->stats.rejected);
@@ -72,15 +83,31 @@ void hasel_report_run_json_fill(void *object, const hasel_scene *s, const hasel_
     add_number(so, "wall_s", r->stats.wall_s);
     add_number(so, "rtol", s->rtol);
     add_number(so, "atol", s->atol);
+    cJSON *mo = cJSON_AddObjectToObject(fo, "margins");
+    add_margin(mo, "film", margins[0]);
+    add_margin(mo, "liquid", margins[1]);
+    add_margin(mo, "air", margins[2]);
+}
+
+void hasel_report_run_json_fill(void *object, const hasel_scene *s, const hasel_model *m,
+                                const hasel_transient_result *r)
+{
+    cJSON *root = object;
+    cJSON_AddStringToObject(root, "scene", s->name);
+    cJSON_AddStringToObject(root, "analysis", "transient");
+    cJSON_AddStringToObject(root, "drive", "ideal");
+    hasel_report_model_json_fill(root, m, 1);
+    cJSON *fa = cJSON_AddArrayToObject(root, "fibres");
+    cJSON *fo = cJSON_CreateObject();
+    const double margins[3] = {r->min_film_margin, r->min_liquid_margin, r->min_air_margin};
+    hasel_report_fibre_json_fill(fo, s, m, r, NULL, margins);
+    cJSON_AddItemToArray(fa, fo);
     if (m->monitor_breakdown) {
         cJSON *bd = cJSON_AddObjectToObject(root, "breakdown");
-        if (r->min_film_margin > 0.0) add_number(bd, "min_film_margin", r->min_film_margin);
-        else cJSON_AddNullToObject(bd, "min_film_margin");
-        if (r->min_liquid_margin > 0.0) add_number(bd, "min_liquid_margin", r->min_liquid_margin);
-        else cJSON_AddNullToObject(bd, "min_liquid_margin");
-        if (r->min_air_margin > 0.0) add_number(bd, "min_air_margin", r->min_air_margin);
-        else cJSON_AddNullToObject(bd, "min_air_margin");
-        add_number(bd, "time_of_min_s", r->min_margin_time);
+        add_margin(bd, "min_margin_film", r->min_film_margin);
+        add_margin(bd, "min_margin_liquid", r->min_liquid_margin);
+        add_margin(bd, "min_margin_air", r->min_air_margin);
+        add_number(bd, "at_time_s", r->min_margin_time);
     }
 }
 

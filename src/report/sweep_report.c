@@ -312,3 +312,37 @@ int hasel_report_sweep_plot(const hasel_scene *s, const hasel_sweep_result *r, c
     }
     return hasel_plot_close(pl, err);
 }
+
+void hasel_report_sweep_text(FILE *fp, const hasel_scene *sc, const hasel_sweep_result *r, const char *dir)
+{
+    fprintf(fp, "scene %s: sweep of %zu values written to %s/sweep.csv\n", sc->name, r->n, dir);
+    for (size_t i = 0; i < r->n; ++i) {
+        const hasel_sweep_point *p = &r->points[i];
+        if (sc->sweep_parameter == HASEL_SWEEP_NETLIST)
+            fprintf(fp, "  %s = %-10.4g stroke %.3f %%, supply %.4g mJ, driver losses %.4g mJ, fibre losses %.4g mJ, "
+                   "margins film %.3g liquid %.3g air %.3g, charge time %.4g ms\n",
+                   sc->sweep_netlist_param, p->value, 100 * p->stroke, 1e3 * p->supply_J, 1e3 * p->driver_losses_J,
+                   1e3 * p->fibre_losses_J, p->margin_film, p->margin_liquid, p->margin_air, 1e3 * p->charge_time);
+        else if (sc->sweep_record == HASEL_RECORD_ACCURACY)
+            fprintf(fp, "  %10.4g: strain error %.3g, force error %.3g (relative L2 against rtol 1e-11), %ld steps, %.4g s\n",
+                   p->value, p->error_l2, p->error_force, p->steps, p->wall_s);
+        else if (sc->sweep_record == HASEL_RECORD_RINGDOWN)
+            if (p->ring_ok && p->ring_impacts == 0)
+                fprintf(fp, "  %10.4g: damping ratio %.4g, frequency %.4g Hz (FFT), %.4g Hz (peaks)\n", p->value,
+                       p->ring.damping_ratio, p->ring.frequency_fft, p->ring.frequency_peaks);
+            else if (p->ring_ok)
+                fprintf(fp, "  %10.4g: decay by %ld impacts on a stop (no damping ratio): impact loss %.4g J, damping "
+                       "loss %.4g J, log decrement %.4g, frequency %.4g Hz (FFT)\n",
+                       p->value, p->ring_impacts, p->impact_loss, p->damping_loss, p->ring.log_decrement,
+                       p->ring.frequency_fft);
+            else
+                fprintf(fp, "  %10.4g: no ring-down (the response does not oscillate during the hold)\n", p->value);
+        else if (sc->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY)
+            fprintf(fp, "  %10.4g: load %.4g N, released from %.3g %% strain (isometric %.4g N): %s%.4g m/s at %.3g %% "
+                   "strain\n",
+                   p->value, p->load_force, 100 * sc->reference_strain, p->isometric_force,
+                   p->reached ? "" : "(not measured) ", p->velocity, 100 * p->velocity_strain);
+        else
+            fprintf(fp, "  %10.4g: load %.4g N, static strain %.3f %%\n", p->value, p->load_force, 100 * p->static_strain);
+    }
+}

@@ -13,4 +13,7 @@ void hasel_report_sweep_json_fill(void *object, const hasel_scene *s, const hase
 int hasel_report_sweep_plot(const hasel_scene *s, const hasel_sweep_result *r, const hasel_muscle *muscle,
                             const char *path, hasel_error *err);
 
+/* One line per value for a person: what the sweep recorded (dir: the output folder's name). */
+void hasel_report_sweep_text(FILE *fp, const hasel_scene *s, const hasel_sweep_result *r, const char *dir);
+
 #endif

@@ -951,3 +951,16 @@ int hasel_scene_load(const char *path, hasel_scene *scene, hasel_error *err)
     free(f);
     return s;
 }
+
+hasel_fibre hasel_scene_fibre(const hasel_scene *s)
+{
+    hasel_fibre f = s->design.fibre;
+    f.voltage = s->voltage;
+    return f;
+}
+
+void hasel_scene_set_fibre(hasel_scene *s, const hasel_fibre *f)
+{
+    s->design.fibre = *f;
+    s->voltage = f->voltage;
+}

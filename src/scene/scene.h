@@ -194,4 +194,10 @@ void hasel_scene_defaults(hasel_scene *scene);
  * "unoptimised actuator" the muscle analysis compares against (paper Fig. 5d). */
 void hasel_scene_validation_design(hasel_design *d);
 
+/* The one relation between the design's voltage and the drive's: a scene's fibre is its design
+ * with the [drive] voltage (which defaults to the design's); a candidate fibre put into a scene
+ * brings its voltage to the drive. Every run that builds a pouch from a scene goes through these. */
+hasel_fibre hasel_scene_fibre(const hasel_scene *s);
+void hasel_scene_set_fibre(hasel_scene *s, const hasel_fibre *f);
+
 #endif

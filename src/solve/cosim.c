@@ -14,6 +14,7 @@
 #include "../circuit/netlist.h"
 #include "../circuit/netlist_policy.h"
 #include "../circuit/ngspice_bridge.h"
+#include "../circuit/fibre_names.h"
 #include "../fibre/breakdown.h"
 #include "../scene/scene.h"
 
@@ -240,7 +241,7 @@ static int index_vectors(cosim_ctx *c, hasel_error *err)
                                    c->nl->path, c->nl->fibres[i].instance);
         /* ngspice builds `Cf ... Q=` from a G, an L and a B; the L's current is the charge. */
         char qname[300];
-        snprintf(qname, sizeof qname, "l.%s.lcf#branch", c->nl->fibres[i].instance);
+        snprintf(qname, sizeof qname, "l.%s.l" HASEL_FIBRE_CAPACITOR "#branch", c->nl->fibres[i].instance);
         f->iq = find_vector(names, n, qname);
         f->nt = hasel_audit_terminal(c->r->audit, (long)i, c->nl->fibres[i].node_p, f->ti, f->ts, TERMINAL_MAX);
         if (f->nt == 0)
@@ -296,8 +297,7 @@ static int series_grow(hasel_cosim_series *sr, hasel_error *err)
 
 static void lowest(double margin, double t, double alpha, double *min, double *min_t, double *min_alpha)
 {
-    if (margin > 0.0 && (*min == 0.0 || margin < *min)) {
-        *min = margin;
+    if (hasel_margin_lower(min, margin)) {
         *min_t = t;
         if (min_alpha != NULL) *min_alpha = alpha;
     }

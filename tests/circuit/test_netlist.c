@@ -5,7 +5,9 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
+#include "circuit/fibre_names.h"
 #include "circuit/netlist.h"
 
 #ifndef HASEL_SOURCE_DIR
@@ -40,6 +42,28 @@ static size_t count_lines(const hasel_netlist *nl, const char *text)
     for (size_t i = 0; i < nl->n_lines; ++i)
         if (strcmp(nl->lines[i], text) == 0) n++;
     return n;
+}
+
+/* The subcircuit's text and fibre_names.h (what the audit and the co-simulation look for) agree:
+ * a card of each name, and the subcircuit under its name. */
+static int subckt_has_card(const char *name)
+{
+    for (const char *const *l = hasel_netlist_fibre_subckt; *l != NULL; ++l)
+        if (strncasecmp(*l, name, strlen(name)) == 0 && ((*l)[strlen(name)] == ' ' || (*l)[strlen(name)] == '\0')) return 1;
+    return 0;
+}
+
+static void test_fibre_names(void **state)
+{
+    (void)state;
+    assert_true(subckt_has_card(".subckt " HASEL_FIBRE_SUBCKT));
+    assert_true(subckt_has_card(".ends " HASEL_FIBRE_SUBCKT));
+    assert_true(subckt_has_card(HASEL_FIBRE_CAP_SOURCE));
+    assert_true(subckt_has_card(HASEL_FIBRE_CAPACITOR));
+    assert_true(subckt_has_card(HASEL_FIBRE_LEAK));
+    assert_true(subckt_has_card(HASEL_FIBRE_DRIFT_R));
+    assert_true(subckt_has_card(HASEL_FIBRE_DRIFT_C));
+    assert_false(subckt_has_card("x" HASEL_FIBRE_CAPACITOR)); /* the check can fail */
 }
 
 static void test_fibres_and_replacement(void **state)
@@ -173,6 +197,7 @@ static void test_shipped_netlists(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_fibre_names),
         cmocka_unit_test(test_fibres_and_replacement),
         cmocka_unit_test(test_no_include_and_control),
         cmocka_unit_test(test_long_continuation),

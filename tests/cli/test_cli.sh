@@ -80,7 +80,7 @@ expect 0 "" -- run qs.ini --out qs-out --quiet
 grep -q '"analysis":[[:space:]]*"curve"' qs-out/summary.json && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: curve summary"; }
 printf '[scene]\nname = tr\nanalysis = transient\n[drive]\nramp = 5m\nhold = 5m\nfall = 5m\n[load]\nforce = 1\nmass = 10m\n[output]\nplots = none\n' >tr.ini
 expect 0 "" -- run tr.ini --out tr-out --json
-for key in scene analysis effects max_strain final_strain peak_current_A supply_J stored_J mechanical_J kinetic_J losses_J balance_error_rel steps rhs_evals rejected wall_s; do
+for key in scene analysis drive effects fibres instance count margins max_strain final_strain peak_current_A supply_J stored_J mechanical_J kinetic_J losses_J balance_error_rel steps rhs_evals rejected wall_s; do
   grep -q "\"$key\"" out.txt && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: summary lacks $key"; }
 done
 [ "$(head -1 tr-out/timeseries.csv | cut -d, -f1-8)" = "time_s,voltage_V,charge_C,current_A,alpha_rad,strain,velocity_m_s,force_N" ] \

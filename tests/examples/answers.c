@@ -13,6 +13,9 @@
  *   1e-4 leaves room for another compiler's rounding, not for a change of physics).
  * The reference is independent of the code under test in the sense that matters here: it is what
  * the previous reviewed version computed, and each refresh says what moved.
+ * Every summary (and an optimisation's best-circuit/summary.json) is also validated against
+ * docs/summary.schema.json (schema.c: the subset of JSON Schema it uses); the validator is first
+ * shown to refuse two summaries that break the schema, so that a pass means something.
  * Usage: answers HASELSIM SOURCE_DIR [--refresh] [FILTER] */
 #define _GNU_SOURCE
 #include <cjson/cJSON.h>
@@ -25,6 +28,8 @@
 #include <string.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include "schema.h"
 
 extern char **environ;
 
@@ -155,6 +160,36 @@ static int refresh(const char *example, const char *answer_path, const cJSON *ol
     return fail;
 }
 
+/* Summaries the schema must refuse: no fibres[]; a fibre entry under the old ideal-drive names. */
+static int schema_self_check(const cJSON *schema)
+{
+    static const char *const bad[] = {
+        "{\"scene\": \"s\", \"analysis\": \"transient\", \"drive\": \"ideal\", \"effects\": []}",
+        "{\"scene\": \"s\", \"analysis\": \"sweep\", \"drive\": \"ideal\", \"sweep\": {}, \"fibres\": [],"
+        " \"breakdown\": {\"min_film_margin\": 2, \"min_margin_film\": 2, \"min_margin_liquid\": null,"
+        " \"min_margin_air\": null, \"at_time_s\": 0}}"};
+    int failures = 0;
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
+        cJSON *doc = cJSON_Parse(bad[i]);
+        if (doc == NULL || hasel_schema_validate(schema, doc, "self-check", 0) == 0) {
+            printf("FAIL schema self-check: the validator accepts summary %zu, which breaks the schema\n", i);
+            failures++;
+        }
+        cJSON_Delete(doc);
+    }
+    return failures;
+}
+
+static int validate_file(const cJSON *schema, const char *path, const char *what)
+{
+    char *text = slurp(path);
+    cJSON *doc = text != NULL ? cJSON_Parse(text) : NULL;
+    free(text);
+    const int bad = doc != NULL ? hasel_schema_validate(schema, doc, what, 1) : 0;
+    cJSON_Delete(doc);
+    return bad;
+}
+
 static int by_name(const struct dirent **a, const struct dirent **b) { return strcmp((*a)->d_name, (*b)->d_name); }
 
 int main(int argc, char **argv)
@@ -169,6 +204,16 @@ int main(int argc, char **argv)
     char dir[PATH_LEN], work[] = "/tmp/haselsim-answers-XXXXXX";
     snprintf(dir, sizeof dir, "%s/examples", src);
     if (mkdtemp(work) == NULL) return 1;
+    char schema_path[PATH_LEN + 32];
+    snprintf(schema_path, sizeof schema_path, "%s/docs/summary.schema.json", src);
+    char *schema_text = slurp(schema_path);
+    cJSON *schema = schema_text != NULL ? cJSON_Parse(schema_text) : NULL;
+    free(schema_text);
+    if (schema == NULL) {
+        printf("FAIL: cannot read the schema %s\n", schema_path);
+        return 1;
+    }
+    int schema_failures = schema_self_check(schema);
     struct dirent **list;
     int n = scandir(dir, &list, NULL, by_name);
     if (n < 0) return 1;
@@ -200,6 +245,11 @@ int main(int argc, char **argv)
             failures++;
         } else {
             collect(sum, "", "", now);
+            const int invalid = hasel_schema_validate(schema, sum, name, 1);
+            char best[2 * PATH_LEN + 64];
+            snprintf(best, sizeof best, "%s/best-circuit/summary.json", out);
+            const int invalid_best = access(best, F_OK) == 0 ? validate_file(schema, best, name) : 0;
+            failures += invalid + invalid_best;
             char *stored_text = slurp(answer);
             cJSON *stored = stored_text != NULL ? cJSON_Parse(stored_text) : NULL;
             free(stored_text);
@@ -222,6 +272,8 @@ int main(int argc, char **argv)
     char *const rm[] = {"/bin/rm", "-rf", work, NULL}; /* only what the runs wrote */
     pid_t pid;
     if (posix_spawn(&pid, "/bin/rm", NULL, NULL, rm, environ) == 0) waitpid(pid, NULL, 0);
-    printf("examples: %d passed, %d failed\n", checked - failed_examples, failed_examples);
-    return failures > 0 || checked == 0;
+    cJSON_Delete(schema);
+    printf("examples: %d passed, %d failed%s\n", checked - failed_examples, failed_examples,
+           schema_failures ? "; the schema validator failed its self-check" : "");
+    return failures > 0 || schema_failures > 0 || checked == 0;
 }
