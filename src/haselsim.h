@@ -23,6 +23,7 @@
 #include "analysis/ringdown.h"
 #include "analysis/severity.h"
 #include "analysis/bundle.h"
+#include "analysis/analysis.h"
 #include "report/outfile.h"
 #include "report/plot.h"
 #include "report/curve_report.h"
