@@ -72,7 +72,7 @@ typedef struct hasel_effect_key {
      def, NULL}
 
 /* Storage of one effect's parameter struct inside the model: no allocation, copied with the model. */
-#define HASEL_EFFECT_PARAMS_MAX 64
+#define HASEL_EFFECT_PARAMS_MAX 1152 /* the largest: inertia's Chebyshev table of the liquid's mass */
 typedef union hasel_effect_params {
     max_align_t align_;
     unsigned char bytes[HASEL_EFFECT_PARAMS_MAX];

@@ -9,6 +9,7 @@
 #include <math.h>
 #include <string.h>
 
+#include <gsl/gsl_chebyshev.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 
@@ -169,12 +170,39 @@ double hasel_effect_fibre_mass(const hasel_pouch *p, double liquid_density, doub
     return rho_w * liquid_mass_per_density_width(p, alpha) + film_per_length * k.free_length / 3.0;
 }
 
+/* The liquid's mass over rho w is a smooth function of alpha on the stroke: a Chebyshev series of
+ * MASS_ORDER terms, made once at setup (its error against the Trefftz solve below 1e-9 relative at
+ * alpha0 from 0.24 to 1.1 rad, tests/effects/test_effects.c), replaces three Trefftz solves per
+ * right-hand side; its derivative is the series' own, so the kinetic energy's books stay exact. */
+#define MASS_ORDER 64
+
 typedef struct {
     double load_mass;      /* kg, [load] mass */
     double count;          /* fibres in parallel */
     double liquid_density; /* kg/m^3 */
     double film_density;   /* kg/m^3 */
+    /* the table: over [lo, hi] = [alpha0, alpha_end] of the pouch it was made for (width, lengths,
+     * area: any other pouch, or an alpha outside, is computed directly) */
+    double lo, hi, width, pouch_length, electrode_length, area;
+    double mass[MASS_ORDER], dmass[MASS_ORDER]; /* Chebyshev coefficients of m / (rho w) and its slope */
 } inertia_params;
+
+static double table_mass(double a, void *pouch) { return liquid_mass_per_density_width(pouch, a); }
+
+/* Evaluates the series c of MASS_ORDER terms on [lo, hi] at a (GSL's Clenshaw). */
+static double series(const inertia_params *p, const double *c, double a)
+{
+    gsl_cheb_series cs = {.c = (double *)c, .order = MASS_ORDER - 1, .a = p->lo, .b = p->hi,
+                          .order_sp = MASS_ORDER - 1, .f = NULL};
+    return gsl_cheb_eval(&cs, a);
+}
+
+static int same_pouch(const inertia_params *p, const hasel_pouch *q)
+{
+    return p->width == q->fibre.width && p->pouch_length == q->fibre.pouch_length &&
+           p->electrode_length == q->fibre.electrode_length && p->area == q->area && p->lo == q->fibre.alpha0 &&
+           p->hi == q->alpha_end;
+}
 
 static const hasel_effect_key inertia_keys[] = {
     HASEL_EFFECT_SWITCH("inertia", inertia, 1),
@@ -194,14 +222,44 @@ static int inertia_setup(void *pv, const hasel_scene *s, const hasel_pouch *pouc
     p->count = s->count;
     p->liquid_density = s->design.liquid.density;
     p->film_density = s->design.film.density;
-    return HASEL_OK;
+    p->lo = pouch->fibre.alpha0;
+    p->hi = pouch->alpha_end;
+    p->width = pouch->fibre.width;
+    p->pouch_length = pouch->fibre.pouch_length;
+    p->electrode_length = pouch->fibre.electrode_length;
+    p->area = pouch->area;
+    p->hi = p->hi > p->lo ? p->hi : p->lo; /* a stroke of zero length: never tabulated (same_pouch fails below) */
+    gsl_cheb_series *cs = gsl_cheb_alloc(MASS_ORDER - 1), *ds = gsl_cheb_alloc(MASS_ORDER - 1);
+    int st = HASEL_OK;
+    if (cs == NULL || ds == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "inertia: out of memory for the mass table");
+    else if (!(p->hi > p->lo)) p->lo = p->hi = NAN; /* computed directly */
+    else {
+        gsl_function fn = {table_mass, (void *)pouch};
+        if (gsl_cheb_init(cs, &fn, p->lo, p->hi) != GSL_SUCCESS || gsl_cheb_calc_deriv(ds, cs) != GSL_SUCCESS)
+            st = hasel_error_set(err, HASEL_ESOLVER, "%s: inertia: the liquid's mass table failed", s->path);
+        else {
+            memcpy(p->mass, gsl_cheb_coeffs(cs), sizeof p->mass);
+            memcpy(p->dmass, gsl_cheb_coeffs(ds), sizeof p->dmass);
+        }
+    }
+    if (cs != NULL) gsl_cheb_free(cs);
+    if (ds != NULL) gsl_cheb_free(ds);
+    return st;
 }
 
 static void inertia_terms(const void *pv, const hasel_effect_state *st, hasel_effect_terms *out)
 {
     const inertia_params *p = pv;
-    double dm = 0.0;
-    const double m = hasel_effect_fibre_mass(st->pouch, p->liquid_density, p->film_density, st->k->alpha, &dm);
+    const double a = st->k->alpha;
+    double m, dm = 0.0;
+    if (a >= p->lo && a <= p->hi && same_pouch(p, st->pouch)) {
+        const hasel_fibre *f = &st->pouch->fibre;
+        const double rho_w = p->liquid_density * f->width, film = p->film_density * 2.0 * f->thickness * f->width;
+        m = rho_w * series(p, p->mass, a) + film * st->k->free_length / 3.0;
+        dm = rho_w * series(p, p->dmass, a) + film * st->k->dfree / 3.0;
+    } else {
+        m = hasel_effect_fibre_mass(st->pouch, p->liquid_density, p->film_density, a, &dm);
+    }
     out->mass = p->load_mass + p->count * m;
     out->dmass = p->count * dm;
 }

@@ -269,14 +269,17 @@ static void put_subckt(FILE *fp, const hasel_spice_table *t, const char *name, i
     put_func(fp, "tab_c", t, t->capacitance);
     put_func(fp, "tab_s", t, t->strain);
     put_func(fp, "tab_x", t, t->contraction);
-    fputs("Cf p n Q='v(p,n)*tab_c(abs(v(p,n)))'\n"
-          "Bc c 0 V='tab_c(abs(v(p,n)))'\n",
+    /* The fibre's two-layer topology (circuit/netlist.c, docs/dynamics.md "Charge retention"):
+     * Cf is the active layer p-d, whose voltage makes the force; the trapped charge sits on Cdrift. */
+    fputs("Cf p d Q='v(p,d)*tab_c(abs(v(p,d)))'\n"
+          "Bc c 0 V='tab_c(abs(v(p,d)))'\n",
           fp);
-    fprintf(fp, "Bstrain %s 0 V='tab_s(abs(v(p,n)))'\n", strain_pin ? "s" : "strain");
-    fputs("Bx contraction 0 V='tab_x(abs(v(p,n)))'\n"
+    fprintf(fp, "Bstrain %s 0 V='tab_s(abs(v(p,d)))'\n", strain_pin ? "s" : "strain");
+    fputs("Bx contraction 0 V='tab_x(abs(v(p,d)))'\n"
           "Rleak p n {rleak}\n"
-          "Rdrift p d {rdrift}\n"
-          "Cdrift d n {cdrift}\n",
+          "Rdrift p d {cdrift > 0 ? rdrift : 1e30}\n"
+          "Cdrift d n {cdrift > 0 ? cdrift : 1}\n"
+          "Rdoff d n {cdrift > 0 ? 1e30 : 1m}\n",
           fp);
     fprintf(fp, ".ends %s%s\n", name, strain_pin ? "_strain" : "");
 }
@@ -369,7 +372,9 @@ static void put_header(FILE *fp, const hasel_spice_table *t, const hasel_pouch *
           "*   c            Q/V, F (1 V = 1 F)\n"
           "*   strain       contraction over the rest length, 1 (0.1 V = 10 %); the third pin s of _strain\n"
           "*   contraction  m (1 mV = 1 mm)\n"
-          "* Elements: Cf (Q=, charge-conserving in ngspice 39; C= would drop V dC/dt), Rleak, Rdrift + Cdrift.\n",
+          "* Elements: Cf (Q=, charge-conserving in ngspice 39; C= would drop V dC/dt) across the active layer\n"
+          "*   p-d, Rleak p-n, and the charge retention of haselsim's fibre: Rdrift across the active layer, the\n"
+          "*   trapped charge on Cdrift d-n (cdrift = 0: off, d tied to n through Rdoff).\n",
           fp);
 }
 

@@ -272,7 +272,7 @@ static void test_written_library(void **state)
         assert_true(strchr("*+.CBRX", line[0]) != NULL || line[0] == '\0');
         subckts += strncmp(line, ".subckt ", 8) == 0;
         ends += strncmp(line, ".ends ", 6) == 0;
-        charge_form += strcmp(line, "Cf p n Q='v(p,n)*tab_c(abs(v(p,n)))'") == 0;
+        charge_form += strcmp(line, "Cf p d Q='v(p,d)*tab_c(abs(v(p,d)))'") == 0;
         *nl = '\n';
         line = nl + 1;
     }

@@ -123,6 +123,51 @@ static void test_inertia(void **state)
     assert_true(t.dmass == 0.0);
 }
 
+/* Inertia's mass table against the Trefftz solve it tabulates (hasel_effect_fibre_mass, itself
+ * checked against FreeFEM above), across the stroke of four fills: the mass to 1e-9, its slope
+ * against the solve's central difference to 1e-6 of the largest slope; off the stroke (a pouch the
+ * table was not made for) the solve itself. */
+static void test_inertia_table(void **state)
+{
+    (void)state;
+    const double fills[] = {0.2415, 0.4, 0.7, 1.1};
+    for (size_t c = 0; c < 4; ++c) {
+        fixture f;
+        setup_fixture(&f);
+        f.s.design.fibre.alpha0 = fills[c];
+        hasel_error err = {0};
+        assert_int_equal(hasel_pouch_init(&f.p, &f.s.design.fibre, &err), HASEL_OK);
+        const double rho = f.s.design.liquid.density, rf = f.s.design.film.density;
+        double worst_m = 0.0, worst_d = 0.0, dmax = 0.0;
+        for (int i = 0; i <= 100; ++i) {
+            const double a = f.p.fibre.alpha0 + (f.p.alpha_end - f.p.fibre.alpha0) * i / 100.0;
+            hasel_kinematics k;
+            const hasel_effect_state st = state_at(&f, a, &k, 0.0);
+            const hasel_effect_terms tm = terms_of(&f, &hasel_effect_inertia, &st);
+            double d_solve = 0.0;
+            const double m_solve = hasel_effect_fibre_mass(&f.p, rho, rf, a, &d_solve);
+            worst_m = fmax(worst_m, fabs(tm.mass - m_solve) / m_solve);
+            worst_d = fmax(worst_d, fabs(tm.dmass - d_solve));
+            dmax = fmax(dmax, fabs(d_solve));
+        }
+        print_message("  inertia table, alpha0 %.4f: mass %.2e, slope %.2e of its largest\n", fills[c], worst_m,
+                      worst_d / dmax);
+        assert_true(worst_m < 1e-9);
+        assert_true(worst_d < 1e-6 * dmax);
+    }
+    /* A pouch other than the table's: computed directly, equal to the solve. */
+    fixture f;
+    setup_fixture(&f);
+    hasel_kinematics k;
+    hasel_effect_state st = state_at(&f, 0.9, &k, 0.0);
+    hasel_pouch other = f.p;
+    other.fibre.width *= 2.0;
+    st.pouch = &other;
+    const hasel_effect_terms tm = terms_of(&f, &hasel_effect_inertia, &st);
+    assert_close(tm.mass, hasel_effect_fibre_mass(&other, f.s.design.liquid.density, f.s.design.film.density, 0.9, NULL),
+                 1e-15, 0.0);
+}
+
 /* Rayleigh: a M + b K with the M and K it is handed. */
 static void test_rayleigh(void **state)
 {
@@ -441,6 +486,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_viscous),        cmocka_unit_test(test_inertia),
+        cmocka_unit_test(test_inertia_table),
         cmocka_unit_test(test_rayleigh),       cmocka_unit_test(test_rayleigh_order),
         cmocka_unit_test(test_leakage),        cmocka_unit_test(test_load),
         cmocka_unit_test(test_film_compliance), cmocka_unit_test(test_load_damper),
