@@ -32,6 +32,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <string.h>
 #include <stdint.h>
 #include <stdlib.h>
 
@@ -503,12 +504,17 @@ static int fft_frequency(hasel_ringdown_workspace *w, const double *t, const dou
     return HASEL_OK;
 }
 
-static int no_ringdown(hasel_error *err, size_t peaks, double lobe_floor)
+/* The verdict "does not ring", a result: every figure 0, the reason in why. */
+static int no_ringdown(hasel_ringdown *out, size_t peaks, double lobe_floor)
 {
-    return hasel_error_set(err, HASEL_EINVAL,
-                           "no ring-down: the response does not oscillate (over-damped?): %zu peak%s found "
-                           "above the noise floor %.3g, %d needed",
-                           peaks, peaks == 1 ? "" : "s", lobe_floor, RINGDOWN_MIN_PEAKS);
+    memset(out, 0, sizeof *out);
+    if (lobe_floor > 0.0)
+        snprintf(out->why, sizeof out->why,
+                 "no ring-down: the response does not oscillate (over-damped?): %zu peak%s found above the noise floor "
+                 "%.3g, %d needed", peaks, peaks == 1 ? "" : "s", lobe_floor, RINGDOWN_MIN_PEAKS);
+    else
+        snprintf(out->why, sizeof out->why, "no ring-down: the response is constant");
+    return HASEL_OK;
 }
 
 int hasel_ringdown_analyse(hasel_ringdown_workspace *w, const double *t, const double *x, size_t n,
@@ -535,7 +541,7 @@ int hasel_ringdown_analyse(hasel_ringdown_workspace *w, const double *t, const d
     double x_eq = tail_mean(t, x, n, RINGDOWN_TAIL), excursion = 0.0;
     for (size_t i = 0; i < n; ++i) excursion = fmax(excursion, fabs(x[i] - x_eq));
     const double roundoff = 256.0 * DBL_EPSILON * x_abs;
-    if (!(excursion > roundoff)) return hasel_error_set(err, HASEL_EINVAL, "no ring-down: the response is constant");
+    if (!(excursion > roundoff)) return no_ringdown(out, 0, 0.0);
     const double noise = noise_rms(t, x, n, w->buffer, w->fft_len);
     const double lobe_floor = fmax(RINGDOWN_NOISE_FACTOR * noise, fmax(RINGDOWN_MIN_FLOOR * excursion, roundoff));
     scan s;
@@ -550,7 +556,7 @@ int hasel_ringdown_analyse(hasel_ringdown_workspace *w, const double *t, const d
         w->line_cap = cap;
     }
     scan_signal(&s, w, t, x, n, x_eq, lobe_floor, noise, 0.0);
-    if (s.peaks < 2) return no_ringdown(err, s.peaks, lobe_floor);
+    if (s.peaks < 2) return no_ringdown(out, s.peaks, lobe_floor);
     double period = line_slope(&s.times);
     double delta = -line_slope(s.to_trough.count >= 2 ? &s.to_trough : &s.about_eq);
 
@@ -563,7 +569,7 @@ int hasel_ringdown_analyse(hasel_ringdown_workspace *w, const double *t, const d
         const double sigma = hypot(noise, eq_sd);
         const double pass_floor = fmax(RINGDOWN_NOISE_FACTOR * sigma, lobe_floor);
         scan_signal(&s, w, t, x, n, x_eq, pass_floor, sigma, period);
-        if (s.peaks < RINGDOWN_MIN_PEAKS) return no_ringdown(err, s.peaks, pass_floor);
+        if (s.peaks < RINGDOWN_MIN_PEAKS) return no_ringdown(out, s.peaks, pass_floor);
         period = line_slope(&s.times);
         delta = -line_slope(&s.about_eq);
     }
@@ -582,11 +588,13 @@ int hasel_ringdown_analyse(hasel_ringdown_workspace *w, const double *t, const d
     const int status = fft_frequency(w, t, x, n, t_end, x_eq, &f_fft, err);
     if (status != HASEL_OK) return status;
 
+    memset(out, 0, sizeof *out); /* padding and why too: a result compares bytewise */
     out->frequency_fft = f_fft;
     out->frequency_peaks = 1.0 / period;
     out->log_decrement = delta;
     out->damping_ratio = delta / sqrt(4.0 * M_PI * M_PI + delta * delta);
     out->equilibrium = x_eq;
     out->peaks = s.peaks;
+    out->oscillates = 1;
     return HASEL_OK;
 }

@@ -38,6 +38,10 @@ typedef struct hasel_ringdown {
                                oscillation does not decay */
     double equilibrium;     /* the offset the decay settles to (estimate), same unit as x */
     size_t peaks;           /* number of peaks used */
+    int oscillates;         /* 0: the response does not ring (constant, over-damped, or too short a
+                               record for 3 peaks): a result, not a failure; the figures above are 0
+                               and why says what was found */
+    char why[160];
 } hasel_ringdown;
 
 typedef struct hasel_ringdown_workspace hasel_ringdown_workspace;
@@ -49,10 +53,11 @@ typedef struct hasel_ringdown_workspace hasel_ringdown_workspace;
 hasel_ringdown_workspace *hasel_ringdown_alloc(size_t n_max);
 void hasel_ringdown_free(hasel_ringdown_workspace *w);
 
-/* Analyses the n samples (t[i], x[i]), t strictly increasing (s), x in any unit. Refuses with
- * HASEL_EINVAL: n < 8, non-finite samples, time not strictly increasing, fewer than 3 peaks
- * (constant, over-damped or non-oscillating responses), grid too coarse for the mode.
- * HASEL_ESOLVER if the FFT fails. out is written only on success. */
+/* Analyses the n samples (t[i], x[i]), t strictly increasing (s), x in any unit. A response that
+ * does not ring (constant, over-damped, fewer than 3 peaks above the noise) is a result:
+ * out->oscillates = 0. Refuses with HASEL_EINVAL: n < 8, non-finite samples, time not strictly
+ * increasing, grid too coarse for the mode. HASEL_ESOLVER if the FFT fails. out is written only
+ * on success. */
 int hasel_ringdown_analyse(hasel_ringdown_workspace *w, const double *t, const double *x, size_t n,
                            hasel_ringdown *out, hasel_error *err);
 

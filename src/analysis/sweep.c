@@ -127,7 +127,7 @@ static int record_point(const hasel_scene *s, const hasel_transient_result *r, h
                 x[i] = r->samples[i0 + i].contraction;
             }
             st = hasel_ringdown_analyse(w, t, x, n, &pt->ring, err);
-            pt->ring_ok = st == HASEL_OK;
+            pt->ring_ok = st == HASEL_OK && pt->ring.oscillates; /* not ringing is a result (ring.why) */
         }
         free(t);
         free(x);

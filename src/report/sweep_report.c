@@ -105,14 +105,23 @@ int hasel_report_sweep_csv(FILE *fp, const hasel_scene *s, const hasel_sweep_res
         const hasel_sweep_point *p = &r->points[i];
         /* A decay with impacts in it has no damping ratio: its log decrement is kept, and the
          * damping_ratio field is left empty (docs/dynamics.md section 7). */
-        char zeta[32] = "";
+        /* A response that did not ring (ringdown_ok 0) has none of the ring's figures: empty fields. */
+        char zeta[32] = "", ffft[32] = "", fpk[32] = "", logdec[32] = "";
         if (p->ring_ok && p->ring_impacts == 0) snprintf(zeta, sizeof zeta, "%.6g", p->ring.damping_ratio);
-        else if (!p->ring_ok) snprintf(zeta, sizeof zeta, "0");
-        fprintf(fp, "%.10g,%.10g,%.10g,%.10g,%d,%s,%.6g,%.6g,%d,%.3g,%ld,%.4g,%ld,%.4g,%.4g,%.6g,%ld,%.6g,%.6g,%.6g,%.6g\n",
-                p->value, p->load_force, p->static_strain + 0.0, p->velocity + 0.0, p->reached, zeta,
-                p->ring_ok ? p->ring.frequency_fft : 0.0, p->ring_ok ? p->ring.frequency_peaks : 0.0, p->ring_ok,
-                p->balance_error_rel, p->steps, p->wall_s, p->rhs_evals, p->error_l2, p->error_force,
-                p->ring_ok ? p->ring.log_decrement : 0.0, p->ring_impacts, p->impact_loss, p->damping_loss, p->velocity_strain, p->isometric_force);
+        else if (!p->ring_ok && s->sweep_record != HASEL_RECORD_RINGDOWN) snprintf(zeta, sizeof zeta, "0");
+        if (p->ring_ok) {
+            snprintf(ffft, sizeof ffft, "%.6g", p->ring.frequency_fft);
+            snprintf(fpk, sizeof fpk, "%.6g", p->ring.frequency_peaks);
+            snprintf(logdec, sizeof logdec, "%.6g", p->ring.log_decrement);
+        } else if (s->sweep_record != HASEL_RECORD_RINGDOWN) {
+            snprintf(ffft, sizeof ffft, "0");
+            snprintf(fpk, sizeof fpk, "0");
+            snprintf(logdec, sizeof logdec, "0");
+        }
+        fprintf(fp, "%.10g,%.10g,%.10g,%.10g,%d,%s,%s,%s,%d,%.3g,%ld,%.4g,%ld,%.4g,%.4g,%s,%ld,%.6g,%.6g,%.6g,%.6g\n",
+                p->value, p->load_force, p->static_strain + 0.0, p->velocity + 0.0, p->reached, zeta, ffft, fpk,
+                p->ring_ok, p->balance_error_rel, p->steps, p->wall_s, p->rhs_evals, p->error_l2, p->error_force,
+                logdec, p->ring_impacts, p->impact_loss, p->damping_loss, p->velocity_strain, p->isometric_force);
     }
     if (ferror(fp)) return hasel_error_set(err, HASEL_EIO, "writing sweep.csv failed");
     return HASEL_OK;
@@ -336,7 +345,8 @@ void hasel_report_sweep_text(FILE *fp, const hasel_scene *sc, const hasel_sweep_
                        p->value, p->ring_impacts, p->impact_loss, p->damping_loss, p->ring.log_decrement,
                        p->ring.frequency_fft);
             else
-                fprintf(fp, "  %10.4g: no ring-down (the response does not oscillate during the hold)\n", p->value);
+                fprintf(fp, "  %10.4g: %s\n", p->value,
+                        p->ring.why[0] != '\0' ? p->ring.why : "no ring-down (the response does not oscillate during the hold)");
         else if (sc->sweep_record == HASEL_RECORD_SHORTENING_VELOCITY)
             fprintf(fp, "  %10.4g: load %.4g N, released from %.3g %% strain (isometric %.4g N): %s%.4g m/s at %.3g %% "
                    "strain\n",

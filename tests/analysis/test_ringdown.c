@@ -67,6 +67,21 @@ static const decay cases[] = {
     {.zeta = 0.3, .fd = 1000.0, .x_eq = 1.0, .amplitude = 0.2, .phase = 0.0, .duration = 0.02, .rate = 40e3},
 };
 
+/* A response that does not ring: a result with oscillates = 0, every figure 0, the reason in why. */
+static void expect_no_ring(const double *t, const double *x, size_t n, const char *needle)
+{
+    hasel_ringdown_workspace *w = hasel_ringdown_alloc(n);
+    assert_non_null(w);
+    hasel_ringdown r = {.peaks = 12345, .oscillates = 1};
+    hasel_error err = {0};
+    assert_int_equal(hasel_ringdown_analyse(w, t, x, n, &r, &err), HASEL_OK);
+    assert_int_equal(r.oscillates, 0);
+    assert_true(r.peaks == 0 && r.damping_ratio == 0.0 && r.frequency_fft == 0.0);
+    if (strstr(r.why, needle) == NULL) print_error("why \"%s\" lacks \"%s\"\n", r.why, needle);
+    assert_non_null(strstr(r.why, needle));
+    hasel_ringdown_free(w);
+}
+
 static void expect_einval(const double *t, const double *x, size_t n, size_t n_max, const char *needle)
 {
     hasel_ringdown_workspace *w = hasel_ringdown_alloc(n_max);
@@ -138,7 +153,7 @@ static void test_noisy(void **state)
      * third is 0.0027 A): refused, not measured from noise. */
     double *t, *x;
     const size_t n = sample(&cases[2], 0.8, 1e-3, 1u, &t, &x);
-    expect_einval(t, x, n, n, "above the noise floor");
+    expect_no_ring(t, x, n, "above the noise floor");
     free(t);
     free(x);
 }
@@ -229,16 +244,16 @@ static void test_errors(void **state)
     for (size_t i = 0; i < N; ++i) t[i] = 1e-4 * (double)i;
     /* Over-damped: exponential approach to an offset, and a critically damped step response. */
     for (size_t i = 0; i < N; ++i) x[i] = 1.0 + 0.5 * exp(-t[i] / 5e-3);
-    expect_einval(t, x, N, N, "does not oscillate (over-damped?)");
+    expect_no_ring(t, x, N, "does not oscillate (over-damped?)");
     for (size_t i = 0; i < N; ++i) x[i] = 2.0 - (1.0 + 1e3 * t[i]) * exp(-1e3 * t[i]);
-    expect_einval(t, x, N, N, "does not oscillate (over-damped?)");
+    expect_no_ring(t, x, N, "does not oscillate (over-damped?)");
     /* Under-damped but too short: 0.8 of a period of a 20 Hz mode (zeta 0.6) in 40 ms has no
      * interior maximum at all. */
     for (size_t i = 0; i < N; ++i) x[i] = exp(-0.6 * TWO_PI * 25.0 * t[i]) * cos(TWO_PI * 20.0 * t[i]);
-    expect_einval(t, x, N, N, "does not oscillate");
+    expect_no_ring(t, x, N, "does not oscillate");
     /* Constant. */
     for (size_t i = 0; i < N; ++i) x[i] = 3.25;
-    expect_einval(t, x, N, N, "constant");
+    expect_no_ring(t, x, N, "constant");
     /* A clean decay for the remaining cases. */
     for (size_t i = 0; i < N; ++i) x[i] = 0.1 + exp(-300.0 * t[i]) * cos(TWO_PI * 500.0 * t[i]);
     expect_einval(t, x, 7, N, "at least 8 samples");

@@ -121,12 +121,16 @@ static void test_static_strain_against_equilibrium(void **state)
     free(r);
 }
 
+/* A point that does not ring is a result of the sweep (ring_ok 0 with the reason), not a failure;
+ * a ring-down that cannot be analysed at all is a failure that names the value at fault. */
 static void test_failed_ringdown_is_reported(void **state)
 {
     (void)state;
     hasel_scene s;
     load_sweep_scene(&s);
-    /* A dashpot of 200 N s/m: the loaded fibre creeps to its equilibrium, it does not ring. */
+    /* A dashpot of 200 N s/m: the loaded fibre creeps to its equilibrium, it does not ring. With
+     * the fibre's ~0.15 kg moving mass on the electrostatic spring (~2e4 N/m), zeta = c / (2 sqrt(k m))
+     * is about 2: over-damped, so no second peak can exist. */
     s.load_damping = 200.0;
     s.sweep_record = HASEL_RECORD_RINGDOWN;
     s.sweep_count = 1;
@@ -134,13 +138,25 @@ static void test_failed_ringdown_is_reported(void **state)
     hasel_sweep_result *r = malloc(sizeof *r);
     assert_non_null(r);
     hasel_error err = {0};
-    const int st = hasel_sweep_run(&s, r, NULL, NULL, &err);
+    int st = hasel_sweep_run(&s, r, NULL, NULL, &err);
+    if (st != HASEL_OK) print_error("%s\n", err.message);
+    assert_int_equal(st, HASEL_OK);
+    assert_int_equal(r->n, 1);
+    assert_int_equal(r->points[0].ring_ok, 0);
+    print_message("  %s\n", r->points[0].ring.why);
+    assert_non_null(strstr(r->points[0].ring.why, "does not oscillate"));
+
+    /* A hold too short to hold 8 samples: refused, naming the value. */
+    load_sweep_scene(&s);
+    s.sweep_record = HASEL_RECORD_RINGDOWN;
+    s.sweep_count = 1;
+    s.sweep_values[0] = 2.5;
+    s.hold = 1e-7;
+    st = hasel_sweep_run(&s, r, NULL, NULL, &err);
     print_message("  %s\n", err.message);
     assert_int_equal(st, HASEL_EINVAL);
-    assert_int_equal(err.status, HASEL_EINVAL);
     assert_non_null(strstr(err.message, "sweep value 2.5"));
-    assert_non_null(strstr(err.message, "no ring-down"));
-    assert_int_equal(r->n, 0); /* the point at fault is not a result */
+    assert_non_null(strstr(err.message, "samples"));
     free(r);
 }
 

@@ -225,7 +225,7 @@ static void test_sweep_csv(void **state)
         assert_close(c.value[i][ok], p->ring_ok, 0.0, 0.0);
     }
     /* Row 1: the ring's figures to the 6 digits printed; row 2: impacts, so no damping ratio (an
-     * empty field), its log decrement kept; row 3: no ring, zeros. */
+     * empty field), its log decrement kept; row 3: no ring, so none of the ring's figures (empty). */
     assert_close(c.value[0][zeta], 0.0125, 1e-5, 0.0);
     assert_close(c.value[0][ffft], 116.25, 1e-5, 0.0);
     assert_close(c.value[0][column(&c, "frequency_peaks_Hz")], 116.5, 1e-5, 0.0);
@@ -233,8 +233,9 @@ static void test_sweep_csv(void **state)
     assert_string_equal(c.field[1][zeta], "");
     assert_close(c.value[1][column(&c, "log_decrement")], 0.157, 1e-5, 0.0);
     assert_close(c.value[1][column(&c, "impact_loss_J")], 1.5e-3, 1e-5, 0.0);
-    assert_close(c.value[2][zeta], 0.0, 0.0, 0.0);
-    assert_close(c.value[2][ffft], 0.0, 0.0, 0.0);
+    assert_string_equal(c.field[2][zeta], "");
+    assert_string_equal(c.field[2][ffft], "");
+    assert_string_equal(c.field[2][column(&c, "log_decrement")], "");
     free(text);
     free(r);
     free(s);
