@@ -5,6 +5,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -25,6 +26,7 @@ typedef struct {
     const hasel_driver *driver; /* the reduced driver (NULL: no driver tier) */
     size_t driver_first;   /* archive id of the first candidate of a driver-tier map */
     size_t driver_refused; /* candidates the driver tier's transient could not integrate */
+    char *first_refusal;   /* the result's: the model's reason for the first design it refused here */
 } run_context;
 
 static double now(void)
@@ -91,7 +93,11 @@ static int eval_quasistatic(void *user, size_t i, hasel_cost_terms *out, hasel_e
     double d[HASEL_OPT_NPARAM];
     expand(c->s, c->x + i * c->dim, d);
     const hasel_fibre f = hasel_optimize_fibre(c->s, d);
-    return hasel_cost_eval(c->cost, &f, out, err);
+    const int st = hasel_cost_eval(c->cost, &f, out, err);
+    const char *why = hasel_cost_refusal(c->cost);
+    if (st == HASEL_OK && why[0] != '\0' && c->first_refusal != NULL && c->first_refusal[0] == '\0')
+        snprintf(c->first_refusal, HASEL_ERROR_MESSAGE_MAX, "%s", why);
+    return st;
 }
 
 static int eval_reference(void *user, size_t i, hasel_cost_terms *out, hasel_error *err)
@@ -299,7 +305,8 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
     const hasel_cost_options co = hasel_optimize_cost_options(s);
     const size_t total = eo.mu + r->generations * eo.lambda;
     const size_t k = (size_t)cfg->circuit_top_k;
-    run_context c = {s, NULL, NULL, eo.dim, NULL, 0, NULL, NULL, 0, 0};
+    run_context c = {s, NULL, NULL, eo.dim, NULL, 0, NULL, NULL, 0, 0, r->first_refusal};
+    r->first_refusal[0] = '\0';
     hasel_driver *driver = NULL;
     hasel_es *es = NULL;
     hasel_cost_terms *terms = calloc(eo.mu > eo.lambda ? eo.mu : eo.lambda, sizeof *terms);

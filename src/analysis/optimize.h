@@ -39,6 +39,8 @@ typedef struct hasel_optimize_result {
     hasel_optimize_member reference;    /* the scene's own design ([fibre], [drive] voltage) by the same
                                          * cost (and circuit, with circuit_final): the comparison */
     size_t evaluations, circuit_evaluations, refused; /* refused: designs the model rejected */
+    char first_refusal[HASEL_ERROR_MESSAGE_MAX]; /* the model's reason for the first design it refused on
+                                         * this rank ("" when none was): what refused looks like */
     size_t driver_evaluations;          /* candidates run on the driver tier */
     size_t driver_refused;              /* of them, refused because their transient failed */
     size_t ndriver_levels;

@@ -37,18 +37,10 @@ static void breakdown_monitor(const void *pv, const hasel_effect_state *st, doub
     if (st->voltage == 0.0) return;
     hasel_breakdown b;
     hasel_breakdown_eval(st->pouch, fabs(st->voltage), &b);
-    int lowest = 0;
-    if (b.film_margin > 0.0 && (r->min_film_margin == 0.0 || b.film_margin < r->min_film_margin)) {
-        r->min_film_margin = b.film_margin;
-        lowest = 1;
-    }
-    if (b.liquid_margin > 0.0 && (r->min_liquid_margin == 0.0 || b.liquid_margin < r->min_liquid_margin)) {
-        r->min_liquid_margin = b.liquid_margin;
-        lowest = 1;
-    }
-    if (b.air_margin > 0.0 && (r->min_air_margin == 0.0 || b.air_margin < r->min_air_margin))
-        r->min_air_margin = b.air_margin;
-    if (lowest) r->min_margin_time = t;
+    const int film = hasel_margin_lower(&r->min_film_margin, b.film_margin);
+    const int liquid = hasel_margin_lower(&r->min_liquid_margin, b.liquid_margin);
+    hasel_margin_lower(&r->min_air_margin, b.air_margin);
+    if (film || liquid) r->min_margin_time = t;
 }
 
 const hasel_effect_type hasel_effect_breakdown = {

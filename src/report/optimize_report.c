@@ -213,6 +213,8 @@ void hasel_report_optimize_json_fill(void *object, const hasel_scene *s, const h
     cJSON_AddNumberToObject(tiers, "driver_characterisation", r->characterise_s);
     cJSON_AddNumberToObject(tiers, "circuit", r->circuit_s);
     cJSON_AddNumberToObject(root, "refused", (double)r->refused);
+    if (r->first_refusal[0] != '\0') cJSON_AddStringToObject(root, "first_refusal", r->first_refusal);
+    else cJSON_AddNullToObject(root, "first_refusal");
     cJSON_AddNumberToObject(root, "mu", c->mu);
     cJSON_AddNumberToObject(root, "lambda", c->lambda);
     cJSON_AddNumberToObject(root, "seed", c->seed);
@@ -338,6 +340,7 @@ void hasel_report_optimize_text(FILE *fp, const hasel_scene *s, const hasel_opti
             s->name, objective_name(s->optimize.objective), s->optimize.parameters_text, s->optimize.mu,
             s->optimize.lambda, r->generations, r->evaluations, r->driver_evaluations, r->circuit_evaluations, r->refused, r->ranks,
             r->ranks == 1 ? "" : "s", r->wall_s);
+    if (r->first_refusal[0] != '\0') fprintf(fp, "  the model refused, first: %s\n", r->first_refusal);
     member_text(fp, "best", s, r, &r->best);
     member_text(fp, "scene's design", s, r, &r->reference);
     const hasel_cost_terms *t = &r->best.terms;
