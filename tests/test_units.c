@@ -109,14 +109,6 @@ static void test_prefix_and_format(void **state)
     assert_string_equal(text, "1.2meg"); /* SPICE's mega, not its milli */
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_scale_factors),
-        cmocka_unit_test(test_units_ignored),
-        cmocka_unit_test(test_refused),
-        cmocka_unit_test(test_range),
-        cmocka_unit_test(test_prefix_and_format),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_scale_factors), cmocka_unit_test(test_units_ignored), cmocka_unit_test(test_refused),
+    cmocka_unit_test(test_range), cmocka_unit_test(test_prefix_and_format))

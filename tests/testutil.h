@@ -25,4 +25,56 @@ static inline void hasel_assert_close(double a, double e, double rel, double abs
     }
 }
 
+/* The main of a test program without group set-up: runs the tests listed (cmocka_unit_test(...), ...). */
+#define HASEL_TEST_MAIN(...)                                 \
+    int main(void)                                           \
+    {                                                        \
+        const struct CMUnitTest hasel_tests_[] = {__VA_ARGS__}; \
+        return cmocka_run_group_tests(hasel_tests_, NULL, NULL); \
+    }
+
+/* A private scratch folder under /tmp for a test's netlists, named from prefix, with the fibre
+ * stand-in library copied in (as a user's project folder would hold it); 0 on success. The copy
+ * is plain stdio, so no shell sees the paths. hasel_test_dir_remove removes the folder again. */
+#include <dirent.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static inline int hasel_test_dir_make(char *dir, size_t size, const char *prefix)
+{
+    if (snprintf(dir, size, "/tmp/%s-XXXXXX", prefix) >= (int)size || mkdtemp(dir) == NULL) return -1;
+    char src[512], dst[512];
+    snprintf(src, sizeof src, "%s/netlists/hasel_fibre_standin.lib", HASEL_SOURCE_DIR);
+    if (snprintf(dst, sizeof dst, "%s/hasel_fibre_standin.lib", dir) >= (int)sizeof dst) return -1;
+    FILE *in = fopen(src, "rb"), *out = in != NULL ? fopen(dst, "wb") : NULL;
+    int ok = in != NULL && out != NULL;
+    char buf[4096];
+    for (size_t n; ok && (n = fread(buf, 1, sizeof buf, in)) > 0;) ok = fwrite(buf, 1, n, out) == n;
+    if (in != NULL) ok &= !ferror(in) && fclose(in) == 0;
+    if (out != NULL) ok &= fclose(out) == 0;
+    return ok ? 0 : -1;
+}
+
+/* Removes dir and everything below it (links are removed, not followed); 0 on success. */
+static inline int hasel_test_dir_remove(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (d == NULL) return -1;
+    int st = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
+        char path[1024];
+        struct stat sb;
+        if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) >= (int)sizeof path || lstat(path, &sb) != 0) {
+            st = -1;
+            continue;
+        }
+        if (S_ISDIR(sb.st_mode) ? hasel_test_dir_remove(path) != 0 : unlink(path) != 0) st = -1;
+    }
+    closedir(d);
+    return rmdir(dir) == 0 ? st : -1;
+}
+
 #endif

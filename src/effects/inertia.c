@@ -12,14 +12,16 @@
 #include <gsl/gsl_chebyshev.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
+#include <gsl/gsl_linalg.h>
 
 #include "../scene/scene.h"
 
 #define LENS_BASIS 6        /* harmonic polynomials Re(z^2k), k = 1..6 (8.8e-6 of FreeFEM; 8: 2.1e-6) */
 #define LENS_NODES 12      /* Gauss-Legendre nodes on half the arc */
 
-/* Solves the symmetric positive definite system a z = b (m x m, row-major; a and b destroyed)
- * by Cholesky after scaling to unit diagonal. Returns -1 if it is not positive definite. */
+/* Solves the symmetric positive definite system a z = b (m x m, row-major; a and b destroyed) by
+ * GSL's Cholesky after scaling to unit diagonal (the harmonic polynomials' scales differ by orders
+ * of magnitude). Returns -1 if it is not positive definite. */
 static int solve_spd(int m, double *a, double *b, double *z)
 {
     double d[LENS_BASIS];
@@ -31,27 +33,10 @@ static int solve_spd(int m, double *a, double *b, double *z)
         for (int j = 0; j < m; ++j) a[i * m + j] *= d[i] * d[j];
         b[i] *= d[i];
     }
-    for (int j = 0; j < m; ++j) {
-        double s = a[j * m + j];
-        for (int k = 0; k < j; ++k) s -= a[j * m + k] * a[j * m + k];
-        if (!(s > 1e-14)) return -1;
-        a[j * m + j] = sqrt(s);
-        for (int i = j + 1; i < m; ++i) {
-            double t = a[i * m + j];
-            for (int k = 0; k < j; ++k) t -= a[i * m + k] * a[j * m + k];
-            a[i * m + j] = t / a[j * m + j];
-        }
-    }
-    for (int i = 0; i < m; ++i) {
-        double s = b[i];
-        for (int k = 0; k < i; ++k) s -= a[i * m + k] * z[k];
-        z[i] = s / a[i * m + i];
-    }
-    for (int i = m - 1; i >= 0; --i) {
-        double s = z[i];
-        for (int k = i + 1; k < m; ++k) s -= a[k * m + i] * z[k];
-        z[i] = s / a[i * m + i];
-    }
+    gsl_matrix_view A = gsl_matrix_view_array(a, (size_t)m, (size_t)m);
+    gsl_vector_view B = gsl_vector_view_array(b, (size_t)m), Z = gsl_vector_view_array(z, (size_t)m);
+    if (gsl_linalg_cholesky_decomp1(&A.matrix) != GSL_SUCCESS) return -1;
+    if (gsl_linalg_cholesky_solve(&A.matrix, &B.vector, &Z.vector) != GSL_SUCCESS) return -1;
     for (int i = 0; i < m; ++i) z[i] *= d[i];
     return 0;
 }

@@ -80,11 +80,5 @@ static void test_writers_round_trip(void **state)
     hasel_curve_free(c);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_states_and_summary),
-        cmocka_unit_test(test_writers_round_trip),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_states_and_summary), cmocka_unit_test(test_writers_round_trip))

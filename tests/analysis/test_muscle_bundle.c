@@ -156,12 +156,6 @@ static void test_seeded_truncated_normal(void **state)
     free(s);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_identical_fibres_are_one_fibre_times_n),
-        cmocka_unit_test(test_spread_bounds_and_limiting_fibres),
-        cmocka_unit_test(test_seeded_truncated_normal),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_identical_fibres_are_one_fibre_times_n),
+    cmocka_unit_test(test_spread_bounds_and_limiting_fibres), cmocka_unit_test(test_seeded_truncated_normal))

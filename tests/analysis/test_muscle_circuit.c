@@ -16,11 +16,8 @@
 static void test_each_fibre_at_its_circuit_voltage(void **state)
 {
     (void)state;
-    char dir[] = "/tmp/hasel-muscle-test-XXXXXX";
-    assert_non_null(mkdtemp(dir));
-    char path[256], cmd[700];
-    snprintf(cmd, sizeof cmd, "cp '%s/netlists/hasel_fibre_standin.lib' '%s/'", HASEL_SOURCE_DIR, dir);
-    assert_int_equal(system(cmd), 0);
+    char dir[64], path[256];
+    assert_int_equal(hasel_test_dir_make(dir, sizeof dir, "hasel-muscle-test"), 0);
     snprintf(path, sizeof path, "%s/muscle3.cir", dir);
     FILE *fp = fopen(path, "w");
     assert_non_null(fp);
@@ -74,8 +71,7 @@ static void test_each_fibre_at_its_circuit_voltage(void **state)
     hasel_cosim_free(r);
     hasel_bundle_free(b);
     free(s);
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    assert_int_equal(system(cmd), 0);
+    assert_int_equal(hasel_test_dir_remove(dir), 0);
 }
 
 int main(void)

@@ -284,16 +284,7 @@ static void test_errors(void **state)
     hasel_ringdown_free(NULL);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_uniform),
-        cmocka_unit_test(test_jittered),
-        cmocka_unit_test(test_noisy),
-        cmocka_unit_test(test_short_record),
-        cmocka_unit_test(test_rk4_oscillator),
-        cmocka_unit_test(test_workspace_reuse),
-        cmocka_unit_test(test_errors),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_uniform), cmocka_unit_test(test_jittered), cmocka_unit_test(test_noisy),
+    cmocka_unit_test(test_short_record), cmocka_unit_test(test_rk4_oscillator),
+    cmocka_unit_test(test_workspace_reuse), cmocka_unit_test(test_errors))

@@ -372,17 +372,8 @@ static void test_equilibrium_matches_settled_transient(void **state)
     free(s);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_healthy_design_passes),
-        cmocka_unit_test(test_geometry_modes),
-        cmocka_unit_test(test_material_modes),
-        cmocka_unit_test(test_seal_and_breakdown),
-        cmocka_unit_test(test_not_assessed),
-        cmocka_unit_test(test_netlist_drive),
-        cmocka_unit_test(test_equilibrium_is_stationary),
-        cmocka_unit_test(test_equilibrium_matches_settled_transient),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_healthy_design_passes), cmocka_unit_test(test_geometry_modes),
+    cmocka_unit_test(test_material_modes), cmocka_unit_test(test_seal_and_breakdown),
+    cmocka_unit_test(test_not_assessed), cmocka_unit_test(test_netlist_drive),
+    cmocka_unit_test(test_equilibrium_is_stationary), cmocka_unit_test(test_equilibrium_matches_settled_transient))

@@ -266,21 +266,13 @@ static int setup(void **state)
 {
     (void)state;
     gsl_set_error_handler_off();
-    snprintf(g_dir, sizeof g_dir, "/tmp/haselsim-audit-XXXXXX");
-    if (mkdtemp(g_dir) == NULL) return -1;
-    char src[600], dst[128], cmd[800];
-    snprintf(src, sizeof src, "%s/netlists/hasel_fibre_standin.lib", HASEL_SOURCE_DIR);
-    snprintf(dst, sizeof dst, "%s/hasel_fibre_standin.lib", g_dir);
-    snprintf(cmd, sizeof cmd, "cp '%s' '%s'", src, dst);
-    return system(cmd) == 0 ? 0 : -1;
+    return hasel_test_dir_make(g_dir, sizeof g_dir, "haselsim-audit");
 }
 
 static int teardown(void **state)
 {
     (void)state;
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", g_dir);
-    return system(cmd) == 0 ? 0 : -1;
+    return hasel_test_dir_remove(g_dir);
 }
 
 int main(void)

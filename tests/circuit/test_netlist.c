@@ -249,15 +249,7 @@ static void test_shipped_netlists(void **state)
     assert_true(files >= 1);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_fibre_names),
-        cmocka_unit_test(test_fibres_and_replacement),
-        cmocka_unit_test(test_no_include_and_control),
-        cmocka_unit_test(test_long_continuation),
-        cmocka_unit_test(test_refusals),
-        cmocka_unit_test(test_shipped_netlists),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_fibre_names), cmocka_unit_test(test_fibres_and_replacement),
+    cmocka_unit_test(test_no_include_and_control), cmocka_unit_test(test_long_continuation),
+    cmocka_unit_test(test_refusals), cmocka_unit_test(test_shipped_netlists))

@@ -93,12 +93,6 @@ static void test_kendall_peel_limits(void **state)
     assert_close(e.peel_energy, 5e-3, 1e-12, 0.0);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_clamp_curvature_against_boundary_value_problem),
-        cmocka_unit_test(test_boundary_layer_and_rigidity),
-        cmocka_unit_test(test_kendall_peel_limits),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_clamp_curvature_against_boundary_value_problem),
+    cmocka_unit_test(test_boundary_layer_and_rigidity), cmocka_unit_test(test_kendall_peel_limits))

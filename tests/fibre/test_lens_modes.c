@@ -147,13 +147,6 @@ static void test_bad_state(void **state)
     hasel_lens_modes_free(w);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_circle_without_stretch),
-        cmocka_unit_test(test_circle_with_stretch),
-        cmocka_unit_test(test_circle_damping),
-        cmocka_unit_test(test_bad_state),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_circle_without_stretch), cmocka_unit_test(test_circle_with_stretch),
+    cmocka_unit_test(test_circle_damping), cmocka_unit_test(test_bad_state))

@@ -181,13 +181,6 @@ static void test_errors(void **state)
     assert_null(hasel_frechet_alloc(0));
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_hand_cases),
-        cmocka_unit_test(test_properties),
-        cmocka_unit_test(test_exact_against_full_table),
-        cmocka_unit_test(test_errors),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_hand_cases), cmocka_unit_test(test_properties),
+    cmocka_unit_test(test_exact_against_full_table), cmocka_unit_test(test_errors))

@@ -42,11 +42,5 @@ static void test_force_velocity(void **state)
     assert_int_equal(hasel_muscle_force_velocity(&m, 1.0, 1.5, &F, NULL), HASEL_ERANGE);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_force_length_points),
-        cmocka_unit_test(test_force_velocity),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_force_length_points), cmocka_unit_test(test_force_velocity))

@@ -310,15 +310,7 @@ static void test_refused_and_errors(void **state)
     assert_int_equal(hasel_cost_alloc(&w, &o, 1.5, NULL), HASEL_EINVAL);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_peak_strain_and_max_strain_objective),
-        cmocka_unit_test(test_paper_terms_parallel_plate),
-        cmocka_unit_test(test_spline_against_every_state),
-        cmocka_unit_test(test_constraints),
-        cmocka_unit_test(test_load_constraint),
-        cmocka_unit_test(test_refused_and_errors),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_peak_strain_and_max_strain_objective), cmocka_unit_test(test_paper_terms_parallel_plate),
+    cmocka_unit_test(test_spline_against_every_state), cmocka_unit_test(test_constraints),
+    cmocka_unit_test(test_load_constraint), cmocka_unit_test(test_refused_and_errors))

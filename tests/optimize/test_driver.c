@@ -115,11 +115,5 @@ static void test_candidate_against_netlist(void **state)
     free(s);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_reduced_driver_of_ideal_ramp),
-        cmocka_unit_test(test_candidate_against_netlist),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_reduced_driver_of_ideal_ramp), cmocka_unit_test(test_candidate_against_netlist))

@@ -231,15 +231,7 @@ static void test_errors(void **state)
     hasel_es_free(es);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_sphere_converges_and_steps_shrink),
-        cmocka_unit_test(test_bound_and_constraint_optima),
-        cmocka_unit_test(test_feasibility_rules),
-        cmocka_unit_test(test_latin_hypercube),
-        cmocka_unit_test(test_reproducible_by_seed),
-        cmocka_unit_test(test_errors),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_sphere_converges_and_steps_shrink), cmocka_unit_test(test_bound_and_constraint_optima),
+    cmocka_unit_test(test_feasibility_rules), cmocka_unit_test(test_latin_hypercube),
+    cmocka_unit_test(test_reproducible_by_seed), cmocka_unit_test(test_errors))

@@ -123,11 +123,5 @@ static void test_run_invariants(void **state)
     free(s);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_every_key),
-        cmocka_unit_test(test_run_invariants),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_every_key), cmocka_unit_test(test_run_invariants))

@@ -99,11 +99,5 @@ static void test_gnuplot_reads_back(void **state)
     assert_int_equal(system(cmd), 0);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_literals),
-        cmocka_unit_test(test_gnuplot_reads_back),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_literals), cmocka_unit_test(test_gnuplot_reads_back))

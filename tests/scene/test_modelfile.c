@@ -194,13 +194,6 @@ static void test_numbers_refused(void **state)
     }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_paper_optimum),
-        cmocka_unit_test(test_all_shipped_files_load),
-        cmocka_unit_test(test_design_errors),
-        cmocka_unit_test(test_numbers_refused),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_paper_optimum), cmocka_unit_test(test_all_shipped_files_load),
+    cmocka_unit_test(test_design_errors), cmocka_unit_test(test_numbers_refused))

@@ -768,24 +768,10 @@ static void test_text_refused(void **state)
     assert_string_equal(s.netlist_params, "rs=1k rsx=2k");
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_defaults),
-        cmocka_unit_test(test_empty_file),
-        cmocka_unit_test(test_full_scene),
-        cmocka_unit_test(test_engineering_notation),
-        cmocka_unit_test(test_relative_paths),
-        cmocka_unit_test(test_overrides_and_voltage),
-        cmocka_unit_test(test_lists),
-        cmocka_unit_test(test_linear_sweep),
-        cmocka_unit_test(test_switches),
-        cmocka_unit_test(test_effect_defaults),
-        cmocka_unit_test(test_shipped_scenes),
-        cmocka_unit_test(test_line_errors),
-        cmocka_unit_test(test_consistency_errors),
-        cmocka_unit_test(test_text_refused),
-        cmocka_unit_test(test_severity_and_muscle),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_defaults), cmocka_unit_test(test_empty_file), cmocka_unit_test(test_full_scene),
+    cmocka_unit_test(test_engineering_notation), cmocka_unit_test(test_relative_paths),
+    cmocka_unit_test(test_overrides_and_voltage), cmocka_unit_test(test_lists), cmocka_unit_test(test_linear_sweep),
+    cmocka_unit_test(test_switches), cmocka_unit_test(test_effect_defaults), cmocka_unit_test(test_shipped_scenes),
+    cmocka_unit_test(test_line_errors), cmocka_unit_test(test_consistency_errors),
+    cmocka_unit_test(test_text_refused), cmocka_unit_test(test_severity_and_muscle))

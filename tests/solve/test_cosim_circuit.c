@@ -515,22 +515,13 @@ static void test_spice_options(void **state)
 static int setup(void **state)
 {
     (void)state;
-    snprintf(g_dir, sizeof g_dir, "/tmp/hasel-cosim-test-XXXXXX");
-    if (mkdtemp(g_dir) == NULL) return -1;
-    char lib[256], dst[256];
-    snprintf(lib, sizeof lib, "%s/netlists/hasel_fibre_standin.lib", HASEL_SOURCE_DIR);
-    snprintf(dst, sizeof dst, "%s/hasel_fibre_standin.lib", g_dir);
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "cp '%s' '%s'", lib, dst);
-    return system(cmd) == 0 ? 0 : -1;
+    return hasel_test_dir_make(g_dir, sizeof g_dir, "hasel-cosim-test");
 }
 
 static int teardown(void **state)
 {
     (void)state;
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", g_dir);
-    return system(cmd) == 0 ? 0 : -1;
+    return hasel_test_dir_remove(g_dir);
 }
 
 int main(void)

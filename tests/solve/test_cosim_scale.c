@@ -168,19 +168,13 @@ static void test_fast_against_reference(void **state)
 static int setup(void **state)
 {
     (void)state;
-    snprintf(g_dir, sizeof g_dir, "/tmp/hasel-scale-test-XXXXXX");
-    if (mkdtemp(g_dir) == NULL) return -1;
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "cp '%s/netlists/hasel_fibre_standin.lib' '%s/'", HASEL_SOURCE_DIR, g_dir);
-    return system(cmd) == 0 ? 0 : -1;
+    return hasel_test_dir_make(g_dir, sizeof g_dir, "hasel-scale-test");
 }
 
 static int teardown(void **state)
 {
     (void)state;
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", g_dir);
-    return system(cmd) == 0 ? 0 : -1;
+    return hasel_test_dir_remove(g_dir);
 }
 
 int main(void)

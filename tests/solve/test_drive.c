@@ -169,13 +169,6 @@ static void test_csv_refusals(void **state)
     assert_non_null(strstr(err.message, "/nonexistent/drive.csv: "));
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_ramp_closed_form),
-        cmocka_unit_test(test_pwl_edges),
-        cmocka_unit_test(test_pwl_refusals),
-        cmocka_unit_test(test_csv_refusals),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_ramp_closed_form), cmocka_unit_test(test_pwl_edges), cmocka_unit_test(test_pwl_refusals),
+    cmocka_unit_test(test_csv_refusals))

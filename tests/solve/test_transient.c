@@ -505,7 +505,8 @@ static void test_stop_hit_exactly(void **state)
 
     /* Free-flight time by energy conservation, GSL QAGS to 1e-11 relative. */
     flight_ctx c = {&p, &s, capacitance_all(&p, &s, p.fibre.alpha0)};
-    assert_close(moving_mass(&p, &s, p.fibre.alpha0), m.mass, 1e-14, 0.0);
+    /* the model tabulates the liquid mass (1e-11 of the solve, tests/effects) */
+    assert_close(moving_mass(&p, &s, p.fibre.alpha0), m.mass, 1e-10, 0.0);
     gsl_function fn = {flight_integrand, &c};
     gsl_integration_workspace *w = gsl_integration_workspace_alloc(1000);
     double t_ref = 0.0, abserr = 0.0;

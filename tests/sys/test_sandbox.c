@@ -20,7 +20,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include <cmocka.h>
+#include "testutil.h"
 
 #include "sys/sandbox.h"
 
@@ -250,13 +250,6 @@ static void test_exec_confined_program(void **state)
     assert_int_not_equal(code, 0);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_confined_child_cannot_escape),
-        cmocka_unit_test(test_child_endings),
-        cmocka_unit_test(test_no_landlock_refuses_untrusted),
-        cmocka_unit_test(test_exec_confined_program),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_confined_child_cannot_escape), cmocka_unit_test(test_child_endings),
+    cmocka_unit_test(test_no_landlock_refuses_untrusted), cmocka_unit_test(test_exec_confined_program))

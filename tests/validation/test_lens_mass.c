@@ -80,11 +80,5 @@ static void test_lens_mass_slope(void **state)
     }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_lens_mass_against_fe),
-        cmocka_unit_test(test_lens_mass_slope),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+HASEL_TEST_MAIN(
+    cmocka_unit_test(test_lens_mass_against_fe), cmocka_unit_test(test_lens_mass_slope))
