@@ -1,12 +1,13 @@
 # libhaselsim (all physics, files and reports) and the thin haselsim CLI.
+# Every file of effects/ is an effect (or the registry): a new one is picked up without a line here.
+file(GLOB HASEL_EFFECT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/effects/*.c)
 set(HASEL_LIB_SOURCES
   circuit/ngspice_bridge.c circuit/netlist.c circuit/netlist_cards.c circuit/audit.c circuit/netlist_policy.c
   status.c units.c sys/cleanup.c sys/blob.c sys/sandbox.c
   fibre/fibre.c fibre/geometry.c fibre/capacitance.c fibre/force.c fibre/breakdown.c fibre/energy.c fibre/elastica.c fibre/lens_modes.c
   muscle/muscle.c muscle/frechet.c
   scene/inifile.c scene/modelfile.c scene/scene.c scene/scene_optimize.c
-  effects/inertia.c effects/viscous.c effects/rayleigh.c effects/leakage.c effects/load_damper.c
-  effects/compliance.c effects/load.c effects/breakdown.c effects/contact.c effects/table.c
+  ${HASEL_EFFECT_SOURCES}
   solve/drive.c solve/model.c solve/transient.c solve/cosim.c solve/cosim_child.c solve/cosim_scene.c
   analysis/freqresp.c report/freqresp_report.c
   analysis/analysis.c analysis/curve.c analysis/sweep.c analysis/ringdown.c analysis/severity.c analysis/bundle.c analysis/root.c analysis/muscle_circuit.c

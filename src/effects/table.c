@@ -7,14 +7,18 @@
 
 #include "../scene/scene.h"
 
-/* Evaluation order: inertia (the mass), the load and the films (the stiffness) before Rayleigh's
- * a M + b K; the contact law last. */
-const hasel_effect_type *const hasel_effect_table[] = {
-    &hasel_effect_inertia,  &hasel_effect_load,        &hasel_effect_film_compliance,
-    &hasel_effect_viscous,  &hasel_effect_rayleigh,    &hasel_effect_leakage,
-    &hasel_effect_load_damper, &hasel_effect_breakdown, &hasel_effect_contact,
-    NULL,
-};
+/* The rows, in evaluation order: inertia (the mass), the load and the films (the stiffness) before
+ * Rayleigh's a M + b K; the contact law last. A row names the effect's type hasel_effect_<row> and
+ * declares it, so a new effect needs its file and its row here, nothing else. */
+#define HASEL_EFFECT_ROWS(X)                                                                           \
+    X(inertia) X(load) X(film_compliance) X(viscous) X(rayleigh) X(leakage) X(load_damper) X(breakdown) \
+    X(contact)
+
+#define HASEL_EFFECT_DECLARE(row) extern const hasel_effect_type hasel_effect_##row;
+HASEL_EFFECT_ROWS(HASEL_EFFECT_DECLARE)
+#define HASEL_EFFECT_ENTRY(row) &hasel_effect_##row,
+
+const hasel_effect_type *const hasel_effect_table[] = {HASEL_EFFECT_ROWS(HASEL_EFFECT_ENTRY) NULL};
 
 size_t hasel_effect_scene_keys(hasel_ini_key *keys, size_t max, size_t base)
 {
