@@ -55,15 +55,6 @@ double hasel_severity_kellaris_fill(double Lp, double Le)
     return a;
 }
 
-/* Film tension per unit width set by the zipping at angle a and voltage V: Kellaris' force carried
- * by the two free films at their angle a to the load axis, F / (2 w cos a) = eps0 epsr V^2 /
- * (8 t (1 - cos a)); finite at the circle, unlike F / cos a of a load at a stop. N/m. */
-static double zipping_tension(const hasel_fibre *f, double a, double V)
-{
-    const double half = sin(0.5 * a);
-    return HASEL_EPS0 * f->eps_film * V * V / (8.0 * f->thickness * 2.0 * half * half);
-}
-
 /* ---- equilibrium with bending films (Fig. 4b) ---- */
 
 typedef struct {
@@ -124,7 +115,7 @@ int hasel_severity_equilibrium(const hasel_scene *s, double E, double nu, double
     if (stress != NULL) {
         /* Membrane: the load share or the zipping tension, the larger; bending: E t kappa / 2 at the surface. */
         const double t_load = load / s->count / (2.0 * f.width * cos(f.alpha0));
-        double tension = zipping_tension(&f, a_eq, f.voltage);
+        double tension = hasel_force_zipping_tension(&f, a_eq, f.voltage);
         if (a_eq == f.alpha0 && t_load > tension) tension = t_load;
         *stress = tension / t + E * t * (2.0 * a_eq / k.free_length) / (2.0 * (1.0 - nu * nu));
     }
@@ -164,7 +155,7 @@ static void scan_cycle(const hasel_scene *s, const hasel_pouch *p, const hasel_t
         if (x->strain > c->max_strain) c->max_strain = x->strain;
         /* Held at rest, the load hangs on the films at alpha0; otherwise the zipping sets the tension
          * (in equilibrium it balances the load). */
-        double T = zipping_tension(f, x->alpha, V);
+        double T = hasel_force_zipping_tension(f, x->alpha, V);
         if (held_rest) T = fmax(T, load_share / (2.0 * f->width * cos(f->alpha0)));
         hasel_kinematics k;
         hasel_geometry_eval(p, x->alpha, &k);

@@ -9,6 +9,7 @@
 
 #include "../fibre/breakdown.h"
 #include "../fibre/force.h"
+#include "../fibre/lens_modes.h"
 #include "../report/cosim_report.h"
 #include "../solve/cosim_scene.h"
 #include "../solve/model.h"
@@ -90,7 +91,7 @@ int hasel_sweep_release_velocity(const hasel_transient_result *r, double t_relea
 /* The point's figures from its run. A ring-down that cannot be analysed (no oscillation, too few
  * samples in the hold, out of memory) is the sweep's error, not a silent zero in its table. */
 static int record_point(const hasel_scene *s, const hasel_transient_result *r, hasel_ringdown_workspace *w,
-                        hasel_sweep_point *pt, hasel_error *err)
+                        hasel_lens_modes_workspace *lw, hasel_sweep_point *pt, hasel_error *err)
 {
     const double t_hold_end = s->ramp + s->hold;
     pt->static_strain = hasel_sweep_static_strain(s, r);
@@ -128,6 +129,21 @@ static int record_point(const hasel_scene *s, const hasel_transient_result *r, h
             }
             st = hasel_ringdown_analyse(w, t, x, n, &pt->ring, err);
             pt->ring_ok = st == HASEL_OK && pt->ring.oscillates; /* not ringing is a result (ring.why) */
+        }
+        if (st == HASEL_OK && lw != NULL) {
+            /* The lens's lowest mode where the hold left the fibre (the ring-down's state). */
+            const hasel_sample *end = &r->samples[i1 - 1];
+            hasel_pouch p;
+            hasel_lens_mode mode;
+            st = hasel_pouch_init(&p, &s->design.fibre, err);
+            if (st == HASEL_OK)
+                st = hasel_lens_modes_lowest(lw, &p, end->alpha, end->voltage, s->design.film.youngs_modulus,
+                                             s->design.liquid.density, s->design.liquid.viscosity, &mode, &pt->lens_found,
+                                             err);
+            if (st == HASEL_OK && pt->lens_found) {
+                pt->lens_frequency = mode.omega / (2.0 * HASEL_PI);
+                pt->lens_damping = mode.zeta_bulk + mode.zeta_wall;
+            }
         }
         free(t);
         free(x);
@@ -187,8 +203,9 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
     hasel_scene *copy = malloc(sizeof *copy);
     hasel_transient_result *r = hasel_transient_alloc();
     hasel_ringdown_workspace *w = s->sweep_record == HASEL_RECORD_RINGDOWN ? hasel_ringdown_alloc(4096) : NULL;
+    hasel_lens_modes_workspace *lw = s->sweep_record == HASEL_RECORD_RINGDOWN ? hasel_lens_modes_alloc(0, 0) : NULL;
     int status = HASEL_OK;
-    if (copy == NULL || r == NULL || (s->sweep_record == HASEL_RECORD_RINGDOWN && w == NULL))
+    if (copy == NULL || r == NULL || (s->sweep_record == HASEL_RECORD_RINGDOWN && (w == NULL || lw == NULL)))
         status = hasel_error_set(err, HASEL_ENOMEM, "out of memory for the sweep");
     out->n = 0;
     hasel_pouch p;
@@ -259,7 +276,7 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
         pt->steps = r->stats.steps;
         pt->rhs_evals = r->stats.rhs_evals;
         pt->wall_s = r->stats.wall_s;
-        status = record_point(copy, r, w, pt, err);
+        status = record_point(copy, r, w, lw, pt, err);
         if (status != HASEL_OK) {
             out->n--; /* the point at fault is not a result */
             hasel_error_prefix(err, "sweep value %g", s->sweep_values[i]);
@@ -273,6 +290,7 @@ int hasel_sweep_run(const hasel_scene *s, hasel_sweep_result *out, hasel_progres
         if (progress != NULL) progress(i + 1, s->sweep_count, user);
     }
     if (w != NULL) hasel_ringdown_free(w);
+    hasel_lens_modes_free(lw);
     hasel_transient_free(r);
     free(grid);
     free(copy);

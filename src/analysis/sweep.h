@@ -27,6 +27,11 @@ typedef struct hasel_sweep_point {
     long ring_impacts;   /* inelastic impacts on the stops during the ring-down window */
     double impact_loss;  /* J lost in those impacts */
     double damping_loss; /* J lost to damping (effects, series resistance) in the same window */
+    /* record = ringdown: the lens's own lowest mode at the end of the hold (fibre/lens_modes.h; not
+     * simulated by the run, an estimate beside its ring-down), when the films are tensioned */
+    int lens_found;
+    double lens_frequency; /* Hz */
+    double lens_damping;   /* 1: bulk plus the films' Stokes layers */
     double balance_error_rel;
     long steps, rhs_evals;
     double wall_s;

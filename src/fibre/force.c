@@ -30,3 +30,9 @@ int hasel_force_energy(const hasel_pouch *p, const hasel_capacitance_type *model
     if (c != NULL) *c = v;
     return HASEL_OK;
 }
+
+double hasel_force_zipping_tension(const hasel_fibre *f, double alpha, double voltage)
+{
+    const double half = sin(0.5 * alpha);
+    return HASEL_EPS0 * f->eps_film * voltage * voltage / (8.0 * f->thickness * 2.0 * half * half);
+}

@@ -19,6 +19,9 @@
 #include <gsl/gsl_sort_vector.h>
 #include <gsl/gsl_vector.h>
 
+#include "force.h"
+#include "geometry.h"
+
 #define DEFAULT_SINES 12
 #define DEFAULT_DEGREE 28
 #define HASEL_LENS_PI 3.14159265358979323846
@@ -312,4 +315,21 @@ int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state
         md->zeta_wall = st->viscosity * wall / (2.0 * md->delta * md->omega * twice_ke);
     }
     return HASEL_OK;
+}
+
+int hasel_lens_modes_lowest(hasel_lens_modes_workspace *w, const hasel_pouch *p, double alpha, double voltage,
+                            double youngs_modulus, double density, double viscosity, hasel_lens_mode *mode, int *found,
+                            hasel_error *err)
+{
+    *found = 0;
+    const double T = hasel_force_zipping_tension(&p->fibre, alpha, voltage);
+    if (!(T > 0.0) || !(alpha > 0.0)) return HASEL_OK;
+    hasel_kinematics k;
+    hasel_geometry_eval(p, alpha, &k);
+    const hasel_lens_state s = {k.free_length / (2.0 * alpha), fmin(alpha, 0.5 * HASEL_LENS_PI), T,
+                                youngs_modulus > 0.0 ? youngs_modulus * p->fibre.thickness : 0.0, density, viscosity};
+    size_t n = 0;
+    const int st = hasel_lens_modes_solve(w, &s, mode, 1, &n, err);
+    *found = st == HASEL_OK && n > 0;
+    return st;
 }

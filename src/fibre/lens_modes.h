@@ -48,4 +48,13 @@ void hasel_lens_modes_free(hasel_lens_modes_workspace *w);
 int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state *s, hasel_lens_mode *modes,
                            size_t max, size_t *n, hasel_error *err);
 
+struct hasel_pouch;
+
+/* The lowest mode of a pouch's lens held at alpha under voltage V (the films' tension from the
+ * zipping balance, hasel_force_zipping_tension; each film's stretch stiffness E t), with the
+ * liquid's density and viscosity: into *mode. 0 modes (*found = 0) when there is no tension. */
+int hasel_lens_modes_lowest(hasel_lens_modes_workspace *w, const struct hasel_pouch *p, double alpha, double voltage,
+                            double youngs_modulus, double density, double viscosity, hasel_lens_mode *mode, int *found,
+                            hasel_error *err);
+
 #endif

@@ -99,7 +99,8 @@ int hasel_report_sweep_csv(FILE *fp, const hasel_scene *s, const hasel_sweep_res
     if (s->sweep_parameter == HASEL_SWEEP_NETLIST) return netlist_csv(fp, s, r, err);
     fprintf(fp, "sweep_%s,load_force_N,static_strain,shortening_velocity_m_s,reference_reached,damping_ratio,"
                 "frequency_fft_Hz,frequency_peaks_Hz,ringdown_ok,balance_error_rel,steps,wall_s,rhs_evals,"
-                "strain_error_l2,force_error_l2,log_decrement,impacts,impact_loss_J,damping_loss_J,velocity_strain,isometric_force_N\n",
+                "strain_error_l2,force_error_l2,log_decrement,impacts,impact_loss_J,damping_loss_J,velocity_strain,isometric_force_N,"
+                "lens_mode_Hz,lens_mode_damping_ratio\n",
             parameter_names[s->sweep_parameter]);
     for (size_t i = 0; i < r->n; ++i) {
         const hasel_sweep_point *p = &r->points[i];
@@ -118,10 +119,17 @@ int hasel_report_sweep_csv(FILE *fp, const hasel_scene *s, const hasel_sweep_res
             snprintf(fpk, sizeof fpk, "0");
             snprintf(logdec, sizeof logdec, "0");
         }
-        fprintf(fp, "%.10g,%.10g,%.10g,%.10g,%d,%s,%s,%s,%d,%.3g,%ld,%.4g,%ld,%.4g,%.4g,%s,%ld,%.6g,%.6g,%.6g,%.6g\n",
+        /* The lens's own lowest mode (ring-down sweeps, when the films are tensioned): empty otherwise. */
+        char lens_f[32] = "", lens_z[32] = "";
+        if (p->lens_found) {
+            snprintf(lens_f, sizeof lens_f, "%.6g", p->lens_frequency);
+            snprintf(lens_z, sizeof lens_z, "%.6g", p->lens_damping);
+        }
+        fprintf(fp, "%.10g,%.10g,%.10g,%.10g,%d,%s,%s,%s,%d,%.3g,%ld,%.4g,%ld,%.4g,%.4g,%s,%ld,%.6g,%.6g,%.6g,%.6g,%s,%s\n",
                 p->value, p->load_force, p->static_strain + 0.0, p->velocity + 0.0, p->reached, zeta, ffft, fpk,
                 p->ring_ok, p->balance_error_rel, p->steps, p->wall_s, p->rhs_evals, p->error_l2, p->error_force,
-                logdec, p->ring_impacts, p->impact_loss, p->damping_loss, p->velocity_strain, p->isometric_force);
+                logdec, p->ring_impacts, p->impact_loss, p->damping_loss, p->velocity_strain, p->isometric_force, lens_f,
+                lens_z);
     }
     if (ferror(fp)) return hasel_error_set(err, HASEL_EIO, "writing sweep.csv failed");
     return HASEL_OK;
@@ -209,6 +217,22 @@ void hasel_report_sweep_json_fill(void *object, const hasel_scene *s, const hase
         cJSON_AddNumberToObject(rd, "paper_damping_ratio", 0.07);
         cJSON_AddNumberToObject(rd, "paper_frequency_Hz", 425.0);
         cJSON_AddNumberToObject(rd, "runs_that_rang", (double)rings);
+        /* Beside them, the lens's own lowest mode (an estimate, not simulated: docs/dynamics.md 12). */
+        double lf = 0.0, lz = 0.0;
+        size_t lens = 0;
+        for (size_t i = 0; i < r->n; ++i)
+            if (r->points[i].lens_found) {
+                lf += r->points[i].lens_frequency;
+                lz += r->points[i].lens_damping;
+                ++lens;
+            }
+        if (lens > 0) {
+            cJSON_AddNumberToObject(rd, "lens_mode_Hz", lf / lens);
+            cJSON_AddNumberToObject(rd, "lens_mode_damping_ratio", lz / lens);
+        } else {
+            cJSON_AddNullToObject(rd, "lens_mode_Hz");
+            cJSON_AddNullToObject(rd, "lens_mode_damping_ratio");
+        }
     }
 }
 
@@ -322,11 +346,20 @@ int hasel_report_sweep_plot(const hasel_scene *s, const hasel_sweep_result *r, c
     return hasel_plot_close(pl, err);
 }
 
+/* "; lens mode 101 Hz, damping 0.041" when the point has one, else "". */
+static const char *lens_text(const hasel_sweep_point *p, char *buf, size_t size)
+{
+    if (!p->lens_found) return "";
+    snprintf(buf, size, "; lens mode %.4g Hz, damping %.3g (estimate)", p->lens_frequency, p->lens_damping);
+    return buf;
+}
+
 void hasel_report_sweep_text(FILE *fp, const hasel_scene *sc, const hasel_sweep_result *r, const char *dir)
 {
     fprintf(fp, "scene %s: sweep of %zu values written to %s/sweep.csv\n", sc->name, r->n, dir);
     for (size_t i = 0; i < r->n; ++i) {
         const hasel_sweep_point *p = &r->points[i];
+        char lens[96];
         if (sc->sweep_parameter == HASEL_SWEEP_NETLIST)
             fprintf(fp, "  %s = %-10.4g stroke %.3f %%, supply %.4g mJ, driver losses %.4g mJ, fibre losses %.4g mJ, "
                    "margins film %.3g liquid %.3g air %.3g, charge time %.4g ms\n",
@@ -337,8 +370,8 @@ void hasel_report_sweep_text(FILE *fp, const hasel_scene *sc, const hasel_sweep_
                    p->value, p->error_l2, p->error_force, p->steps, p->wall_s);
         else if (sc->sweep_record == HASEL_RECORD_RINGDOWN)
             if (p->ring_ok && p->ring_impacts == 0)
-                fprintf(fp, "  %10.4g: damping ratio %.4g, frequency %.4g Hz (FFT), %.4g Hz (peaks)\n", p->value,
-                       p->ring.damping_ratio, p->ring.frequency_fft, p->ring.frequency_peaks);
+                fprintf(fp, "  %10.4g: damping ratio %.4g, frequency %.4g Hz (FFT), %.4g Hz (peaks)%s\n", p->value,
+                       p->ring.damping_ratio, p->ring.frequency_fft, p->ring.frequency_peaks, lens_text(p, lens, sizeof lens));
             else if (p->ring_ok)
                 fprintf(fp, "  %10.4g: decay by %ld impacts on a stop (no damping ratio): impact loss %.4g J, damping "
                        "loss %.4g J, log decrement %.4g, frequency %.4g Hz (FFT)\n",

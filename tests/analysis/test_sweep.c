@@ -16,6 +16,7 @@
 #include "analysis/sweep.h"
 #include "fibre/force.h"
 #include "fibre/geometry.h"
+#include "fibre/lens_modes.h"
 #include "scene/scene.h"
 
 /* The paper's optimum, loaded, with a bench dashpot so that the hold settles (as
@@ -145,6 +146,26 @@ static void test_failed_ringdown_is_reported(void **state)
     assert_int_equal(r->points[0].ring_ok, 0);
     print_message("  %s\n", r->points[0].ring.why);
     assert_non_null(strstr(r->points[0].ring.why, "does not oscillate"));
+    /* Beside it, the lens's own lowest mode at the hold's state: tensioned films, so one is found,
+     * and it is the pouch's at that strain (the creep's last quarter against its end: 2 %). */
+    assert_true(r->points[0].lens_found);
+    {
+        hasel_pouch p;
+        assert_int_equal(hasel_pouch_init(&p, &s.design.fibre, &err), HASEL_OK);
+        double a = 0.0;
+        assert_int_equal(hasel_geometry_alpha_from_strain(&p, r->points[0].static_strain, &a, &err), HASEL_OK);
+        hasel_lens_modes_workspace *lw = hasel_lens_modes_alloc(0, 0);
+        hasel_lens_mode m;
+        int found = 0;
+        assert_int_equal(hasel_lens_modes_lowest(lw, &p, a, s.voltage, s.design.film.youngs_modulus,
+                                                 s.design.liquid.density, s.design.liquid.viscosity, &m, &found, &err),
+                         HASEL_OK);
+        assert_true(found);
+        print_message("  lens mode %.4g Hz (at the static strain: %.4g Hz)\n", r->points[0].lens_frequency,
+                      m.omega / (2.0 * 3.14159265358979323846));
+        assert_close(r->points[0].lens_frequency, m.omega / (2.0 * 3.14159265358979323846), 2e-2, 0.0);
+        hasel_lens_modes_free(lw);
+    }
 
     /* A hold too short to hold 8 samples: refused, naming the value. */
     load_sweep_scene(&s);

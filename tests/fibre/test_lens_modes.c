@@ -14,6 +14,7 @@
 #include <gsl/gsl_roots.h>
 #include <string.h>
 
+#include "fibre/geometry.h"
 #include "fibre/lens_modes.h"
 
 #define PI 3.14159265358979323846
@@ -147,6 +148,37 @@ static void test_bad_state(void **state)
     hasel_lens_modes_free(w);
 }
 
+/* The lowest mode of a pouch at a state: the lens and its tension built by hand here (R = lp / 2
+ * alpha from the geometry, T = eps0 epsr V^2 / (8 t (1 - cos alpha)), E t of BOPP) give the same
+ * frequency through hasel_lens_modes_solve. */
+static void test_pouch_state(void **state)
+{
+    (void)state;
+    hasel_error err = {0};
+    const hasel_fibre f = hasel_fibre_default();
+    hasel_pouch p;
+    assert_int_equal(hasel_pouch_init(&p, &f, &err), HASEL_OK);
+    hasel_lens_modes_workspace *w = hasel_lens_modes_alloc(0, 0);
+    const double a = 0.9, V = 7600.0;
+    hasel_kinematics k;
+    hasel_geometry_eval(&p, a, &k);
+    const double tension = 8.8541878128e-12 * f.eps_film * V * V / (8.0 * f.thickness * (1.0 - cos(a)));
+    hasel_lens_state s = {k.free_length / (2.0 * a), a, tension, 2.5e9 * f.thickness, 960.0, 0.06};
+    hasel_lens_mode direct[1], lowest;
+    size_t n = 0;
+    int found = 0;
+    assert_int_equal(hasel_lens_modes_solve(w, &s, direct, 1, &n, &err), HASEL_OK);
+    assert_int_equal(hasel_lens_modes_lowest(w, &p, a, V, 2.5e9, 960.0, 0.06, &lowest, &found, &err), HASEL_OK);
+    assert_true(found && n == 1);
+    assert_close(lowest.omega, direct[0].omega, 1e-12, 0.0);
+    assert_close(lowest.zeta_bulk + lowest.zeta_wall, direct[0].zeta_bulk + direct[0].zeta_wall, 1e-12, 0.0);
+    /* No voltage: slack films, no mode. */
+    assert_int_equal(hasel_lens_modes_lowest(w, &p, a, 0.0, 2.5e9, 960.0, 0.06, &lowest, &found, &err), HASEL_OK);
+    assert_false(found);
+    hasel_lens_modes_free(w);
+}
+
 HASEL_TEST_MAIN(
     cmocka_unit_test(test_circle_without_stretch), cmocka_unit_test(test_circle_with_stretch),
-    cmocka_unit_test(test_circle_damping), cmocka_unit_test(test_bad_state))
+    cmocka_unit_test(test_circle_damping), cmocka_unit_test(test_bad_state),
+    cmocka_unit_test(test_pouch_state))

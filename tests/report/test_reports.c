@@ -209,7 +209,8 @@ static void test_sweep_csv(void **state)
     csv_parse(text, &c);
     static const char *const dimensionless[] = {"static_strain", "reference_reached", "damping_ratio", "ringdown_ok",
                                                 "balance_error_rel", "steps", "rhs_evals", "strain_error_l2",
-                                                "force_error_l2", "log_decrement", "impacts", "velocity_strain", NULL};
+                                                "force_error_l2", "log_decrement", "impacts", "velocity_strain",
+                                                "lens_mode_damping_ratio", NULL};
     check_units(&c, dimensionless);
     assert_string_equal(c.name[0], "sweep_load_force_N");
     assert_int_equal(c.rows, 3);
