@@ -57,6 +57,16 @@ static inline int hasel_test_dir_make(char *dir, size_t size, const char *prefix
     return ok ? 0 : -1;
 }
 
+/* Writes len bytes of text to a fresh file /tmp/<prefix>-XXXXXX; its name into path (size bytes). */
+static inline void hasel_test_write_temp(char *path, size_t size, const char *prefix, const char *text, size_t len)
+{
+    assert_true(snprintf(path, size, "/tmp/%s-XXXXXX", prefix) < (int)size);
+    const int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    assert_int_equal(write(fd, text, len), (ssize_t)len);
+    assert_int_equal(close(fd), 0);
+}
+
 /* Removes dir and everything below it (links are removed, not followed); 0 on success. */
 static inline int hasel_test_dir_remove(const char *dir)
 {

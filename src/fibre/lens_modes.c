@@ -26,9 +26,16 @@
 #define DEFAULT_DEGREE 28
 #define HASEL_LENS_PI 3.14159265358979323846
 
+/* Node j of arc a (0 upper, 1 lower): its position, outward normal, arc coordinate s from the
+ * arc's first end, and quadrature weight in s. */
+typedef struct {
+    double x, y, nx, ny, s, weight;
+} node;
+
 struct hasel_lens_modes_workspace {
     size_t sines, degree, nodes; /* M per arc, K, Gauss nodes per arc */
     gsl_integration_glfixed_table *rule;
+    node *at;          /* the 2 x nodes quadrature nodes of the lens being solved, arc by arc */
     gsl_matrix *fit;   /* 2 nodes x 2K: sqrt(weight) d phi_k / dn, then U of its SVD */
     gsl_matrix *fit_v; /* 2K x 2K */
     gsl_vector *fit_s, *fit_work, *rhs, *coef;
@@ -52,6 +59,7 @@ void hasel_lens_modes_free(hasel_lens_modes_workspace *w)
 {
     if (w == NULL) return;
     gsl_integration_glfixed_table_free(w->rule);
+    free(w->at);
     gsl_matrix_free(w->fit);
     gsl_matrix_free(w->fit_v);
     gsl_vector_free(w->fit_s);
@@ -90,6 +98,7 @@ hasel_lens_modes_workspace *hasel_lens_modes_alloc(size_t sines, size_t degree)
     w->nodes = 2 * degree + 4 * sines + 16;
     const size_t q = 2 * w->nodes, nb = 2 * degree, ns = 2 * sines;
     w->rule = gsl_integration_glfixed_table_alloc(w->nodes);
+    w->at = malloc(q * sizeof *w->at);
     w->fit = gsl_matrix_alloc(q, nb);
     w->fit_v = gsl_matrix_alloc(nb, nb);
     w->fit_s = gsl_vector_alloc(nb);
@@ -114,7 +123,7 @@ hasel_lens_modes_workspace *hasel_lens_modes_alloc(size_t sines, size_t degree)
     w->order = gsl_permutation_alloc(ns - 1);
     w->area = gsl_vector_alloc(ns);
     w->eig = gsl_eigen_gensymmv_alloc(ns - 1);
-    if (!w->rule || !w->fit || !w->fit_v || !w->fit_s || !w->fit_work || !w->rhs || !w->coef || !w->phi || !w->shapes || !w->wshapes || !w->coefs || !w->flows || !w->mass ||
+    if (!w->rule || !w->at || !w->fit || !w->fit_v || !w->fit_s || !w->fit_work || !w->rhs || !w->coef || !w->phi || !w->shapes || !w->wshapes || !w->coefs || !w->flows || !w->mass ||
         !w->stiff || !w->basis || !w->tmp || !w->rmass || !w->rstiff || !w->eval || !w->evec || !w->shape_coef || !w->flow_coef || !w->order || !w->area || !w->eig) {
         hasel_lens_modes_free(w);
         return NULL;
@@ -122,26 +131,26 @@ hasel_lens_modes_workspace *hasel_lens_modes_alloc(size_t sines, size_t degree)
     return w;
 }
 
-/* Node j of arc a (0 upper, 1 lower): its position, outward normal, arc coordinate s from the
- * arc's first end, and quadrature weight in s. */
-typedef struct {
-    double x, y, nx, ny, s, weight;
-} node;
-
-static node arc_node(const hasel_lens_modes_workspace *w, const hasel_lens_state *st, int arc, size_t j)
+/* Places the quadrature nodes of the lens st, once per solve. */
+static void place_nodes(hasel_lens_modes_workspace *w, const hasel_lens_state *st)
 {
-    double u, wt;
-    gsl_integration_glfixed_point(-1.0, 1.0, j, &u, &wt, w->rule);
-    const double R = st->radius, a = st->alpha, th = a * u, sign = arc == 0 ? 1.0 : -1.0;
-    return (node){R * sin(th), sign * (R * cos(th) - R * cos(a)), sin(th), sign * cos(th), R * (th + a), R * a * wt};
+    const double R = st->radius, a = st->alpha;
+    for (int arc = 0; arc < 2; ++arc)
+        for (size_t j = 0; j < w->nodes; ++j) {
+            double u, wt;
+            gsl_integration_glfixed_point(-1.0, 1.0, j, &u, &wt, w->rule);
+            const double th = a * u, sign = arc == 0 ? 1.0 : -1.0;
+            w->at[(size_t)arc * w->nodes + j] =
+                (node){R * sin(th), sign * (R * cos(th) - R * cos(a)), sin(th), sign * cos(th), R * (th + a), R * a * wt};
+        }
 }
 
 /* Fills the fit (sqrt(weight) d phi_k/dn) and phi (phi_k) rows of every node; l scales z. */
-static void harmonic_rows(hasel_lens_modes_workspace *w, const hasel_lens_state *st, double l)
+static void harmonic_rows(hasel_lens_modes_workspace *w, double l)
 {
     for (int arc = 0; arc < 2; ++arc)
         for (size_t j = 0; j < w->nodes; ++j) {
-            const node p = arc_node(w, st, arc, j);
+            const node p = w->at[(size_t)arc * w->nodes + j];
             const size_t row = (size_t)arc * w->nodes + j;
             const double zr = p.x / l, zi = p.y / l, rw = sqrt(p.weight);
             double pr = 1.0, pi = 0.0; /* (z/l)^(k-1) */
@@ -168,13 +177,12 @@ static double shape(const hasel_lens_modes_workspace *w, size_t i, int arc, doub
 
 /* For the flow of flow_coef: oint d|grad phi|^2/dn ds = oint 2 grad phi . (H n) ds (Lamb's bulk
  * dissipation over mu), and oint (d phi/ds)^2 ds (the slip the films' Stokes layers stop). */
-static void viscous_integrals(const hasel_lens_modes_workspace *w, const hasel_lens_state *st, double l, double *bulk,
-                              double *wall)
+static void viscous_integrals(const hasel_lens_modes_workspace *w, double l, double *bulk, double *wall)
 {
     *bulk = *wall = 0.0;
     for (int arc = 0; arc < 2; ++arc)
         for (size_t j = 0; j < w->nodes; ++j) {
-            const node p = arc_node(w, st, arc, j);
+            const node p = w->at[(size_t)arc * w->nodes + j];
             const double zr = p.x / l, zi = p.y / l;
             double gx = 0.0, gy = 0.0, hxx = 0.0, hxy = 0.0;
             double pr = 1.0, pi = 0.0, qr = 0.0, qi = 0.0; /* (z/l)^(k-1), (z/l)^(k-2) */
@@ -216,7 +224,8 @@ int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state
     const size_t M = w->sines, ns = 2 * M, q = 2 * w->nodes;
     const double R = st->radius, L = 2.0 * st->alpha * R, kappa = 1.0 / R;
     const double l = R * fmax(sin(st->alpha), 1.0 - cos(st->alpha));
-    harmonic_rows(w, st, l);
+    place_nodes(w, st);
+    harmonic_rows(w, l);
     if (gsl_linalg_SV_decomp(w->fit, w->fit_v, w->fit_s, w->fit_work) != GSL_SUCCESS)
         return hasel_error_set(err, HASEL_ESOLVER, "lens modes: the flow's least-squares fit failed");
     const double smax = gsl_vector_get(w->fit_s, 0);
@@ -226,7 +235,7 @@ int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state
     /* Mass: rho int phi_j eta_i ds, phi_j the flow whose normal speed is shape j. */
     for (size_t r = 0; r < q; ++r) {
         const int arc = (int)(r / w->nodes);
-        const node p = arc_node(w, st, arc, r % w->nodes);
+        const node p = w->at[r];
         for (size_t i = 0; i < ns; ++i) {
             const double e = shape(w, i, arc, p.s, L);
             gsl_matrix_set(w->shapes, r, i, e);
@@ -241,7 +250,7 @@ int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state
     }
     gsl_blas_dgemm(CblasNoTrans, CblasNoTrans, 1.0, w->phi, w->coefs, 0.0, w->flows);
     for (size_t r = 0; r < q; ++r) {
-        const node p = arc_node(w, st, (int)(r / w->nodes), r % w->nodes);
+        const node p = w->at[r];
         gsl_vector_view row = gsl_matrix_row(w->wshapes, r), plain = gsl_matrix_row(w->shapes, r);
         gsl_vector_memcpy(&row.vector, &plain.vector);
         gsl_vector_scale(&row.vector, p.weight);
@@ -306,7 +315,7 @@ int hasel_lens_modes_solve(hasel_lens_modes_workspace *w, const hasel_lens_state
         gsl_blas_dgemv(CblasNoTrans, 1.0, w->coefs, w->shape_coef, 0.0, w->flow_coef);
         md->delta = sqrt(2.0 * st->viscosity / st->density / md->omega);
         double bulk = 0.0, wall = 0.0;
-        viscous_integrals(w, st, l, &bulk, &wall);
+        viscous_integrals(w, l, &bulk, &wall);
         /* a^T M a: twice the kinetic energy per unit velocity amplitude squared. */
         gsl_blas_dgemv(CblasNoTrans, 1.0, w->mass, w->shape_coef, 0.0, w->area);
         double twice_ke = 0.0;

@@ -430,13 +430,7 @@ static void test_extra_state(void **state)
 
 static void write_scene(char *path, size_t size, const char *text)
 {
-    snprintf(path, size, "/tmp/hasel-test-effects-XXXXXX");
-    int fd = mkstemp(path);
-    assert_true(fd >= 0);
-    FILE *fp = fdopen(fd, "w");
-    assert_non_null(fp);
-    fputs(text, fp);
-    assert_int_equal(fclose(fp), 0);
+    hasel_test_write_temp(path, size, "hasel-test-effects", text, strlen(text));
 }
 
 static void expect_refused(const char *text, const char *line_tag, const char *words)

@@ -112,20 +112,10 @@ static void test_pwl_refusals(void **state)
     expect_pwl_error("0:2meg", 4, HASEL_ERANGE, "point 1: voltage 2e+06 V is beyond");
 }
 
-/* Writes text to a fresh temporary file; its path into path. */
-static void write_file(char *path, const char *text, size_t len)
-{
-    strcpy(path, "/tmp/hasel-drive-XXXXXX");
-    const int fd = mkstemp(path);
-    assert_true(fd >= 0);
-    assert_int_equal(write(fd, text, len), (ssize_t)len);
-    assert_int_equal(close(fd), 0);
-}
-
 static void expect_csv_error(const char *text, size_t len, int status, const char *needle)
 {
     char path[64];
-    write_file(path, text, len);
+    hasel_test_write_temp(path, sizeof path, "hasel-drive", text, len);
     hasel_drive_point pts[4];
     size_t n = 0;
     hasel_error err = {0};

@@ -546,13 +546,7 @@ static void test_stop_hit_exactly(void **state)
 
 static void write_scene(char *path, size_t size, const char *text)
 {
-    snprintf(path, size, "/tmp/hasel-test-transient-XXXXXX");
-    int fd = mkstemp(path);
-    assert_true(fd >= 0);
-    FILE *fp = fdopen(fd, "w");
-    assert_non_null(fp);
-    fputs(text, fp);
-    assert_int_equal(fclose(fp), 0);
+    hasel_test_write_temp(path, size, "hasel-test-transient", text, strlen(text));
 }
 
 static void assert_same_run(const hasel_transient_result *a, const hasel_transient_result *b)

@@ -85,12 +85,10 @@ static void test_pwl_and_file(void **state)
     assert_true(isinf(hasel_drive_next_breakpoint(&d, 40e-3)));
     assert_close(hasel_drive_peak(&d), 2000.0, 0, 0);
     /* The same record as a CSV file, header, comment and CRLF included. */
-    char path[] = "/tmp/hasel-wave-XXXXXX";
-    const int fd = mkstemp(path);
-    assert_true(fd >= 0);
-    FILE *fp = fdopen(fd, "w");
-    fputs("time_s,voltage_V\r\n# scope record\r\n0,0\r\n0.01,1000\r\n0.01,-2e3\r\n0.03, -2000\r\n0.04,500\r\n", fp);
-    fclose(fp);
+    char path[64];
+    static const char record[] =
+        "time_s,voltage_V\r\n# scope record\r\n0,0\r\n0.01,1000\r\n0.01,-2e3\r\n0.03, -2000\r\n0.04,500\r\n";
+    hasel_test_write_temp(path, sizeof path, "hasel-wave", record, sizeof record - 1);
     hasel_drive_point rd[8];
     size_t m = 0;
     const int st = hasel_drive_read_csv(path, rd, 8, &m, &err);
@@ -99,9 +97,10 @@ static void test_pwl_and_file(void **state)
     assert_int_equal(m, n);
     for (size_t i = 0; i < n; ++i) assert_true(rd[i].t == pts[i].t && rd[i].v == pts[i].v);
     /* Three points at one time, and a row too many: refused with the line. */
-    fp = fopen(path, "w");
+    FILE *fp = fopen(path, "w");
+    assert_non_null(fp);
     fputs("0,0\n1,1\n1,2\n1,3\n", fp);
-    fclose(fp);
+    assert_int_equal(fclose(fp), 0);
     assert_int_not_equal(hasel_drive_read_csv(path, rd, 8, &m, &err), HASEL_OK);
     assert_non_null(strstr(err.message, ":4: point 4: a third point"));
     hasel_error err2 = {0};
