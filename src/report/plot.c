@@ -187,23 +187,48 @@ static int run_gnuplot(hasel_plot *pl, hasel_error *err)
     static const char *const optional[] = {"/etc/fonts", "/var/cache/fontconfig"};
     for (size_t i = 0; i < sizeof optional / sizeof optional[0]; ++i)
         if (access(optional[i], R_OK) == 0) read_dirs[k++] = optional[i];
-    static const char *const read_files[] = {"/etc/ld.so.cache", "/etc/localtime", NULL};
+    static const char *const read_files[] = {"/etc/ld.so.cache", "/etc/localtime"};
+    /* The script goes to gnuplot as a file, not on its standard input: gnuplot reads its input
+     * one byte per system call (1.2 million reads for a 1.2 MB script, 0.47 s against 0.14 s from
+     * a file, measured: docs/performance.md), and every call of the confined child passes the
+     * seccomp filter. The file is a temporary one beside the figure, removed afterwards. */
+    char script_name[HASEL_PATH_MAX + 8];
+    if ((size_t)snprintf(script_name, sizeof script_name, "%s.gp", pl->out.path) >= sizeof script_name)
+        return hasel_error_set(err, HASEL_EINVAL, "plot file name too long: %s", pl->out.path);
+    hasel_outfile script;
+    int s = hasel_outfile_open(&script, script_name, err);
+    if (s != HASEL_OK) return s;
+    if (fwrite(pl->text, 1, pl->size, script.fp) != pl->size || fflush(script.fp) != 0) {
+        hasel_outfile_abort(&script);
+        return hasel_error_set(err, HASEL_EIO, "%s: writing the plot script failed", script.tmp);
+    }
+    /* A relative name that starts with '-' would be read as an option: "./" before it. */
+    char script_arg[HASEL_PATH_MAX + 2];
+    snprintf(script_arg, sizeof script_arg, "%s%s", script.tmp[0] == '/' ? "" : "./", script.tmp);
+    const char *read_files2[4] = {read_files[0], read_files[1], script.tmp, NULL};
     const char *write_files[] = {pl->out.tmp, NULL};
-    const hasel_sandbox_rules rules = {.read_dirs = read_dirs, .read_files = read_files,
+    const hasel_sandbox_rules rules = {.read_dirs = read_dirs, .read_files = read_files2,
                                        .write_files = write_files, .exec_files = exec_files};
     char what[PATH_MAX + 16];
     snprintf(what, sizeof what, "gnuplot for %s", pl->out.path);
     const hasel_sandbox_limits lim = {PLOT_WALL_S, PLOT_MEMORY, what};
-    char *argv[] = {program, NULL};
+    char *argv[] = {program, script_arg, NULL};
     char *envp[] = {"LC_ALL=C", "PATH=/usr/bin:/bin", "HOME=/nonexistent", NULL};
     hasel_blob log;
     int code = -1;
-    int s = hasel_sandbox_exec(&rules, &lim, argv, envp, pl->text, pl->size, &log, &code, err);
+    s = hasel_sandbox_exec(&rules, &lim, argv, envp, NULL, 0, &log, &code, err);
+    hasel_outfile_abort(&script);
     if (s == HASEL_OK && code != 0) {
         char line[256];
         last_reason(log.data != NULL ? (const char *)log.data : "", line, sizeof line);
+        /* gnuplot names the script file ("\"./out/x.png.gp.tmp.Ab12Cd\" line 3: ..."): a name
+         * the user never saw, so the reason starts at its line number. */
+        const size_t qn = strlen(script_arg);
+        const char *reason = line;
+        if (line[0] == '"' && strncmp(line + 1, script_arg, qn) == 0 && line[qn + 1] == '"')
+            reason = line + qn + 2 + (line[qn + 2] == ' ');
         s = hasel_error_set(err, HASEL_EEXTERNAL, "gnuplot failed for %s: %s", pl->out.path,
-                            line[0] ? line : (code > 128 ? "killed by a signal" : "no message"));
+                            reason[0] ? reason : (code > 128 ? "killed by a signal" : "no message"));
     }
     hasel_blob_release(&log);
     return s;

@@ -1,7 +1,9 @@
 /* The gnuplot text escape (report/plot.c, hasel_plot_put_text): hostile strings are written as
  * the hand-worked gnuplot literal (quotes doubled, non-printable bytes as '?'), and the gnuplot
  * program itself, given `print` of each literal, prints the sanitised text back and runs nothing
- * (no file that a `system`, a backquote or a quote breaking out of the string would create). */
+ * (no file that a `system`, a backquote or a quote breaking out of the string would create).
+ * A figure whose script gnuplot refuses is one line naming the figure and gnuplot's reason, and
+ * leaves no file behind (neither the figure nor the script gnuplot read). */
 #include "testutil.h"
 
 #include <stdio.h>
@@ -10,6 +12,8 @@
 #include <unistd.h>
 
 #include "report/plot.h"
+
+#include <dirent.h>
 
 typedef struct {
     const char *in, *literal, *printed;
@@ -52,15 +56,21 @@ static void test_literals(void **state)
     free(buf);
 }
 
-static void test_gnuplot_reads_back(void **state)
+/* Skips the test where gnuplot is not installed; else makes the scratch folder dir (a mkdtemp template). */
+static void gnuplot_dir(char *dir)
 {
-    (void)state;
     if (system("command -v gnuplot >/dev/null 2>&1") != 0) {
         print_message("  gnuplot not installed: skipped\n");
         skip();
     }
-    char dir[] = "/tmp/hasel-plot-test.XXXXXX";
     assert_non_null(mkdtemp(dir));
+}
+
+static void test_gnuplot_reads_back(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/hasel-plot-test.XXXXXX";
+    gnuplot_dir(dir);
     char script[64 + sizeof dir], out[64 + sizeof dir], cmd[256 + 3 * sizeof dir];
     snprintf(script, sizeof script, "%s/script.gp", dir);
     snprintf(out, sizeof out, "%s/out.txt", dir);
@@ -99,5 +109,37 @@ static void test_gnuplot_reads_back(void **state)
     assert_int_equal(system(cmd), 0);
 }
 
+static void test_refused_script(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/hasel-plot-test.XXXXXX";
+    gnuplot_dir(dir);
+    char path[64 + sizeof dir];
+    snprintf(path, sizeof path, "%s/figure.png", dir);
+    hasel_plot *pl = NULL;
+    hasel_error err = {0};
+    assert_int_equal(hasel_plot_open(&pl, path, &err), HASEL_OK);
+    fputs("plot no_such_function(x)\n", hasel_plot_stream(pl));
+    assert_int_equal(hasel_plot_close(pl, &err), HASEL_EEXTERNAL);
+    print_message("  %s\n", err.message);
+    assert_non_null(strstr(err.message, "gnuplot failed for "));
+    assert_non_null(strstr(err.message, "figure.png: line "));
+    assert_non_null(strstr(err.message, "undefined function: no_such_function"));
+    assert_null(strstr(err.message, ".tmp."));
+    assert_null(strchr(err.message, '\n'));
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    int files = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;)
+        if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) {
+            print_error("left behind: %s\n", e->d_name);
+            files++;
+        }
+    closedir(d);
+    assert_int_equal(files, 0);
+    assert_int_equal(rmdir(dir), 0);
+}
+
 HASEL_TEST_MAIN(
-    cmocka_unit_test(test_literals), cmocka_unit_test(test_gnuplot_reads_back))
+    cmocka_unit_test(test_literals), cmocka_unit_test(test_gnuplot_reads_back),
+    cmocka_unit_test(test_refused_script))
