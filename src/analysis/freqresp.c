@@ -3,6 +3,7 @@
 #include "freqresp.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 #include <time.h>
 
@@ -365,11 +366,16 @@ int hasel_freqresp_run(const hasel_scene *s, hasel_freqresp_result *r, hasel_pro
     int st = hasel_model_assemble(&m, s, err);
     /* The linear model holds the zipping's own states; an effect's extra states it would leave at 0. */
     for (size_t k = 0; st == HASEL_OK && k < m.neffects; ++k)
-        if (m.effect[k]->nstates > 0)
+        if (m.effect[k]->nstates > 0) {
+            char where[HASEL_PATH_MAX + 16];
+            const unsigned line = hasel_effect_given(s, "effects", m.effect[k]->name);
+            if (line > 0) snprintf(where, sizeof where, "%s:%u", s->path, line);
+            else snprintf(where, sizeof where, "%s", s->path);
             st = hasel_error_set(err, HASEL_EINVAL,
                                  "%s: [effects] %s adds %zu states that the frequency response's linearisation does "
                                  "not carry (a sine drive with analysis = transient simulates it)",
-                                 s->path, m.effect[k]->name, m.effect[k]->nstates);
+                                 where, m.effect[k]->name, m.effect[k]->nstates);
+        }
     if (st == HASEL_OK && (st = hasel_linearise(&m, s->offset, &r->lin, err)) != HASEL_OK)
         hasel_error_prefix(err, "%s: frequency response", s->path);
     if (st != HASEL_OK) return st;

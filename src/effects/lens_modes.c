@@ -113,11 +113,8 @@ static int lens_setup(void *pv, const hasel_scene *s, const hasel_pouch *pouch, 
     if (s->drive_kind != HASEL_DRIVE_IDEAL)
         return hasel_error_set(err, HASEL_EINVAL,
                                "%s: lens_modes needs an ideal drive (its modes are frozen at the drive's voltage)", s->path);
-    if (s->analysis == HASEL_ANALYSIS_FREQUENCY_RESPONSE)
-        return hasel_error_set(err, HASEL_EINVAL,
-                               "%s: lens_modes is not available with analysis = frequency_response (its linearised "
-                               "model holds the zipping's states only)",
-                               s->path);
+    /* (analysis = frequency_response refuses it, as every effect with states of its own:
+     * analysis/freqresp.c.) */
     const hasel_material *liq = &s->design.liquid;
     if (!(liq->density > 0.0))
         return hasel_error_set(err, HASEL_EINVAL, "%s: lens_modes is on but the liquid '%s' has no density", s->path,

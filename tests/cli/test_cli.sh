@@ -242,6 +242,9 @@ printf '[scene]\nanalysis = transient\n[frequency_response]\nfrequencies = 1, 2\
 expect 2 "fr-owner.ini:4: \[frequency_response\] frequencies is given but \[scene\] analysis = transient" -- run fr-owner.ini
 printf '[scene]\nanalysis = frequency_response\n[drive]\noffset = 6k\namplitude = 60\n[frequency_response]\nfrequencies = 1, 2\n' >fr-stop.ini
 expect 2 "the operating point at 6000 V is on the end stop" -- run fr-stop.ini --out fr-stop-out
+# An effect with states of its own (the lens's modes) is the linearisation's to refuse, at its key's line.
+printf '[scene]\nanalysis = frequency_response\n[drive]\noffset = 4k\namplitude = 60\n[load]\nforce = 2\nmass = 50m\n[frequency_response]\nfrequencies = 1, 2\n[effects]\ninertia = on\nlens_modes = on\n' >fr-lens.ini
+expect 2 "fr-lens.ini:13: \[effects\] lens_modes adds 6 states that the frequency response's linearisation does not carry" -- run fr-lens.ini --out fr-lens-out
 
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

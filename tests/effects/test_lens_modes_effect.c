@@ -17,6 +17,7 @@
 
 #include "effects/effect.h"
 #include "fibre/force.h"
+#include "analysis/freqresp.h"
 #include "scene/scene.h"
 #include "solve/model.h"
 #include "solve/transient.h"
@@ -270,12 +271,18 @@ static void test_refusals(void **state)
     hasel_error_clear(&err);
     assert_int_not_equal(hasel_model_assemble(&m, &s, &err), HASEL_OK);
     assert_non_null(strstr(err.message, "cannot be frozen"));
-    /* The frequency response's linearisation holds the zipping's states only. */
+    /* The frequency response's linearisation holds the zipping's states only: the analysis refuses
+     * any effect with states of its own, by its count, naming it. */
     scene_of(&s, 2.0, 5e-3);
     s.analysis = HASEL_ANALYSIS_FREQUENCY_RESPONSE;
     hasel_error_clear(&err);
-    assert_int_not_equal(hasel_model_assemble(&m, &s, &err), HASEL_OK);
-    assert_non_null(strstr(err.message, "frequency_response"));
+    hasel_freqresp_result *fr = malloc(sizeof *fr);
+    assert_non_null(fr);
+    assert_int_equal(hasel_freqresp_run(&s, fr, NULL, NULL, &err), HASEL_EINVAL);
+    char want[96];
+    snprintf(want, sizeof want, "[effects] lens_modes adds %zu states", hasel_effect_lens_modes.nstates);
+    assert_non_null(strstr(err.message, want));
+    free(fr);
 }
 
 HASEL_TEST_MAIN(cmocka_unit_test(test_free_ring), cmocka_unit_test(test_coupled_frequencies),
