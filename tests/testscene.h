@@ -22,6 +22,18 @@ static inline hasel_scene *hasel_test_example(const char *name)
     return NULL;
 }
 
+/* The defaults with analysis = sweep over an ideal drive's activation: ramp, hold and fall (s),
+ * t_end at the fall's end; the caller sets the sweep, the load and the effects. */
+static inline void hasel_test_sweep_scene(hasel_scene *s, double ramp, double hold, double fall)
+{
+    hasel_scene_defaults(s);
+    s->analysis = HASEL_ANALYSIS_SWEEP;
+    s->ramp = ramp;
+    s->hold = hold;
+    s->fall = fall;
+    s->t_end = ramp + hold + fall;
+}
+
 /* A co-simulation's prescribed path (solve/cosim.h hasel_cosim_options.path): every fibre held at
  * the angle of the hasel_test_fixed_path that user points to, at rest. */
 typedef struct {

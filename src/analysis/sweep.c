@@ -140,13 +140,19 @@ static int record_point(const hasel_scene *s, const hasel_transient_result *r, h
             pt->ring_ok = st == HASEL_OK && pt->ring.oscillates; /* not ringing is a result (ring.why) */
         }
         if (st == HASEL_OK && lw != NULL) {
-            /* The lens's lowest mode where the hold left the fibre (the ring-down's state). */
+            /* The lens's lowest mode at the static equilibrium the ring settles on, at the hold's
+             * voltage. Not the last sample's angle: a ring of the paper's 5 ms ramp swings 0.47-1.29
+             * rad about 0.87, and the lens's frequency at 1.18 rad is 5 % below the hold's (scale
+             * 0.75, docs/dynamics.md 12); nor the ring's mean angle, which a nonlinear ring shifts
+             * by an amount that depends on its damping, so on the size. */
             const hasel_sample *end = &r->samples[i1 - 1];
             hasel_pouch p;
             hasel_lens_mode mode;
+            double alpha = end->alpha;
             st = hasel_pouch_init(&p, &s->design.fibre, err);
+            if (st == HASEL_OK) st = hasel_load_equilibrium(s, &p, end->voltage, &alpha, err);
             if (st == HASEL_OK)
-                st = hasel_lens_modes_lowest(lw, &p, end->alpha, end->voltage, s->design.film.youngs_modulus,
+                st = hasel_lens_modes_lowest(lw, &p, alpha, end->voltage, s->design.film.youngs_modulus,
                                              s->design.liquid.density, s->design.liquid.viscosity, &mode, &pt->lens_found,
                                              err);
             if (st == HASEL_OK && pt->lens_found) {

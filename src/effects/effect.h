@@ -158,6 +158,15 @@ typedef struct hasel_load_params {
 /* [load] force of s, N: the load's key that analyses other than the dynamics read (a sweep over it,
  * the optimiser's load constraint, the severity's force margin). */
 double hasel_load_force(const struct hasel_scene *s);
+/* The net static force on the load at alpha under V, N: the scene's fibres' pull (its capacitance
+ * model) less the load's force and spring. */
+int hasel_load_net_force(const struct hasel_scene *s, const struct hasel_pouch *pouch, double alpha, double voltage,
+                         double *net, hasel_error *err);
+/* The static equilibrium a hold at V settles on: the first alpha on the stroke where the net static
+ * force turns from pulling to pushing (a scan of the stroke, then bisection to rounding), alpha0 if
+ * it never pulls, alpha_end if it always does. */
+int hasel_load_equilibrium(const struct hasel_scene *s, const struct hasel_pouch *pouch, double voltage, double *alpha,
+                           hasel_error *err);
 
 /* The lens's modes as states (lens_modes, docs/dynamics.md section 13): the lowest modes of the
  * lens that the zipping drives, frozen at the hold (the equilibrium under the load at the drive's

@@ -22,7 +22,6 @@
 #include "../scene/scene.h"
 
 #define SEARCH_MODES 12  /* modes solved for; the lowest coupled HASEL_LENS_MODES_MAX are kept */
-#define EQUILIBRIUM_GRID 200
 #define MASS_GRID 64
 #define MASS_MARGIN 0.05 /* the reduced mass must keep this share of the lumped one on the stroke */
 
@@ -58,49 +57,6 @@ static double hold_voltage(const hasel_scene *s)
     return d.waveform == HASEL_WAVE_RAMP ? d.voltage : hasel_drive_peak(&d);
 }
 
-/* The net static force on the load at alpha under V: the fibres' pull less the load's. */
-static int net_force(const hasel_scene *s, const hasel_pouch *pouch, double a, double v, double *f, hasel_error *err)
-{
-    double fe = 0.0;
-    const int st = hasel_force_energy(pouch, s->capacitance, s->precision, a, v, &fe, NULL, err);
-    if (st != HASEL_OK) return st;
-    hasel_kinematics k;
-    hasel_geometry_eval(pouch, a, &k);
-    *f = s->count * fe - hasel_load_force(s) - hasel_effect_value(s, "load", "stiffness") * k.contraction;
-    return HASEL_OK;
-}
-
-/* The hold's state: the first alpha on the stroke where the net static force turns from pulling to
- * pushing (bisection), alpha0 if it never pulls, alpha_end if it always does. */
-static int hold_alpha(const hasel_scene *s, const hasel_pouch *pouch, double v, double *alpha, hasel_error *err)
-{
-    const double lo = pouch->fibre.alpha0, hi = pouch->alpha_end;
-    double a0 = lo, f0 = 0.0;
-    int st = net_force(s, pouch, a0, v, &f0, err);
-    if (st != HASEL_OK) return st;
-    *alpha = lo;
-    if (!(f0 > 0.0)) return HASEL_OK;
-    for (int i = 1; i <= EQUILIBRIUM_GRID; ++i) {
-        double a1 = lo + (hi - lo) * i / EQUILIBRIUM_GRID;
-        double f1 = 0.0;
-        if ((st = net_force(s, pouch, a1, v, &f1, err)) != HASEL_OK) return st;
-        if (f1 <= 0.0) {
-            for (int it = 0; it < 60; ++it) {
-                const double am = 0.5 * (a0 + a1);
-                double fm = 0.0;
-                if ((st = net_force(s, pouch, am, v, &fm, err)) != HASEL_OK) return st;
-                if (fm > 0.0) a0 = am;
-                else a1 = am;
-            }
-            *alpha = 0.5 * (a0 + a1);
-            return HASEL_OK;
-        }
-        a0 = a1;
-    }
-    *alpha = hi;
-    return HASEL_OK;
-}
-
 static int lens_setup(void *pv, const hasel_scene *s, const hasel_pouch *pouch, hasel_error *err)
 {
     hasel_lens_modes_params *p = pv;
@@ -124,7 +80,7 @@ static int lens_setup(void *pv, const hasel_scene *s, const hasel_pouch *pouch, 
         return hasel_error_set(err, HASEL_EINVAL, "%s: lens_modes needs a drive voltage above 0 (the films' tension)",
                                s->path);
     double a = 0.0;
-    int st = hold_alpha(s, pouch, v, &a, err);
+    int st = hasel_load_equilibrium(s, pouch, v, &a, err);
     if (st != HASEL_OK) return st;
     hasel_kinematics k;
     hasel_geometry_eval(pouch, a, &k);
@@ -173,6 +129,17 @@ static int lens_setup(void *pv, const hasel_scene *s, const hasel_pouch *pouch, 
         const double ai = pouch->fibre.alpha0 + (pouch->alpha_end - pouch->fibre.alpha0) * i / MASS_GRID;
         const double m = hasel_effect_value(s, "load", "mass") + s->count * hasel_effect_fibre_mass(pouch, liq->density, s->design.film.density,
                                                                           ai, NULL);
+        if (!(m - share > MASS_MARGIN * m) && a == pouch->fibre.alpha0) {
+            /* No hold to freeze at: the fibre does not pull at rest, and at its rest angle (the
+             * largest lens) the modes take the most. More mass would hide the cause. */
+            double f0 = 0.0;
+            if (hasel_load_net_force(s, pouch, a, v, &f0, err) != HASEL_OK) return HASEL_ERANGE;
+            return hasel_error_set(err, HASEL_ERANGE,
+                                   "%s: lens_modes: at %g V the fibre does not leave its rest angle (net force at rest "
+                                   "%.3g N: the load is more than it lifts), so the modes have no hold to be frozen at "
+                                   "(a load the fibre lifts, a higher voltage, or lens_modes off)",
+                                   s->path, v, f0);
+        }
         if (!(m - share > MASS_MARGIN * m))
             return hasel_error_set(err, HASEL_ERANGE,
                                    "%s: lens_modes: frozen at alpha = %g rad the modes take %g kg of the moving mass, "

@@ -6,6 +6,7 @@
  *  - record = ringdown of a response that does not oscillate (a heavy dashpot): the sweep fails
  *    with the ring-down's reason and the value at fault, instead of a silent 0 in its table. */
 #include "testutil.h"
+#include "testscene.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -24,12 +25,7 @@
  * examples/validation-load-sweep.ini). */
 static void load_sweep_scene(hasel_scene *s)
 {
-    hasel_scene_defaults(s);
-    s->analysis = HASEL_ANALYSIS_SWEEP;
-    s->ramp = 20e-3;
-    s->hold = 150e-3;
-    s->fall = 20e-3;
-    s->t_end = s->ramp + s->hold + s->fall;
+    hasel_test_sweep_scene(s, 20e-3, 150e-3, 20e-3);
     hasel_effect_set(s, "load", "mass", 10e-3, NULL);
     hasel_effect_set(s, "load", "damping", 2.0, NULL);
     hasel_effect_set(s, "effects", "inertia", 1, NULL);

@@ -7,8 +7,13 @@
  *  - the driver-limited curve behind a series resistance R against the closed form of the
  *    electrical quasi-static limit, F = F0 / (1 + R C' v)^2 (C' = dC/dx), and its convexity;
  *  - the ring-down of a free decay with every dissipation off: its loss is the impacts', booked
- *    apart (and equal to the books' contact loss in that window), never a damping ratio. */
+ *    apart (and equal to the books' contact loss in that window), never a damping ratio;
+ *  - the lens's lowest mode beside a ring-down across sizes against its scaling law: under geometric
+ *    similarity (same load, voltage, materials) the hold's angle is the same, the films' tension
+ *    goes as 1/L and omega^2 ~ T / (rho R^3), so f ~ L^-2 and the damping ratio does not change
+ *    (docs/dynamics.md section 12), whatever phase the ring is in when the hold ends. */
 #include "testutil.h"
+#include "testscene.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -106,12 +111,7 @@ static double reference_release_velocity(const hasel_pouch *p, const hasel_scene
 
 static void fv_scene(hasel_scene *s)
 {
-    hasel_scene_defaults(s);
-    s->analysis = HASEL_ANALYSIS_SWEEP;
-    s->ramp = 1e-3;
-    s->hold = 100e-3;
-    s->fall = 40e-3;
-    s->t_end = s->ramp + s->hold + s->fall;
+    hasel_test_sweep_scene(s, 1e-3, 100e-3, 40e-3);
     hasel_effect_set(s, "load", "mass", 10e-3, NULL);
     hasel_effect_set(s, "effects", "inertia", 1, NULL);
     hasel_effect_set(s, "effects", "viscous", 1, NULL);
@@ -214,25 +214,27 @@ static void test_driver_limited(void **state)
     for (size_t i = 1; i + 1 < n; ++i) assert_true(v[i + 1] - 2 * v[i] + v[i - 1] > 0.0);
 }
 
+/* A ring-down sweep over scale of the paper's optimum: a 5 ms ramp, a 100 ms hold, rigid films,
+ * inertia without viscous flow, the load's force and mass; the caller gives the scales. */
+static void ringdown_scene(hasel_scene *s, double force, double mass)
+{
+    hasel_test_sweep_scene(s, 5e-3, 100e-3, 5e-3);
+    hasel_effect_set(s, "load", "force", force, NULL);
+    hasel_effect_set(s, "load", "mass", mass, NULL);
+    hasel_effect_set(s, "effects", "inertia", 1, NULL);
+    hasel_effect_set(s, "effects", "viscous", 0, NULL);
+    s->rtol = 1e-8;
+    s->sweep_parameter = HASEL_SWEEP_SCALE;
+    s->sweep_record = HASEL_RECORD_RINGDOWN;
+}
+
 /* Rigid films, inertia alone (no dissipation at all): the loaded fibre rings against its circle
  * stop; its decay is the impacts', booked as contact, never a damping ratio. */
 static void test_ringdown_impacts(void **state)
 {
     (void)state;
     hasel_scene s;
-    hasel_scene_defaults(&s);
-    s.analysis = HASEL_ANALYSIS_SWEEP;
-    s.ramp = 5e-3;
-    s.hold = 100e-3;
-    s.fall = 5e-3;
-    s.t_end = s.ramp + s.hold + s.fall;
-    hasel_effect_set(&s, "load", "force", 0.5, NULL);
-    hasel_effect_set(&s, "load", "mass", 1e-3, NULL);
-    hasel_effect_set(&s, "effects", "inertia", 1, NULL);
-    hasel_effect_set(&s, "effects", "viscous", 0, NULL);
-    s.rtol = 1e-8;
-    s.sweep_parameter = HASEL_SWEEP_SCALE;
-    s.sweep_record = HASEL_RECORD_RINGDOWN;
+    ringdown_scene(&s, 0.5, 1e-3);
     s.sweep_count = 1;
     s.sweep_values[0] = 1.0;
     hasel_sweep_result *r = sweep_ok(&s);
@@ -245,6 +247,30 @@ static void test_ringdown_impacts(void **state)
     free(r);
 }
 
+/* The paper's 5 ms ramp rings from 0.47 to 1.29 rad about 0.87 (2 N on 5 g, rigid films, Rayleigh):
+ * the lens's estimate at scales 0.75 and 1.5 (a factor 2 in size, 4 in frequency). At the static
+ * equilibrium the scaling is exact up to the bisection's rounding: 1e-6. (The angle of the hold's
+ * last sample gave 213.2 / 50.4 = 4.23 and damping 0.051 / 0.040; the ring's mean angle 3.97 and
+ * 0.0418 / 0.0434.) */
+static void test_lens_mode_scaling(void **state)
+{
+    (void)state;
+    hasel_scene s;
+    ringdown_scene(&s, 2.0, 5e-3);
+    hasel_effect_set(&s, "effects", "rayleigh", 1, NULL);
+    s.sweep_count = 2;
+    s.sweep_values[0] = 0.75;
+    s.sweep_values[1] = 1.5;
+    hasel_sweep_result *r = sweep_ok(&s);
+    const hasel_sweep_point *a = &r->points[0], *b = &r->points[1];
+    assert_true(a->lens_found && b->lens_found);
+    print_message("  lens: %.2f Hz, %.4f at 0.75; %.2f Hz, %.4f at 1.5: ratio %.4f (L^-2: 4)\n", a->lens_frequency,
+                  a->lens_damping, b->lens_frequency, b->lens_damping, a->lens_frequency / b->lens_frequency);
+    assert_close(a->lens_frequency / b->lens_frequency, 4.0, 1e-6, 0.0);
+    assert_close(a->lens_damping / b->lens_damping, 1.0, 1e-6, 0.0);
+    free(r);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -252,6 +278,7 @@ int main(void)
         cmocka_unit_test(test_hill_release),
         cmocka_unit_test(test_driver_limited),
         cmocka_unit_test(test_ringdown_impacts),
+        cmocka_unit_test(test_lens_mode_scaling),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

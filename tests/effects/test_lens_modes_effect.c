@@ -271,6 +271,12 @@ static void test_refusals(void **state)
     hasel_error_clear(&err);
     assert_int_not_equal(hasel_model_assemble(&m, &s, &err), HASEL_OK);
     assert_non_null(strstr(err.message, "cannot be frozen"));
+    /* A load above the blocked force (12.5 N at 7.6 kV, docs/model.md): no hold to freeze at, and
+     * the message says so rather than asking for mass. */
+    scene_of(&s, 20.0, 5e-3);
+    hasel_error_clear(&err);
+    assert_int_not_equal(hasel_model_assemble(&m, &s, &err), HASEL_OK);
+    assert_non_null(strstr(err.message, "the fibre does not leave its rest angle"));
     /* The frequency response's linearisation holds the zipping's states only: the analysis refuses
      * any effect with states of its own, by its count, naming it. */
     scene_of(&s, 2.0, 5e-3);
