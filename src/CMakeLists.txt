@@ -24,7 +24,7 @@ target_include_directories(haselsim PUBLIC
 target_compile_definitions(haselsim PUBLIC _POSIX_C_SOURCE=200809L)
 target_link_libraries(haselsim PUBLIC PkgConfig::GSL
   PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-  SUNDIALS::sunlinsoldense_shared PkgConfig::INIH PkgConfig::CJSON m hasel_warnings)
+  SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared PkgConfig::INIH PkgConfig::CJSON m hasel_warnings)
 
 # The ngspice bridge (src/circuit/) is the only user of libngspice.
 target_link_libraries(haselsim PRIVATE PkgConfig::NGSPICE)

@@ -16,7 +16,9 @@
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "../fibre/force.h"
@@ -253,24 +255,167 @@ static void rates(const run_ctx *c, const double *y, const eval_t *e, double *yd
     }
 }
 
+/* The integrator and what it owns, freed together. */
+typedef struct {
+    SUNContext ctx;
+    void *mem;
+    N_Vector y, q, atol, w; /* w: the state interpolated inside a step (track_step) */
+    N_Vector root_y, root_q; /* an event found past the target (hasel_transient_advance) */
+    SUNMatrix A;
+    SUNLinearSolver LS;
+} integrator;
+
+/* One lane of a stepper: a model whose states are one block of the integrator's y, its quadratures
+ * one block of q, its root functions one block of the roots. A stepper of one lane is the
+ * single-model stepper; a co-simulation's fibres are the lanes of one (hasel_transient_begin_lanes). */
+typedef struct {
+    const hasel_model *m;
+    hasel_transient_result *r;
+    run_ctx c;
+    double h0;
+    double store_init[HASEL_MODEL_MAX_EFFECTS]; /* J, each effect's store at the start */
+    double last_t, last_v; /* the last point track_step saw: time and load velocity */
+    struct eval_cache cache;
+    double supply_seen, returned; /* booked by work: the supply at the last advance's end, J, and what
+                                     the source took back, the falls of the supply from advance to advance */
+    sunindextype oy, oq;   /* its first state in y, its first quadrature in q */
+    int oroot;             /* its first root function */
+} lane_t;
+
+/* Where each lane's block starts in a vector (start[nlanes] = the length): the lanes' error norm. */
+typedef struct {
+    size_t n;
+    sunindextype *start;
+} lane_blocks;
+
+struct hasel_transient_stepper {
+    hasel_transient_options o;
+    integrator in;
+    hasel_error *err;
+    double t, t0_wall;
+    int pending; /* an event at root_t (state root_y, root_q) beyond the last target */
+    double root_t;
+    int nroots;  /* all lanes' */
+    int *found, *root_found, *dir; /* per root function: of the event being handled, of the pending one; directions */
+    size_t nlanes;
+    lane_t *lane;
+    lane_blocks yb, qb;
+};
+
+/* ---- The lanes' vectors: serial vectors whose weighted RMS norm is the largest of the lanes'
+ * own. CVODES's error test, its Newton convergence test and its step and order choices all read
+ * that norm; over N lanes at once the plain norm would be the RMS of the lanes' norms, which lets
+ * one lane's error reach sqrt(N) times its tolerance while the others are quiet, and scaling the
+ * tolerances by 1/sqrt(N) instead would hold every lane sqrt(N) times tighter than it is alone when
+ * they err alike (identical fibres on a bus). With the largest, a step passes where every lane's
+ * step would pass alone (docs/performance.md). The content is the serial vector's, then the blocks,
+ * so that every serial operation works on it unchanged. */
+typedef struct {
+    struct _N_VectorContent_Serial s;
+    const lane_blocks *b;
+} lanes_content;
+
+static N_Vector lanes_clone_empty(N_Vector w)
+{
+    N_Vector v = N_VNewEmpty(w->sunctx);
+    lanes_content *c = v != NULL ? calloc(1, sizeof *c) : NULL;
+    if (c == NULL || N_VCopyOps(w, v) != 0) {
+        free(c);
+        if (v != NULL) N_VFreeEmpty(v);
+        return NULL;
+    }
+    const lanes_content *cw = w->content;
+    c->s.length = cw->s.length;
+    c->b = cw->b;
+    v->content = c;
+    return v;
+}
+
+static void lanes_destroy(N_Vector v)
+{
+    if (v == NULL) return;
+    lanes_content *c = v->content;
+    if (c != NULL && c->s.own_data) free(c->s.data);
+    free(c);
+    v->content = NULL;
+    N_VFreeEmpty(v);
+}
+
+static N_Vector lanes_clone(N_Vector w)
+{
+    N_Vector v = lanes_clone_empty(w);
+    if (v == NULL) return NULL;
+    lanes_content *c = v->content;
+    c->s.data = calloc((size_t)c->s.length, sizeof *c->s.data);
+    if (c->s.data == NULL) {
+        lanes_destroy(v);
+        return NULL;
+    }
+    c->s.own_data = SUNTRUE;
+    return v;
+}
+
+static realtype lanes_wrmsnorm(N_Vector x, N_Vector w)
+{
+    const lanes_content *c = x->content;
+    const realtype *xd = c->s.data, *wd = NV_DATA_S(w);
+    realtype worst = 0.0;
+    for (size_t l = 0; l < c->b->n; ++l) {
+        const sunindextype a = c->b->start[l], z = c->b->start[l + 1];
+        realtype sum = 0.0;
+        for (sunindextype i = a; i < z; ++i) sum += (xd[i] * wd[i]) * (xd[i] * wd[i]);
+        if (z > a && sum / (realtype)(z - a) > worst) worst = sum / (realtype)(z - a);
+    }
+    return sqrt(worst);
+}
+
+/* A new vector over blocks b (one lane: a plain serial vector, the single-model arithmetic). */
+static N_Vector lanes_vector(const lane_blocks *b, SUNContext ctx)
+{
+    const sunindextype n = b->start[b->n];
+    if (b->n == 1) return N_VNew_Serial(n, ctx);
+    N_Vector proto = N_VNewEmpty_Serial(n, ctx);
+    if (proto == NULL) return NULL;
+    proto->ops->nvclone = lanes_clone;
+    proto->ops->nvcloneempty = lanes_clone_empty;
+    proto->ops->nvdestroy = lanes_destroy;
+    proto->ops->nvwrmsnorm = lanes_wrmsnorm;
+    lanes_content *c = calloc(1, sizeof *c);
+    if (c == NULL) {
+        N_VDestroy_Serial(proto);
+        return NULL;
+    }
+    free(proto->content);
+    c->s.length = n;
+    c->b = b;
+    proto->content = c;
+    N_Vector v = lanes_clone(proto);
+    lanes_destroy(proto);
+    return v;
+}
+
+/* ---- CVODES's callbacks: each lane on its own block ---- */
+
 static int rhs(double t, N_Vector yv, N_Vector ydotv, void *user)
 {
-    run_ctx *c = user;
+    hasel_transient_stepper *st = user;
     const double *y = N_VGetArrayPointer(yv);
     double *yd = N_VGetArrayPointer(ydotv);
-    if (past_deadline(c)) return -1; /* fatal for CVODES: the advance loop reports it */
-    eval_t e;
-    int s = evaluate(c, t, y, &e);
-    if (s != 0) return s;
-    rates(c, y, &e, yd);
+    if (past_deadline(&st->lane[0].c)) return -1; /* fatal for CVODES: the advance loop reports it */
+    for (size_t l = 0; l < st->nlanes; ++l) {
+        run_ctx *c = &st->lane[l].c;
+        const sunindextype o = st->lane[l].oy;
+        eval_t e;
+        int s = evaluate(c, t, y + o, &e);
+        if (s != 0) return s;
+        rates(c, y + o, &e, yd + o);
+    }
     return 0;
 }
 
-static int quad_rhs(double t, N_Vector yv, N_Vector qdot, void *user)
+static int quad_rhs_lane(run_ctx *c, double t, const double *y, double *qd)
 {
-    run_ctx *c = user;
     eval_t e;
-    const double *y = N_VGetArrayPointer(yv);
     int s = evaluate(c, t, y, &e);
     if (s != 0) return s;
     if (c->cache != NULL) {
@@ -279,7 +424,6 @@ static int quad_rhs(double t, N_Vector yv, N_Vector qdot, void *user)
         memcpy(c->cache->y, y, (size_t)c->n * sizeof *y);
         c->cache->e = e;
     }
-    double *qd = N_VGetArrayPointer(qdot);
     const double p = e.vs * e.current;
     if (c->work) {
         /* v i = d/dt(1/2 C v^2) + 1/2 v^2 dC/dt + G v^2: the field's change is a function of the
@@ -296,10 +440,20 @@ static int quad_rhs(double t, N_Vector yv, N_Vector qdot, void *user)
     return 0;
 }
 
-static int roots(double t, N_Vector yv, double *g, void *user)
+static int quad_rhs(double t, N_Vector yv, N_Vector qdot, void *user)
 {
-    run_ctx *c = user;
+    hasel_transient_stepper *st = user;
     const double *y = N_VGetArrayPointer(yv);
+    double *qd = N_VGetArrayPointer(qdot);
+    for (size_t l = 0; l < st->nlanes; ++l) {
+        int s = quad_rhs_lane(&st->lane[l].c, t, y + st->lane[l].oy, qd + st->lane[l].oq);
+        if (s != 0) return s;
+    }
+    return 0;
+}
+
+static int roots_lane(run_ctx *c, double t, const double *y, double *g)
+{
     eval_t e;
     if (c->mode != HASEL_MODE_FREE || c->nroots > 2) {
         int s = evaluate(c, t, y, &e);
@@ -321,6 +475,17 @@ static int roots(double t, N_Vector yv, double *g, void *user)
          * inside, or left when the net force on the held load turns away from it. */
         g[2] = e.k.contraction - e.x;
         g[3] = c->load_held == 2 ? 1.0 : c->load_held ? e.f_load + c->force_hair : c->x_end - y[c->iy];
+    }
+    return 0;
+}
+
+static int roots(double t, N_Vector yv, double *g, void *user)
+{
+    hasel_transient_stepper *st = user;
+    const double *y = N_VGetArrayPointer(yv);
+    for (size_t l = 0; l < st->nlanes; ++l) {
+        int s = roots_lane(&st->lane[l].c, t, y + st->lane[l].oy, g + st->lane[l].oroot);
+        if (s != 0) return s;
     }
     return 0;
 }
@@ -363,16 +528,6 @@ void hasel_transient_free(hasel_transient_result *r)
     free(r);
 }
 
-/* The integrator and what it owns, freed together. */
-typedef struct {
-    SUNContext ctx;
-    void *mem;
-    N_Vector y, q, atol, w; /* w: the state interpolated inside a step (track_step) */
-    N_Vector root_y, root_q; /* an event found past the target (hasel_transient_advance) */
-    SUNMatrix A;
-    SUNLinearSolver LS;
-} integrator;
-
 static void integrator_free(integrator *in)
 {
     if (in->mem) CVodeFree(&in->mem);
@@ -387,16 +542,21 @@ static void integrator_free(integrator *in)
     if (in->ctx) SUNContext_Free(&in->ctx);
 }
 
-static void accumulate_stats(integrator *in, hasel_solver_stats *st)
+/* The integrator's counts since its last (re)start, into every lane's statistics: each lane took
+ * every step of the one integrator. */
+static void accumulate_stats(hasel_transient_stepper *st)
 {
     long n = 0, f = 0, e = 0, cf = 0;
-    CVodeGetNumSteps(in->mem, &n);
-    CVodeGetNumRhsEvals(in->mem, &f);
-    CVodeGetNumErrTestFails(in->mem, &e);
-    CVodeGetNumNonlinSolvConvFails(in->mem, &cf);
-    st->steps += n;
-    st->rhs_evals += f;
-    st->rejected += e + cf;
+    CVodeGetNumSteps(st->in.mem, &n);
+    CVodeGetNumRhsEvals(st->in.mem, &f);
+    CVodeGetNumErrTestFails(st->in.mem, &e);
+    CVodeGetNumNonlinSolvConvFails(st->in.mem, &cf);
+    for (size_t l = 0; l < st->nlanes; ++l) {
+        hasel_solver_stats *s = &st->lane[l].r->stats;
+        s->steps += n;
+        s->rhs_evals += f;
+        s->rejected += e + cf;
+    }
 }
 
 /* The run's extremes (largest strain and current, smallest margins) with the state e at t. */
@@ -483,20 +643,23 @@ static int record(run_ctx *c, double t, const double *y, const double *q, hasel_
     return push_sample(r, &s, c->err);
 }
 
-/* Sets up CVODES for the current mode at (t, y, q). */
-static int start_integrator(integrator *in, run_ctx *c, const hasel_transient_options *o, double t, int first)
+/* Sets up CVODES for the lanes' current modes at (t, y, q). */
+static int start_integrator(hasel_transient_stepper *st, double t, int first)
 {
+    integrator *in = &st->in;
+    const hasel_transient_options *o = &st->o;
+    run_ctx *c = &st->lane[0].c; /* (CVODES's own messages go to the first lane's context) */
     int flag;
-    cache_drop(c);
+    for (size_t l = 0; l < st->nlanes; ++l) cache_drop(&st->lane[l].c);
     if (first) {
         flag = CVodeInit(in->mem, rhs, t, in->y);
         if (flag == CV_SUCCESS) flag = CVodeSVtolerances(in->mem, o->rtol, in->atol);
-        if (flag == CV_SUCCESS) flag = CVodeSetUserData(in->mem, c);
+        if (flag == CV_SUCCESS) flag = CVodeSetUserData(in->mem, st);
         if (flag == CV_SUCCESS) flag = CVodeSetErrHandlerFn(in->mem, error_handler, c);
         if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(in->mem, in->LS, in->A);
         if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(in->mem, 1000000);
         if (flag == CV_SUCCESS && o->max_step > 0.0) flag = CVodeSetMaxStep(in->mem, o->max_step);
-        if (flag == CV_SUCCESS) flag = CVodeRootInit(in->mem, c->nroots, roots);
+        if (flag == CV_SUCCESS) flag = CVodeRootInit(in->mem, st->nroots, roots);
         if (flag == CV_SUCCESS) flag = CVodeSetNoInactiveRootWarn(in->mem);
         if (flag == CV_SUCCESS) flag = CVodeQuadInit(in->mem, quad_rhs, in->q);
         if (flag == CV_SUCCESS) flag = CVodeQuadSStolerances(in->mem, 1e-2 * o->rtol, o->atol * 1e-3);
@@ -506,9 +669,13 @@ static int start_integrator(integrator *in, run_ctx *c, const hasel_transient_op
         if (flag == CV_SUCCESS) flag = CVodeQuadReInit(in->mem, in->q);
     }
     /* Stops are approached from inside, and a held state is released in one direction only. */
-    int dir[4] = {-1, -1, 0, -1};
-    if (c->mode == HASEL_MODE_HELD_REST) dir[0] = +1;
-    if (flag == CV_SUCCESS) flag = CVodeSetRootDirection(in->mem, dir);
+    static const int dir[4] = {-1, -1, 0, -1};
+    for (size_t l = 0; l < st->nlanes; ++l) {
+        const lane_t *L = &st->lane[l];
+        for (int k = 0; k < L->c.nroots; ++k) st->dir[L->oroot + k] = dir[k];
+        if (L->c.mode == HASEL_MODE_HELD_REST) st->dir[L->oroot] = +1;
+    }
+    if (flag == CV_SUCCESS) flag = CVodeSetRootDirection(in->mem, st->dir);
     if (flag != CV_SUCCESS) return hasel_error_set(c->err, HASEL_ESOLVER, "CVODES set-up failed (flag %d)", flag);
     return HASEL_OK;
 }
@@ -620,89 +787,78 @@ static int handle_event(run_ctx *c, double t, double *y, const int *found)
     return HASEL_OK;
 }
 
-struct hasel_transient_stepper {
-    const hasel_model *m;
-    hasel_transient_options o;
-    hasel_transient_result *r;
-    run_ctx c;
-    integrator in;
-    hasel_error *err;
-    double t, h0, t0_wall;
-    double store_init[HASEL_MODEL_MAX_EFFECTS]; /* J, each effect's store at the start */
-    double last_t, last_v; /* the last point track_step saw: time and load velocity */
-    int pending;           /* an event at root_t (state root_y, root_q) beyond the last target */
-    int found[4], root_found[4]; /* the roots of the event being handled, of the pending one */
-    double root_t;
-    struct eval_cache cache;
-    double supply_seen, returned; /* booked by work: the supply at the last advance's end, J, and what
-                                     the source took back, the falls of the supply from advance to advance */
-};
-
-/* After a (re)start of the integrator at st->t: the point the next step's tracking starts from. */
+/* After a (re)start of the integrator at st->t: the point each lane's next step's tracking starts from. */
 static void mark(hasel_transient_stepper *st)
 {
-    eval_t e;
-    run_ctx c = st->c;
-    st->last_t = st->t;
-    st->last_v = evaluate(&c, st->t, N_VGetArrayPointer(st->in.y), &e) == 0 ? e.v : 0.0;
+    const double *y = N_VGetArrayPointer(st->in.y);
+    for (size_t l = 0; l < st->nlanes; ++l) {
+        lane_t *L = &st->lane[l];
+        eval_t e;
+        run_ctx c = L->c;
+        L->last_t = st->t;
+        L->last_v = evaluate(&c, st->t, y + L->oy, &e) == 0 ? e.v : 0.0;
+    }
 }
 
-/* The extremes over the integrator's last step, from st->last_t to t (<= the step's end; y the
- * state at t): at t itself, and, where the load velocity turns from lengthening the contraction
+/* The extremes of lane L over the integrator's last step, from L->last_t to t (<= the step's end; y
+ * its state at t): at t itself, and, where the load velocity turns from lengthening the contraction
  * to shortening it inside the step, at the strain peak, located on the integrator's own
  * interpolating polynomial (CVodeGetDky) by bisection on the velocity. docs/dynamics.md. */
-static void track_step(hasel_transient_stepper *st, double t, N_Vector yv)
+static void track_lane(hasel_transient_stepper *st, lane_t *L, double t, const double *y)
 {
     eval_t e;
-    const double *y = N_VGetArrayPointer(yv);
-    const eval_t *kept = cached(&st->c, t, y);
+    const eval_t *kept = cached(&L->c, t, y);
     if (kept != NULL) {
         e = *kept;
     } else {
-        run_ctx c = st->c; /* evaluations here only read: failures stay out of the run's messages */
+        run_ctx c = L->c; /* evaluations here only read: failures stay out of the run's messages */
         if (evaluate(&c, t, y, &e) != 0) return;
     }
-    track(&st->c, t, &e, st->r, st->h0);
-    if (st->last_v > 0.0 && e.v < 0.0 && t > st->last_t) {
-        run_ctx c = st->c; /* (the copy of the run's context, ~1 kB, only where it evaluates) */
-        double lo = st->last_t, hi = t;
+    track(&L->c, t, &e, L->r, L->h0);
+    if (L->last_v > 0.0 && e.v < 0.0 && t > L->last_t) {
+        run_ctx c = L->c; /* (the copy of the run's context, ~1 kB, only where it evaluates) */
+        double lo = L->last_t, hi = t;
         eval_t ei = e;
+        const double *w = N_VGetArrayPointer(st->in.w) + L->oy;
         for (int k = 0; k < 60 && hi - lo > 4.0 * DBL_EPSILON * hi; ++k) {
             const double mid = 0.5 * (lo + hi);
-            if (CVodeGetDky(st->in.mem, mid, 0, st->in.w) != CV_SUCCESS ||
-                evaluate(&c, mid, N_VGetArrayPointer(st->in.w), &ei) != 0)
-                break;
+            if (CVodeGetDky(st->in.mem, mid, 0, st->in.w) != CV_SUCCESS || evaluate(&c, mid, w, &ei) != 0) break;
             if (ei.v > 0.0) lo = mid;
             else hi = mid;
         }
-        if (CVodeGetDky(st->in.mem, lo, 0, st->in.w) == CV_SUCCESS && evaluate(&c, lo, N_VGetArrayPointer(st->in.w), &ei) == 0)
-            track(&c, lo, &ei, st->r, st->h0);
+        if (CVodeGetDky(st->in.mem, lo, 0, st->in.w) == CV_SUCCESS && evaluate(&c, lo, w, &ei) == 0)
+            track(&c, lo, &ei, L->r, L->h0);
     }
-    st->last_t = t;
-    st->last_v = e.v;
+    L->last_t = t;
+    L->last_v = e.v;
+}
+
+static void track_step(hasel_transient_stepper *st, double t, N_Vector yv)
+{
+    const double *y = N_VGetArrayPointer(yv);
+    for (size_t l = 0; l < st->nlanes; ++l) track_lane(st, &st->lane[l], t, y + st->lane[l].oy);
 }
 
 void hasel_transient_stepper_free(hasel_transient_stepper *st)
 {
     if (st == NULL) return;
     integrator_free(&st->in);
-    free(st->cache.y);
+    for (size_t l = 0; st->lane != NULL && l < st->nlanes; ++l) free(st->lane[l].cache.y);
+    free(st->lane);
+    free(st->found);
+    free(st->root_found);
+    free(st->dir);
+    free(st->yb.start);
+    free(st->qb.start);
     free(st);
 }
 
-int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o, hasel_transient_result *r,
-                          hasel_transient_stepper **out, hasel_error *err)
+/* A lane's context and results before the integrator exists: its layout, from rest. */
+static int lane_init(lane_t *L, const hasel_model *m, hasel_transient_result *r, const hasel_transient_options *o,
+                     hasel_error *err)
 {
-    *out = NULL;
-    if (!(o->t_end > 0.0) || o->samples < 2 || !(o->rtol > 0.0) || !(o->atol > 0.0))
-        return hasel_error_set(err, HASEL_EINVAL, "transient options: need t_end > 0, samples >= 2, rtol, atol > 0");
-    hasel_transient_stepper *st = calloc(1, sizeof *st);
-    if (st == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the integrator");
-    st->t0_wall = now_s();
-    st->m = m;
-    st->o = *o;
-    st->r = r;
-    st->err = err;
+    L->m = m;
+    L->r = r;
     r->n = 0;
     memset(&r->books, 0, sizeof r->books);
     memset(&r->stats, 0, sizeof r->stats);
@@ -710,49 +866,29 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     r->final_strain = r->peak_current = r->min_film_margin = r->min_liquid_margin = r->min_margin_time = 0.0;
     r->min_air_margin = 0.0;
 
-    run_ctx *c = &st->c;
+    run_ctx *c = &L->c;
     *c = (run_ctx){.m = m, .mode = HASEL_MODE_FREE, .nroots = m->elastic_films ? 4 : 2, .err = err};
     layout(c);
     c->work = m->supply_by_work && m->input != NULL && c->iq < 0;
-    st->cache.y = malloc((size_t)c->n * sizeof *st->cache.y);
-    if (st->cache.y == NULL) {
-        free(st);
-        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the integrator");
-    }
-    c->cache = &st->cache;
+    L->cache.y = malloc((size_t)c->n * sizeof *L->cache.y);
+    if (L->cache.y == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the integrator");
+    c->cache = &L->cache;
     c->nq = quad_slots(m, c->qslot);
     if (o->wall_limit > 0.0) c->deadline = clock_s() + o->wall_limit;
     c->force_hair = 1e-12 * (1.0 + m->load_force + m->count * hasel_force_kellaris(&m->pouch, m->pouch.fibre.alpha0,
                                                                                       m->drive.voltage));
-    st->h0 = m->pouch.length0;
+    L->h0 = m->pouch.length0;
+    return HASEL_OK;
+}
 
-    integrator *in = &st->in;
-    int status = HASEL_OK;
-    if (SUNContext_Create(NULL, &in->ctx) != 0) {
-        free(st->cache.y);
-        free(st);
-        return hasel_error_set(err, HASEL_ENOMEM, "cannot create SUNContext");
-    }
-    in->y = N_VNew_Serial(c->n, in->ctx);
-    in->atol = N_VNew_Serial(c->n, in->ctx);
-    in->q = N_VNew_Serial((sunindextype)c->nq, in->ctx);
-    in->w = N_VNew_Serial(c->n, in->ctx);
-    in->root_y = N_VNew_Serial(c->n, in->ctx);
-    in->root_q = N_VNew_Serial((sunindextype)c->nq, in->ctx);
-    in->A = in->y ? SUNDenseMatrix(c->n, c->n, in->ctx) : NULL;
-    in->LS = in->A ? SUNLinSol_Dense(in->y, in->A, in->ctx) : NULL;
-    in->mem = CVodeCreate(CV_BDF, in->ctx);
-    if (!in->y || !in->atol || !in->q || !in->w || !in->root_y || !in->root_q || !in->A || !in->LS || !in->mem) {
-        hasel_transient_stepper_free(st);
-        return hasel_error_set(err, HASEL_ENOMEM, "cannot allocate the integrator");
-    }
-    double *y = N_VGetArrayPointer(in->y), *q = N_VGetArrayPointer(in->q), *at = N_VGetArrayPointer(in->atol);
+/* A lane's tolerances and initial state in its blocks of y, q and the absolute tolerances. */
+static int lane_start(lane_t *L, const hasel_transient_options *o, double *y, double *q, double *at, hasel_error *err)
+{
+    const hasel_model *m = L->m;
+    run_ctx *c = &L->c;
     hasel_capacitance_value cend;
-    status = m->capacitance->eval(&m->pouch, m->pouch.alpha_end, m->precision, &cend, err);
-    if (status != HASEL_OK) {
-        hasel_transient_stepper_free(st);
-        return status;
-    }
+    int status = m->capacitance->eval(&m->pouch, m->pouch.alpha_end, m->precision, &cend, err);
+    if (status != HASEL_OK) return status;
     const double q_ref = (m->count * cend.capacitance + m->stray_capacitance) * (m->drive.voltage > 0 ? m->drive.voltage : 1.0);
     hasel_kinematics kend;
     hasel_geometry_eval(&m->pouch, m->pouch.alpha_end, &kend);
@@ -810,10 +946,97 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     if (status == HASEL_OK && c->mode == HASEL_MODE_HELD_REST && e_init.f_cons > c->force_hair) c->mode = HASEL_MODE_FREE;
     /* Books start from the state before t = 0: no field (a first jump of the source is booked by
      * source_jump), the load where it hangs. */
-    if (status == HASEL_OK) memcpy(st->store_init, e_init.store, sizeof st->store_init);
-    if (status == HASEL_OK) status = start_integrator(in, c, o, 0.0, 1);
-    if (status == HASEL_OK) st->supply_seen = supply_of(c, &e_init, q);
-    if (status == HASEL_OK) status = record(c, 0.0, y, q, r, st->h0);
+    if (status == HASEL_OK) memcpy(L->store_init, e_init.store, sizeof L->store_init);
+    if (status == HASEL_OK) L->supply_seen = supply_of(c, &e_init, q);
+    return status;
+}
+
+int hasel_transient_begin_lanes(const hasel_model *const *m, hasel_transient_result *const *r, size_t nlanes,
+                                const hasel_transient_options *o, hasel_transient_stepper **out, hasel_error *err)
+{
+    *out = NULL;
+    if (!(o->t_end > 0.0) || o->samples < 2 || !(o->rtol > 0.0) || !(o->atol > 0.0))
+        return hasel_error_set(err, HASEL_EINVAL, "transient options: need t_end > 0, samples >= 2, rtol, atol > 0");
+    if (nlanes == 0) return hasel_error_set(err, HASEL_EINVAL, "transient: no model to integrate");
+    /* The drive's breakpoints and the clamp's release restart the integrator at times of one
+     * model's own: lanes follow external inputs, which have none. */
+    for (size_t l = 0; nlanes > 1 && l < nlanes; ++l)
+        if (m[l]->input == NULL || m[l]->clamp_release > 0.0)
+            return hasel_error_set(err, HASEL_EINVAL, "transient: model %zu of %zu integrated together has %s", l,
+                                   nlanes, m[l]->input == NULL ? "an ideal drive" : "an isometric clamp");
+    hasel_transient_stepper *st = calloc(1, sizeof *st);
+    if (st == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the integrator");
+    st->t0_wall = now_s();
+    st->o = *o;
+    st->err = err;
+    st->nlanes = nlanes;
+    st->lane = calloc(nlanes, sizeof *st->lane);
+    st->yb.start = calloc(nlanes + 1, sizeof *st->yb.start);
+    st->qb.start = calloc(nlanes + 1, sizeof *st->qb.start);
+    st->yb.n = st->qb.n = nlanes;
+    int status = st->lane != NULL && st->yb.start != NULL && st->qb.start != NULL
+                     ? HASEL_OK
+                     : hasel_error_set(err, HASEL_ENOMEM, "out of memory for %zu integrated models", nlanes);
+    int widest = 0;
+    for (size_t l = 0; status == HASEL_OK && l < nlanes; ++l) {
+        lane_t *L = &st->lane[l];
+        status = lane_init(L, m[l], r[l], o, err);
+        if (status != HASEL_OK) break;
+        L->oy = st->yb.start[l];
+        L->oq = st->qb.start[l];
+        L->oroot = st->nroots;
+        st->yb.start[l + 1] = L->oy + L->c.n;
+        st->qb.start[l + 1] = L->oq + (sunindextype)L->c.nq;
+        st->nroots += L->c.nroots;
+        if (L->c.n > widest) widest = L->c.n;
+    }
+    if (status == HASEL_OK) {
+        st->found = calloc((size_t)st->nroots, sizeof *st->found);
+        st->root_found = calloc((size_t)st->nroots, sizeof *st->root_found);
+        st->dir = calloc((size_t)st->nroots, sizeof *st->dir);
+        if (st->found == NULL || st->root_found == NULL || st->dir == NULL)
+            status = hasel_error_set(err, HASEL_ENOMEM, "out of memory for the integrator");
+    }
+    integrator *in = &st->in;
+    if (status == HASEL_OK && SUNContext_Create(NULL, &in->ctx) != 0) {
+        in->ctx = NULL;
+        status = hasel_error_set(err, HASEL_ENOMEM, "cannot create SUNContext");
+    }
+    if (status != HASEL_OK) {
+        hasel_transient_stepper_free(st);
+        return status;
+    }
+    in->y = lanes_vector(&st->yb, in->ctx);
+    in->atol = lanes_vector(&st->yb, in->ctx);
+    in->q = lanes_vector(&st->qb, in->ctx);
+    in->w = lanes_vector(&st->yb, in->ctx);
+    in->root_y = lanes_vector(&st->yb, in->ctx);
+    in->root_q = lanes_vector(&st->qb, in->ctx);
+    /* One lane: dense. More: block-diagonal, as a band as wide as the widest lane (the lanes do not
+     * couple; CVODES's difference quotients then perturb 2 n - 1 columns at a time). */
+    const sunindextype ny = st->yb.start[nlanes];
+    if (nlanes == 1) {
+        in->A = in->y ? SUNDenseMatrix(ny, ny, in->ctx) : NULL;
+        in->LS = in->A ? SUNLinSol_Dense(in->y, in->A, in->ctx) : NULL;
+    } else {
+        in->A = in->y ? SUNBandMatrix(ny, widest - 1, widest - 1, in->ctx) : NULL;
+        in->LS = in->A ? SUNLinSol_Band(in->y, in->A, in->ctx) : NULL;
+    }
+    in->mem = CVodeCreate(CV_BDF, in->ctx);
+    if (!in->y || !in->atol || !in->q || !in->w || !in->root_y || !in->root_q || !in->A || !in->LS || !in->mem) {
+        hasel_transient_stepper_free(st);
+        return hasel_error_set(err, HASEL_ENOMEM, "cannot allocate the integrator");
+    }
+    double *y = N_VGetArrayPointer(in->y), *q = N_VGetArrayPointer(in->q), *at = N_VGetArrayPointer(in->atol);
+    for (size_t l = 0; status == HASEL_OK && l < nlanes; ++l) {
+        lane_t *L = &st->lane[l];
+        status = lane_start(L, o, y + L->oy, q + L->oq, at + L->oy, err);
+    }
+    if (status == HASEL_OK) status = start_integrator(st, 0.0, 1);
+    for (size_t l = 0; status == HASEL_OK && l < nlanes; ++l) {
+        lane_t *L = &st->lane[l];
+        status = record(&L->c, 0.0, y + L->oy, q + L->oq, L->r, L->h0);
+    }
     if (status == HASEL_OK) mark(st);
     if (status != HASEL_OK) {
         hasel_transient_stepper_free(st);
@@ -823,18 +1046,91 @@ int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o
     return HASEL_OK;
 }
 
+int hasel_transient_begin(const hasel_model *m, const hasel_transient_options *o, hasel_transient_result *r,
+                          hasel_transient_stepper **out, hasel_error *err)
+{
+    return hasel_transient_begin_lanes(&m, &r, 1, o, out, err);
+}
+
+/* The last model failure of any lane (CVODES may have recovered from others before giving up). */
+static const char *model_failure(const hasel_transient_stepper *st)
+{
+    for (size_t l = 0; l < st->nlanes; ++l)
+        if (st->lane[l].c.model_failure.message[0]) return st->lane[l].c.model_failure.message;
+    return "";
+}
+
+/* The roots CVODES found at st->t (st->found): each lane with one of its own changes mode and records
+ * the event; then the one integrator restarts there, for every lane. */
+static int lanes_event(hasel_transient_stepper *st, double *y, double *q)
+{
+    int status = HASEL_OK;
+    for (size_t l = 0; status == HASEL_OK && l < st->nlanes; ++l) {
+        lane_t *L = &st->lane[l];
+        const int *found = st->found + L->oroot;
+        int own = st->nlanes == 1;
+        for (int k = 0; k < L->c.nroots; ++k) own |= found[k] != 0;
+        if (!own) continue;
+        if (++L->r->stats.events > MAX_EVENTS)
+            return hasel_error_set(st->err, HASEL_ESOLVER, "more than %d contact events by t = %.9g s (chatter)",
+                                   MAX_EVENTS, st->t);
+        status = handle_event(&L->c, st->t, y + L->oy, found);
+        if (status == HASEL_OK) status = record(&L->c, st->t, y + L->oy, q + L->oq, L->r, L->h0);
+    }
+    accumulate_stats(st);
+    if (status == HASEL_OK) status = start_integrator(st, st->t, 0);
+    if (status == HASEL_OK) mark(st);
+    for (size_t l = 0; l < st->nlanes; ++l) st->lane[l].r->stats.restarts++;
+    return status;
+}
+
+/* A kink (or jump) of the drive at st->t (only a lane with the ideal drive has one, and then it is
+ * the only lane): book the jump, release a held fibre it pulls off, restart the integrator there. */
+static int lanes_breakpoint(hasel_transient_stepper *st, double *y, double *q, int clamp_next, int record_now)
+{
+    for (size_t l = 0; l < st->nlanes; ++l) {
+        lane_t *L = &st->lane[l];
+        run_ctx *c = &L->c;
+        double *yl = y + L->oy;
+        double vb, va, dummy;
+        drive_eval(L->m, st->t * (1 - 1e-14), &vb, &dummy);
+        drive_eval(L->m, st->t, &va, &dummy);
+        eval_t e;
+        if (evaluate(c, st->t, yl, &e) != 0) return evaluation_failed(c);
+        source_jump(c, e.C, vb, va, q + L->oq);
+        /* A step of the source can pull a held fibre off its stop at once: the release root
+         * needs a sign change, and there is none at a restart. */
+        if ((c->mode == HASEL_MODE_HELD_REST && e.f_cons > c->force_hair) ||
+            (c->mode == HASEL_MODE_HELD_END && e.f_cons < -c->force_hair)) {
+            yl[0] = stop_alpha(c);
+            c->mode = HASEL_MODE_FREE;
+        }
+    }
+    accumulate_stats(st);
+    for (size_t l = 0; clamp_next && l < st->nlanes; ++l) release_clamp(&st->lane[l].c);
+    int status = start_integrator(st, st->t, 0);
+    if (status == HASEL_OK) mark(st);
+    for (size_t l = 0; l < st->nlanes; ++l) st->lane[l].r->stats.restarts++;
+    for (size_t l = 0; status == HASEL_OK && record_now && l < st->nlanes; ++l) {
+        lane_t *L = &st->lane[l];
+        status = record(&L->c, st->t, y + L->oy, q + L->oq, L->r, L->h0);
+    }
+    return status;
+}
+
 int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int record_end)
 {
-    const hasel_model *m = st->m;
-    run_ctx *c = &st->c;
+    /* The drive's breakpoints and the clamp are the first lane's (lanes have neither: begin_lanes). */
+    const hasel_model *m = st->lane[0].m;
+    run_ctx *c = &st->lane[0].c;
     integrator *in = &st->in;
-    hasel_transient_result *r = st->r;
     hasel_error *err = st->err;
+    const size_t nroots = (size_t)st->nroots;
     double *y = N_VGetArrayPointer(in->y), *q = N_VGetArrayPointer(in->q);
     int status = HASEL_OK;
     if (!(t_target >= st->t) || !(t_target <= st->o.t_end * (1 + 1e-12)))
         return hasel_error_set(err, HASEL_EINVAL, "transient: cannot advance from t = %.9g s to %.9g s", st->t, t_target);
-    cache_drop(c); /* (the input may have moved on since the last advance) */
+    for (size_t l = 0; l < st->nlanes; ++l) cache_drop(&st->lane[l].c); /* (the input may have moved on since the last advance) */
     while (status == HASEL_OK && st->t < t_target) {
         /* A target within rounding of the current time (a sample time that falls on a drive
          * breakpoint just passed, in floating point a few ulps after it): CVODES refuses to step
@@ -864,7 +1160,7 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
                 N_VScale(1.0, st->in.root_y, in->y);
                 N_VScale(1.0, st->in.root_q, in->q);
                 tret = st->root_t;
-                memcpy(st->found, st->root_found, sizeof st->found);
+                memcpy(st->found, st->root_found, nroots * sizeof *st->found);
                 st->pending = 0;
                 flag = CV_ROOT_RETURN;
                 break;
@@ -884,7 +1180,7 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
             if (flag < 0) break;
             if (flag == CV_ROOT_RETURN) {
                 track_step(st, tret, in->y);
-                memset(st->found, 0, sizeof st->found);
+                memset(st->found, 0, nroots * sizeof *st->found);
                 CVodeGetRootInfo(in->mem, st->found);
                 if (tret <= t_bp) {
                     CVodeGetQuad(in->mem, &tret, in->q);
@@ -894,7 +1190,7 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
                  * for the advance that reaches it, and interpolate to t_bp now. */
                 N_VScale(1.0, in->y, st->in.root_y);
                 CVodeGetQuad(in->mem, &st->root_t, st->in.root_q);
-                memcpy(st->root_found, st->found, sizeof st->found);
+                memcpy(st->root_found, st->found, nroots * sizeof *st->found);
                 st->pending = 1;
                 flag = CV_SUCCESS;
                 tcur = tret;
@@ -906,11 +1202,12 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
              * CVodeGetQuad below reads the quadratures there: the same values, one call fewer. */
             if (flag == CV_TSTOP_RETURN && tret == t_bp) break;
         }
-        if (flag < 0)
+        if (flag < 0) {
+            const char *mf = model_failure(st);
             return hasel_error_set(err, HASEL_ESOLVER, "the integrator failed at t = %.9g s: %s%s%s", tret,
                                    c->cvode_failure.message[0] ? c->cvode_failure.message : "CVODES error",
-                                   c->model_failure.message[0] ? "; last model failure " : "",
-                                   c->model_failure.message);
+                                   mf[0] ? "; last model failure " : "", mf);
+        }
         if (interpolated) CVodeGetQuadDky(in->mem, tret, 0, in->q);
         else if (flag != CV_ROOT_RETURN) CVodeGetQuad(in->mem, &tret, in->q);
         if (flag == CV_ROOT_RETURN && m->input == NULL && t_next_bp <= t_target && tret <= t_next_bp &&
@@ -924,61 +1221,39 @@ int hasel_transient_advance(hasel_transient_stepper *st, double t_target, int re
         }
         st->t = tret;
         if (flag == CV_ROOT_RETURN) {
-            if (++r->stats.events > MAX_EVENTS)
-                return hasel_error_set(err, HASEL_ESOLVER, "more than %d contact events by t = %.9g s (chatter)",
-                                       MAX_EVENTS, st->t);
-            status = handle_event(c, st->t, y, st->found);
-            if (status == HASEL_OK) status = record(c, st->t, y, q, r, st->h0);
-            accumulate_stats(in, &r->stats);
-            if (status == HASEL_OK) status = start_integrator(in, c, &st->o, st->t, 0);
-            if (status == HASEL_OK) mark(st);
-            r->stats.restarts++;
+            status = lanes_event(st, y, q);
             continue;
         }
         if (st->t < t_bp) continue; /* not there yet (cannot happen in CV_NORMAL; kept for safety) */
-        if (t_next_bp <= t_target && st->t >= t_next_bp && t_next_bp < st->o.t_end) {
+        if (t_next_bp <= t_target && st->t >= t_next_bp && t_next_bp < st->o.t_end)
             /* A kink (or jump) of the drive: restart the integrator there rather than step across it. */
-            double vb, va, dummy;
-            drive_eval(m, st->t * (1 - 1e-14), &vb, &dummy);
-            drive_eval(m, st->t, &va, &dummy);
+            status = lanes_breakpoint(st, y, q, clamp_next, !(record_end && st->t >= t_target));
+    }
+    for (size_t l = 0; status == HASEL_OK && l < st->nlanes; ++l) {
+        lane_t *L = &st->lane[l];
+        const double *yl = y + L->oy, *ql = q + L->oq;
+        if (L->c.work) {
             eval_t e;
-            if (evaluate(c, st->t, y, &e) != 0) return evaluation_failed(c);
-            source_jump(c, e.C, vb, va, q);
-            /* A step of the source can pull a held fibre off its stop at once: the release root
-             * needs a sign change, and there is none at a restart. */
-            if ((c->mode == HASEL_MODE_HELD_REST && e.f_cons > c->force_hair) ||
-                (c->mode == HASEL_MODE_HELD_END && e.f_cons < -c->force_hair)) {
-                y[0] = stop_alpha(c);
-                c->mode = HASEL_MODE_FREE;
-            }
-            accumulate_stats(in, &r->stats);
-            if (clamp_next) release_clamp(c);
-            status = start_integrator(in, c, &st->o, st->t, 0);
-            if (status == HASEL_OK) mark(st);
-            r->stats.restarts++;
-            if (status == HASEL_OK && !(record_end && st->t >= t_target)) status = record(c, st->t, y, q, r, st->h0);
+            if (evaluate_cached(&L->c, st->t, yl, &e) != 0) return evaluation_failed(&L->c);
+            const double s = supply_of(&L->c, &e, ql);
+            if (s < L->supply_seen) L->returned += L->supply_seen - s;
+            L->supply_seen = s;
         }
+        if (record_end) status = record(&L->c, st->t, yl, ql, L->r, L->h0);
     }
-    if (status == HASEL_OK && c->work) {
-        eval_t e;
-        if (evaluate_cached(c, st->t, y, &e) != 0) return evaluation_failed(c);
-        const double s = supply_of(c, &e, q);
-        if (s < st->supply_seen) st->returned += st->supply_seen - s;
-        st->supply_seen = s;
-    }
-    if (status == HASEL_OK && record_end) status = record(c, st->t, y, q, r, st->h0);
     return status;
 }
 
-int hasel_transient_state(const hasel_transient_stepper *st, double *alpha, double *alpha_rate)
+int hasel_transient_lane_state(const hasel_transient_stepper *st, size_t lane, double *alpha, double *alpha_rate)
 {
     eval_t e;
-    const double *y = N_VGetArrayPointer(st->in.y);
-    const eval_t *k = cached(&st->c, st->t, y);
+    const lane_t *L = &st->lane[lane];
+    const double *y = N_VGetArrayPointer(st->in.y) + L->oy;
+    const eval_t *k = cached(&L->c, st->t, y);
     if (k != NULL) {
         e = *k;
     } else {
-        run_ctx c = st->c; /* evaluate may record a failure: on a copy (~1 kB), this is a query */
+        run_ctx c = L->c; /* evaluate may record a failure: on a copy (~1 kB), this is a query */
         if (evaluate(&c, st->t, y, &e) != 0) return HASEL_ESOLVER;
     }
     *alpha = e.alpha;
@@ -986,22 +1261,27 @@ int hasel_transient_state(const hasel_transient_stepper *st, double *alpha, doub
     return HASEL_OK;
 }
 
+int hasel_transient_state(const hasel_transient_stepper *st, double *alpha, double *alpha_rate)
+{
+    return hasel_transient_lane_state(st, 0, alpha, alpha_rate);
+}
+
 double hasel_transient_time(const hasel_transient_stepper *st) { return st->t; }
 
-int hasel_transient_end(hasel_transient_stepper *st)
+/* A lane's books and final figures at the end. */
+static int lane_end(const hasel_transient_stepper *st, lane_t *L)
 {
-    const hasel_model *m = st->m;
-    run_ctx *c = &st->c;
-    hasel_transient_result *r = st->r;
-    double *y = N_VGetArrayPointer(st->in.y), *q = N_VGetArrayPointer(st->in.q);
-    accumulate_stats(&st->in, &r->stats);
+    const hasel_model *m = L->m;
+    run_ctx *c = &L->c;
+    hasel_transient_result *r = L->r;
+    const double *y = N_VGetArrayPointer(st->in.y) + L->oy, *q = N_VGetArrayPointer(st->in.q) + L->oq;
     eval_t e;
     int status = HASEL_OK;
     if (evaluate(c, st->t, y, &e) != 0) status = evaluation_failed(c);
     if (status == HASEL_OK) {
         hasel_energy_books *b = &r->books;
         b->supply = supply_of(c, &e, q);
-        b->returned = q[Q_RETURNED] + st->returned;
+        b->returned = q[Q_RETURNED] + L->returned;
         b->stored = 0.5 * e.C * e.vc * e.vc;
         /* Each effect books its own store (change since the start) and loss (its quadrature and
          * what its contact law took); the stores add up by kind into the fixed totals. */
@@ -1016,7 +1296,7 @@ int hasel_transient_end(hasel_transient_stepper *st)
                 b->loss[b->nlosses++] = (c->qslot[i] >= 0 ? q[c->qslot[i]] : 0.0) + c->impact_loss[i];
             }
             if (t->store != NULL) {
-                const double d = e.store[i] - st->store_init[i];
+                const double d = e.store[i] - L->store_init[i];
                 b->store_name[b->nstores] = t->store;
                 b->store[b->nstores++] = d;
                 if (t->store_kind == HASEL_STORE_KINETIC) b->kinetic += d;
@@ -1034,7 +1314,7 @@ int hasel_transient_end(hasel_transient_stepper *st)
             scale = fmax(scale, fabs(b->loss[i]));
         }
         b->balance_error_rel = scale > 0.0 ? fabs(b->supply - rest) / scale : 0.0;
-        r->final_strain = e.x / st->h0;
+        r->final_strain = e.x / L->h0;
         double all = b->supply + b->returned + rest + b->balance_error_rel + r->final_strain + r->max_strain;
         if (!isfinite(all))
             status = hasel_error_set(st->err, HASEL_ESOLVER,
@@ -1043,6 +1323,17 @@ int hasel_transient_end(hasel_transient_stepper *st)
                                      b->supply, b->mechanical, b->elastic);
     }
     r->stats.wall_s = now_s() - st->t0_wall;
+    return status;
+}
+
+int hasel_transient_end(hasel_transient_stepper *st)
+{
+    accumulate_stats(st);
+    int status = HASEL_OK;
+    for (size_t l = 0; l < st->nlanes; ++l) {
+        const int s = lane_end(st, &st->lane[l]);
+        if (status == HASEL_OK) status = s;
+    }
     return status;
 }
 
@@ -1070,11 +1361,12 @@ size_t hasel_transient_nstates(const hasel_model *m)
 int hasel_transient_effect_states(const hasel_transient_stepper *st, const hasel_effect_type *t, double *z, size_t n)
 {
     const double *y = N_VGetArrayPointer(st->in.y);
-    for (size_t i = 0; i < st->m->neffects; ++i) {
-        if (st->m->effect[i] != t || st->c.iz[i] < 0) continue;
+    const lane_t *L = &st->lane[0];
+    for (size_t i = 0; i < L->m->neffects; ++i) {
+        if (L->m->effect[i] != t || L->c.iz[i] < 0) continue;
         if (n != t->nstates)
             return hasel_error_set(st->err, HASEL_EINVAL, "effect %s has %zu states, not %zu", t->name, t->nstates, n);
-        memcpy(z, y + st->c.iz[i], n * sizeof *z);
+        memcpy(z, y + L->c.iz[i], n * sizeof *z);
         return HASEL_OK;
     }
     return hasel_error_set(st->err, HASEL_EINVAL, "effect %s has no states in this model", t->name);

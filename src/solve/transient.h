@@ -107,6 +107,17 @@ double hasel_transient_time(const hasel_transient_stepper *st);
 int hasel_transient_effect_states(const hasel_transient_stepper *st, const hasel_effect_type *t, double *z, size_t n);
 void hasel_transient_stepper_free(hasel_transient_stepper *st);
 
+/* Several models integrated by one stepper (a co-simulation's fibres: docs/performance.md), each a
+ * "lane" with its own result r[i], events, modes and books, all advanced together by one CVODES
+ * memory (block-diagonal Newton matrix; a step passes only where every lane's error passes its own
+ * tolerances; an event of any lane restarts the integrator for all, counted in every lane's
+ * stats.restarts). Every model must have an external input (model.h input) and no isometric clamp
+ * when nlanes > 1; nlanes = 1 is hasel_transient_begin. advance, time and end act on all lanes;
+ * hasel_transient_state and hasel_transient_effect_states on the first, lane_state on lane i. */
+int hasel_transient_begin_lanes(const hasel_model *const *m, hasel_transient_result *const *r, size_t nlanes,
+                                const hasel_transient_options *opt, hasel_transient_stepper **st, hasel_error *err);
+int hasel_transient_lane_state(const hasel_transient_stepper *st, size_t lane, double *alpha, double *alpha_rate);
+
 /* The model's equations off the stops, for linearisations (analysis/freqresp.c): the states are
  * y = (alpha; the load coordinate if film_compliance; the load velocity if inertial; the charge if
  * a series resistance; the effects' extra states, in the list's order), nstates of them; ydot their rates, and the load's contraction (m) and the
