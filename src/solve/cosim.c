@@ -20,7 +20,8 @@
 
 #define TERMINAL_MAX 8
 /* From this many fibres on, the measures that pay at scale: each fibre's C(alpha) tabulated,
- * ngspice's pivot threshold lowered, held fibres advanced every few points. Below it the run is
+ * ngspice's pivot threshold lowered, all fibres' mechanics advanced by one integrator (their lanes,
+ * transient.h hasel_transient_begin_lanes). Below it the run is
  * the reference path exactly: the circuit dominates there, and a switching driver's waveforms
  * amplify any change (the flyback's energy moves 4e-3 under a 1e-8 change of C: docs/performance.md). */
 #define SCALE_FIBRES 8
@@ -29,10 +30,8 @@
 #endif /* elements of a fibre's subcircuit at its + node */
 
 /* The voltage a fibre's stepper sees: linear from its committed point to the last accepted point
- * (the chord over the points in between when it is advanced every few points: a history of
- * several segments put kinks inside the integrator's steps, and its error test failed at them,
- * measured; advance_due bounds what the chord leaves out by voltage_step). */
-#define HISTORY_MAX 33
+ * (every fibre is advanced at every accepted point). */
+#define HISTORY_MAX 2
 typedef struct {
     size_t n; /* accepted points held since (and including) the committed one */
     double t[HISTORY_MAX], v[HISTORY_MAX];
@@ -67,6 +66,7 @@ typedef struct {
     long id;                     /* its internal node d, between the active layer and the trapped charge */
     long iq;                     /* the vector holding its capacitor's charge (-1: none) */
     double v_last, q_last, dvdt; /* at the last accepted point; dv/dt over the last step */
+    double vb;                   /* the larger of its terminal and active-layer voltages there, V */
     size_t nt;
     long ti[TERMINAL_MAX];       /* currents into its + node, and their signs */
     double ts[TERMINAL_MAX];
@@ -76,7 +76,9 @@ typedef struct {
     int cache_ok;                /* the committed state has not changed (Newton asks many times) */
     const char *asked;           /* the address of its source's name as ngspice asks for it (fixed in a run) */
     hasel_capacitance_table *table; /* its C(alpha), tabulated once (NULL: the one of the fibre before, or none) */
-    hasel_transient_stepper *st;
+    hasel_transient_stepper *st;  /* its stepper: its own, or its group's (lead: it advances the group) */
+    size_t lane;                  /* its lane in st */
+    int lead;
     segment seg;
     hasel_model model;          /* the scene's model, its voltage from `seg` */
 } fibre_state;
@@ -88,6 +90,7 @@ typedef struct {
     hasel_spice *spice;
     fibre_state *f;
     size_t nf;
+    int lanes;       /* the fibres' mechanics advanced in groups, a group's lanes by one integrator (0: a stepper each) */
     int indexed;     /* vector indices looked up (at the first accepted point) */
     size_t hint;     /* the fibre ngspice asked for last (it asks in the same order every time) */
     double t_last;   /* last accepted time */
@@ -366,34 +369,16 @@ static int stop_breakpoint(cosim_ctx *c, size_t i, double t, hasel_error *err)
     return hasel_spice_breakpoint(c->spice, t_hit, err);
 }
 
-/* Whether fibre i's mechanics are advanced at this accepted point (t, v). The reference path
- * advances every fibre at every point, and so does the fast path while a fibre moves. A fibre held
- * at a stop (its angle fixed, waiting for the net force to turn, an event its integrator finds
- * wherever it lies in a step) goes on with its committed state, which is what the circuit sees of
- * it anyway, for up to MECH_HORIZON circuit step caps, unless its voltage moves by more than
- * voltage_step meanwhile; always at t_end; only from SCALE_FIBRES fibres on. (Moving fibres
- * advanced every few points made CVODES fail its error test after a release: docs/performance.md.) */
-#define MECH_HORIZON 8.0
-static int advance_due(const cosim_ctx *c, size_t i, double t, double v)
-{
-    const fibre_state *f = &c->f[i];
-    const hasel_transient_result *r = c->r->fibre[i];
-    if (c->o->reference || c->nf < SCALE_FIBRES || r->n == 0 || r->samples[r->n - 1].mode == HASEL_MODE_FREE)
-        return 1;
-    if (f->seg.n >= HISTORY_MAX || t - f->t_c >= MECH_HORIZON * c->o->max_step) return 1;
-    if (t >= c->o->mech.t_end * (1.0 - 1e-12)) return 1;
-    return c->o->voltage_step > 0.0 && fabs(v - f->seg.v[0]) > c->o->voltage_step;
-}
-
-/* Advances fibre i's mechanics over its history to the last point held, and commits there. */
+/* Commits fibre i at the last point of its history, its mechanics advanced there (by its own
+ * stepper, or with its group before: lanes_commit). */
 static int fibre_commit(cosim_ctx *c, size_t i, hasel_error *err)
 {
     fibre_state *f = &c->f[i];
     const double t = f->seg.t[f->seg.n - 1], v = f->seg.v[f->seg.n - 1];
     double used;
     int s = circuit_alpha(c, i, t, &used, err);
-    if (s == HASEL_OK) s = hasel_transient_advance(f->st, t, 1);
-    if (s == HASEL_OK) s = hasel_transient_state(f->st, &f->alpha_c, &f->rate_c);
+    if (s == HASEL_OK && !c->lanes) s = hasel_transient_advance(f->st, t, 1);
+    if (s == HASEL_OK) s = hasel_transient_lane_state(f->st, f->lane, &f->alpha_c, &f->rate_c);
     if (s != HASEL_OK) {
         hasel_error_prefix(err, "fibre %s at t = %.9g s", c->nl->fibres[i].instance, t);
         return s;
@@ -406,26 +391,44 @@ static int fibre_commit(cosim_ctx *c, size_t i, hasel_error *err)
     return HASEL_OK;
 }
 
-/* One fibre at an accepted point: its active layer's voltage v joins its history; advance its
- * mechanics to t when due (or follow the prescribed path) and track its margins at the angle the
- * circuit used, for the larger of the terminal and active-layer voltages, vb (docs/dynamics.md). */
-static int fibre_accept(cosim_ctx *c, size_t i, double t, double v, double vb, hasel_error *err)
+/* Every group of fibres advanced to the last accepted point t, each fibre committed there. */
+static int lanes_commit(cosim_ctx *c, double t, hasel_error *err)
+{
+    int s = HASEL_OK;
+    for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) {
+        if (!c->f[i].lead) continue;
+        s = hasel_transient_advance(c->f[i].st, t, 1);
+        if (s != HASEL_OK) hasel_error_prefix(err, "the mechanics of fibre %s's group at t = %.9g s", c->nl->fibres[i].instance, t);
+    }
+    for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) s = fibre_commit(c, i, err);
+    return s;
+}
+
+/* One fibre at an accepted point: its active layer's voltage v joins its history (and its own
+ * stepper, if it has one, advances to t), or it follows the prescribed path. */
+static int fibre_take(cosim_ctx *c, size_t i, double t, double v, hasel_error *err)
 {
     fibre_state *f = &c->f[i];
-    double alpha = f->alpha_c;
-    int s = HASEL_OK;
     if (c->o->path != NULL) {
         f->cache_ok = 0;
-        s = circuit_alpha(c, i, t, &alpha, err);
-    } else if (c->r->npoints == 0) {
-        segment_restart(&f->seg, t, v); /* the steppers began at t = 0 with this voltage */
-    } else {
-        f->seg.t[f->seg.n] = t;
-        f->seg.v[f->seg.n] = v;
-        f->seg.n++;
-        if (advance_due(c, i, t, v)) s = fibre_commit(c, i, err);
-        if (s == HASEL_OK) s = circuit_alpha(c, i, t, &alpha, err);
+        return HASEL_OK;
     }
+    if (c->r->npoints == 0) {
+        segment_restart(&f->seg, t, v); /* the steppers began at t = 0 with this voltage */
+        return HASEL_OK;
+    }
+    f->seg.t[f->seg.n] = t;
+    f->seg.v[f->seg.n] = v;
+    f->seg.n++;
+    return c->lanes ? HASEL_OK : fibre_commit(c, i, err);
+}
+
+/* Then, its mechanics committed at t: its margins at the angle the circuit used, for the larger of
+ * the terminal and active-layer voltages, vb (docs/dynamics.md), and its stop's breakpoint. */
+static int fibre_settle(cosim_ctx *c, size_t i, double t, double vb, hasel_error *err)
+{
+    double alpha = c->f[i].alpha_c;
+    int s = c->o->path != NULL || c->r->npoints > 0 ? circuit_alpha(c, i, t, &alpha, err) : HASEL_OK;
     if (s == HASEL_OK) track_margins(c, i, t, vb, alpha);
     if (s == HASEL_OK && c->o->path == NULL) s = stop_breakpoint(c, i, t, err);
     return s;
@@ -464,7 +467,13 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
         }
         f->v_last = va;
         f->q_last = q;
-        s = fibre_accept(c, i, t, va, fmax(fabs(v), fabs(va)), err);
+        f->vb = fmax(fabs(v), fabs(va));
+        s = fibre_take(c, i, t, va, err);
+        if (s == HASEL_OK && !c->lanes) s = fibre_settle(c, i, t, f->vb, err);
+    }
+    if (s == HASEL_OK && c->lanes) {
+        if (r->npoints > 0) s = lanes_commit(c, t, err);
+        for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) s = fibre_settle(c, i, t, c->f[i].vb, err);
     }
     if (s != HASEL_OK) return s;
     if (r->npoints > 0) {
@@ -587,6 +596,38 @@ static int tabulate(cosim_ctx *c, size_t i, hasel_error *err)
     return HASEL_OK;
 }
 
+/* The largest group of fibres one integrator advances. One integrator takes all its lanes' steps
+ * and restarts for every lane at any lane's event (its order back to 1, a dozen short steps to
+ * climb again: docs/performance.md), against its fixed cost per step shared by its lanes. */
+#ifndef HASEL_COSIM_LANES
+#define HASEL_COSIM_LANES 16
+#endif
+
+/* The fibres in groups of consecutive fibres, as even as they go, each group's mechanics one
+ * stepper of lanes. */
+static int setup_groups(cosim_ctx *c, hasel_error *err)
+{
+    const size_t nf = c->nf, ng = (nf + HASEL_COSIM_LANES - 1) / HASEL_COSIM_LANES, size = (nf + ng - 1) / ng;
+    const hasel_model **mm = malloc(size * sizeof *mm);
+    if (mm == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for %zu fibres", nf);
+    hasel_transient_options mo = c->o->mech;
+    mo.samples = 2;
+    int s = HASEL_OK;
+    for (size_t g = 0; s == HASEL_OK && g < nf; g += size) {
+        const size_t n = nf - g < size ? nf - g : size;
+        for (size_t k = 0; k < n; ++k) mm[k] = &c->f[g + k].model;
+        hasel_transient_stepper *st = NULL;
+        s = hasel_transient_begin_lanes(mm, c->r->fibre + g, n, &mo, &st, err);
+        for (size_t k = 0; k < n; ++k) {
+            c->f[g + k].st = st;
+            c->f[g + k].lane = k;
+            c->f[g + k].lead = k == 0;
+        }
+    }
+    free(mm);
+    return s;
+}
+
 /* Per-fibre state and results, sized by the netlist. */
 static int setup_fibres(cosim_ctx *c, const hasel_model *m, hasel_error *err)
 {
@@ -613,6 +654,7 @@ static int setup_fibres(cosim_ctx *c, const hasel_model *m, hasel_error *err)
                                    "instance (docs/netlists.md)",
                                    m->effect[k]->name, m->effect[k]->circuit);
     int s = HASEL_OK;
+    c->lanes = !c->o->reference && nf >= SCALE_FIBRES && c->o->path == NULL;
     for (size_t i = 0; s == HASEL_OK && i < nf; ++i) {
         fibre_state *f = &c->f[i];
         f->model = c->o->models != NULL ? c->o->models[i] : *m;
@@ -632,9 +674,10 @@ static int setup_fibres(cosim_ctx *c, const hasel_model *m, hasel_error *err)
         r->nfibres = i + 1;
         hasel_transient_options mo = c->o->mech;
         mo.samples = 2;
-        if (c->o->path == NULL) s = hasel_transient_begin(&f->model, &mo, r->fibre[i], &f->st, err);
+        f->lead = 1;
+        if (c->o->path == NULL && !c->lanes) s = hasel_transient_begin(&f->model, &mo, r->fibre[i], &f->st, err);
     }
-    return s;
+    return s == HASEL_OK && c->lanes ? setup_groups(c, err) : s;
 }
 
 /* The prepared netlist with the parameter overrides, the audit's cards (`.options savecurrents`
@@ -807,14 +850,17 @@ int hasel_cosim_run_here(const hasel_model *m, const char *netlist_path, const h
         r->rejected = stats.rejected;
     }
     if (s == HASEL_OK && o->raw_path != NULL) s = hasel_spice_write_raw(c->spice, o->raw_path, err);
+    /* (a run that ends before t_end leaves the fibres' last points uncommitted) */
+    if (s == HASEL_OK && c->lanes && c->nf > 0 && c->f[0].seg.n > 1) s = lanes_commit(c, c->f[0].seg.t[c->f[0].seg.n - 1], err);
+    for (size_t i = 0; s == HASEL_OK && !c->lanes && i < c->nf; ++i)
+        if (c->f[i].st != NULL && c->f[i].seg.n > 1) s = fibre_commit(c, i, err);
+    const int mechanics = c->nf > 0 && c->f[0].st != NULL;
     for (size_t i = 0; i < c->nf; ++i) {
-        if (c->f[i].st == NULL) continue;
-        /* (a run that ends before t_end leaves the fibres' last points uncommitted) */
-        if (s == HASEL_OK && c->f[i].seg.n > 1) s = fibre_commit(c, i, err);
+        if (!c->f[i].lead || c->f[i].st == NULL) continue;
         if (s == HASEL_OK) s = hasel_transient_end(c->f[i].st);
         hasel_transient_stepper_free(c->f[i].st);
-        if (s == HASEL_OK) r->into_fibres += r->fibre[i]->books.supply;
     }
+    for (size_t i = 0; s == HASEL_OK && mechanics && i < c->nf; ++i) r->into_fibres += r->fibre[i]->books.supply;
     if (c->t_last > 0.0) r->rms_fibre_current = sqrt(c->i2 / c->t_last);
     driver_totals(r);
     hasel_spice_free(c->spice);

@@ -206,14 +206,17 @@ static int muscle(int n, const char *dir)
     const double cpu = cpu_children() - c0;
     if (fail) fprintf(stderr, "bench_cosim: muscle of %d fibres: %s\n", n, err.message);
     else {
-        long steps = 0, rhs = 0;
+        long steps = 0, rhs = 0, events = 0, restarts = 0;
         for (size_t i = 0; i < r->nfibres; ++i) {
             steps += r->fibre[i]->stats.steps;
             rhs += r->fibre[i]->stats.rhs_evals;
+            events += r->fibre[i]->stats.events;
+            /* (fibres integrated together count their group's restarts each: the most is a group's) */
+            if (r->fibre[i]->stats.restarts > restarts) restarts = r->fibre[i]->stats.restarts;
         }
-        printf("%6d %10.3f %9.3f %9zu %12lu %12.1f %10.2f %10.2f\n", n, r->wall_s, cpu, r->npoints, r->source_calls,
-               1e6 * cpu / (double)r->npoints / n, (double)steps / (double)r->npoints / n,
-               (double)rhs / (double)r->npoints / n);
+        printf("%6d %10.3f %9.3f %9zu %12lu %12.1f %10.2f %10.2f %8ld %9ld\n", n, r->wall_s, cpu, r->npoints,
+               r->source_calls, 1e6 * cpu / (double)r->npoints / n, (double)steps / (double)r->npoints / n,
+               (double)rhs / (double)r->npoints / n, events, restarts);
     }
     hasel_cosim_free(r);
     hasel_bundle_free(b);
@@ -276,8 +279,8 @@ int main(int argc, char **argv)
     }
     if (!only_bus) {
         printf("\n# the muscle of examples/muscle-netlist.ini, 60 ms, step cap 25 us, one run each\n");
-        printf("%6s %10s %9s %9s %12s %12s %10s %10s\n", "fibres", "cosim_s", "cpu_s", "points", "source_calls",
-               "us/pt/fibre", "steps/pt/f", "rhs/pt/f");
+        printf("%6s %10s %9s %9s %12s %12s %10s %10s %8s %9s\n", "fibres", "cosim_s", "cpu_s", "points", "source_calls",
+               "us/pt/fibre", "steps/pt/f", "rhs/pt/f", "events", "restarts");
         if (only_muscle && argc > 3)
             for (int k = 3; k < argc; ++k) fails += muscle(atoi(argv[k]), dir);
         else

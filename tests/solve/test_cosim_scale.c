@@ -4,10 +4,10 @@
  *     and h^3 in dC/dalpha, and its dC/dalpha the derivative of its C (a Simpson quadrature of the
  *     table's dC/dalpha against the difference of its C): what keeps the energy books closed;
  * (2) a muscle of fibres with spread designs, each on its own channel of one bus, through the fast
- *     path against the reference path (the engine as it was: the model's C, every fibre advanced at
- *     every circuit point, ngspice's default pivot threshold), fibre by fibre, with both paths'
- *     energy books closing, and each fibre's energy from its books against the circuit's own
- *     integral of v dq for it;
+ *     path (all fibres' mechanics in one integrator, its lanes) against the reference path (the
+ *     engine as it was: the model's C, a stepper per fibre, ngspice's default pivot threshold),
+ *     fibre by fibre, with both paths' energy books closing, every fibre's own too, and each
+ *     fibre's energy from its books against the circuit's own integral of v dq for it;
  * (3) the supply booked by work (the fast path's: the field's change plus the force's work) against
  *     the supply booked as v i, one fibre under a smooth external input that charges, holds and
  *     discharges it: the same energies by two integrands. */
@@ -175,6 +175,23 @@ static void test_fast_against_reference(void **state)
     assert_close(r[0]->supply, r[1]->supply, 2e-5, 0.0);
     assert_true(b[0].closure_rel < 1e-3);
     assert_true(b[0].fibre_closure_rel < 1e-3);
+    /* Every fibre's own books close on both paths (each lane's quadratures and stores its own),
+     * and the fast path is the one integrator: its lanes restart together, at least once per event
+     * of any one of them (events of several fibres at one instant share a restart), where each
+     * reference stepper restarts at its own events only. */
+    long events = 0;
+    for (int k = 0; k < NF; ++k) {
+        for (int way = 0; way < 2; ++way) assert_true(r[way]->fibre[k]->books.balance_error_rel < 1e-5);
+        const hasel_solver_stats *f = &r[0]->fibre[k]->stats, *g = &r[1]->fibre[k]->stats;
+        assert_true(f->restarts == r[0]->fibre[0]->stats.restarts);
+        assert_true(f->steps == r[0]->fibre[0]->stats.steps);
+        assert_true(f->events >= 1 && f->restarts >= f->events);
+        assert_true(g->restarts == g->events);
+        events += f->events;
+    }
+    assert_true(r[0]->fibre[0]->stats.restarts <= events);
+    print_message("fast path: %ld events of %d fibres, %ld restarts of their integrator, %ld steps\n", events, NF,
+                  r[0]->fibre[0]->stats.restarts, r[0]->fibre[0]->stats.steps);
     /* The fibres that keep no time series: the same run (the same bits) but the samples between
      * their first and their latest; the books, extremes and margins tracked at every sample. */
     assert_int_equal(r[2]->npoints, r[0]->npoints);
