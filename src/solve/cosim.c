@@ -398,7 +398,8 @@ static int lanes_commit(cosim_ctx *c, double t, hasel_error *err)
     for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) {
         if (!c->f[i].lead) continue;
         s = hasel_transient_advance(c->f[i].st, t, 1);
-        if (s != HASEL_OK) hasel_error_prefix(err, "the mechanics of fibre %s's group at t = %.9g s", c->nl->fibres[i].instance, t);
+        if (s != HASEL_OK)
+            hasel_error_prefix(err, "the mechanics of fibre %s's group at t = %.9g s", c->nl->fibres[i].instance, t);
     }
     for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) s = fibre_commit(c, i, err);
     return s;
@@ -851,7 +852,8 @@ int hasel_cosim_run_here(const hasel_model *m, const char *netlist_path, const h
     }
     if (s == HASEL_OK && o->raw_path != NULL) s = hasel_spice_write_raw(c->spice, o->raw_path, err);
     /* (a run that ends before t_end leaves the fibres' last points uncommitted) */
-    if (s == HASEL_OK && c->lanes && c->nf > 0 && c->f[0].seg.n > 1) s = lanes_commit(c, c->f[0].seg.t[c->f[0].seg.n - 1], err);
+    if (s == HASEL_OK && c->lanes && c->nf > 0 && c->f[0].seg.n > 1)
+        s = lanes_commit(c, c->f[0].seg.t[c->f[0].seg.n - 1], err);
     for (size_t i = 0; s == HASEL_OK && !c->lanes && i < c->nf; ++i)
         if (c->f[i].st != NULL && c->f[i].seg.n > 1) s = fibre_commit(c, i, err);
     const int mechanics = c->nf > 0 && c->f[0].st != NULL;

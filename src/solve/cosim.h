@@ -1,5 +1,6 @@
 /* Co-simulation of a driver netlist (ngspice, through circuit/ngspice_bridge) with the fibres'
- * mechanics (solve/transient, one stepper per fibre), in lock-step (docs/cosimulation.md):
+ * mechanics (solve/transient: a stepper per fibre, or one per group of fibres, each fibre a lane),
+ * in lock-step (docs/cosimulation.md):
  * ngspice asks for each fibre's capacitance from the committed mechanical state, predicted
  * linearly over the step; the mechanics advance only on accepted circuit points, with the voltage
  * the circuit solved; the step is capped so that the predicted angle moves at most `coupling_tol`.

@@ -3,7 +3,8 @@
  * inertial, the charge q when a series resistance separates source and fibres. Quadratures: the
  * source's energy (net and returned; booked by work, the force's work: supply_of), the series
  * resistance's loss and each effect's loss. The contact mode changes only at events, where the
- * integrator is re-initialised. */
+ * integrator is re-initialised. A stepper integrates one model, or several side by side as lanes
+ * of one integrator (hasel_transient_begin_lanes: a co-simulation's fibres). */
 #include "transient.h"
 
 #include <float.h>

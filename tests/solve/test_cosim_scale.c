@@ -10,7 +10,10 @@
  *     fibre's energy from its books against the circuit's own integral of v dq for it;
  * (3) the supply booked by work (the fast path's: the field's change plus the force's work) against
  *     the supply booked as v i, one fibre under a smooth external input that charges, holds and
- *     discharges it: the same energies by two integrands. */
+ *     discharges it: the same energies by two integrands;
+ * (4) that fibre as one lane of an integrator of 16 whose other lanes stay at rest, against the
+ *     fibre alone at a far tighter tolerance: its error no larger than alone (the lanes' error
+ *     norm does not dilute). */
 #include "testutil.h"
 #include "testscene.h"
 
@@ -274,7 +277,82 @@ static void test_supply_by_work(void **state)
     free(s);
 }
 
+/* ---- (4) one lane among quiet lanes errs no more than alone ---- */
+
+static void zero_input(void *user, double t, double *v, double *dvdt)
+{
+    (void)user;
+    (void)t;
+    *v = *dvdt = 0.0;
+}
+
+enum { POINTS = 1400 };
+
+/* The fibre under the smooth input, advanced point by point (POINTS points, 25 us apart) as lane 0
+ * of nl lanes whose others stay at rest (no input: no error of their own), at rtol: its largest
+ * strain error against truth (if given) over the points; its strains at the points into out. */
+static double lane_error(const hasel_model *m, double rtol, size_t nl, const double *truth, double *out)
+{
+    hasel_model quiet = *m;
+    quiet.input = zero_input;
+    const hasel_model *ms[16];
+    hasel_transient_result *rs[16];
+    for (size_t l = 0; l < nl; ++l) {
+        ms[l] = l == 0 ? m : &quiet;
+        rs[l] = hasel_transient_alloc();
+        assert_non_null(rs[l]);
+    }
+    const hasel_transient_options o = {rtol, rtol * 1e-2, 0.0, 35e-3, 2, 0.0};
+    hasel_transient_stepper *st = NULL;
+    hasel_error err = {0};
+    assert_int_equal(hasel_transient_begin_lanes(ms, rs, nl, &o, &st, &err), HASEL_OK);
+    for (int k = 1; k <= POINTS; ++k) assert_int_equal(hasel_transient_advance(st, 35e-3 * k / POINTS, 1), HASEL_OK);
+    assert_int_equal(hasel_transient_end(st), HASEL_OK);
+    hasel_transient_stepper_free(st);
+    double worst = 0.0;
+    int k = 0; /* (the samples hold the points and the events between them) */
+    for (size_t j = 0; j < rs[0]->n && k <= POINTS; ++j) {
+        if (rs[0]->samples[j].time != 35e-3 * k / POINTS) continue;
+        if (truth != NULL) worst = fmax(worst, fabs(rs[0]->samples[j].strain - truth[k]));
+        if (out != NULL) out[k] = rs[0]->samples[j].strain;
+        ++k;
+    }
+    assert_int_equal(k, POINTS + 1);
+    assert_true(rs[0]->books.balance_error_rel < 1e-6);
+    for (size_t l = 1; l < nl; ++l) assert_true(rs[l]->max_strain <= 0.0); /* (they stayed at rest) */
+    for (size_t l = 0; l < nl; ++l) hasel_transient_free(rs[l]);
+    return worst;
+}
+
+/* CVODES's weighted RMS norm over 16 lanes would let the moving lane's error grow by sqrt(16) = 4
+ * while the quiet ones contribute nothing; the lanes' norm is the largest lane's (transient.c), so
+ * its error stays what it is alone. The truth: the fibre alone at a tolerance 1e-4 times tighter. */
+static void test_lanes_error_control(void **state)
+{
+    (void)state;
+    hasel_scene *s = scene_of("netlist-ideal-ramp.ini");
+    hasel_model m;
+    hasel_error err = {0};
+    assert_int_equal(hasel_model_assemble(&m, s, &err), HASEL_OK);
+    m.input = smooth_input;
+    m.input_user = NULL;
+    m.series_resistance = 0.0;
+    m.supply_by_work = 1;
+    const double rtol = 1e-5; /* (looser than the scene's, so that the errors stand above the truth's) */
+    double *truth = malloc((POINTS + 1) * sizeof *truth);
+    assert_non_null(truth);
+    lane_error(&m, rtol * 1e-4, 1, NULL, truth);
+    const double alone = lane_error(&m, rtol, 1, truth, NULL), among = lane_error(&m, rtol, 16, truth, NULL);
+    print_message("largest strain error over %d points, alone %.2e, lane 0 of 16 (15 at rest) %.2e\n", POINTS,
+                  alone, among);
+    assert_true(alone > 0.0 && alone < 1e-4);
+    assert_true(among <= 1.5 * alone);
+    free(truth);
+    free(s);
+}
+
 HASEL_TEST_SCRATCH_MAIN(g_dir, "hasel-scale-test",
                         cmocka_unit_test(test_table_against_model),
                         cmocka_unit_test(test_fast_against_reference),
-                        cmocka_unit_test(test_supply_by_work))
+                        cmocka_unit_test(test_supply_by_work),
+                        cmocka_unit_test(test_lanes_error_control))
