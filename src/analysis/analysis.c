@@ -632,7 +632,16 @@ static void optimize_warn(FILE *fp, const void *result, const hasel_scene *sc)
 {
     const optimize_result *or = result;
     if (or->circuit != NULL) transient_warn(fp, or->circuit, or->best);
-    (void)sc;
+    /* One line for the worst level: the driver tier's figures are then a screen, the circuit tier decides. */
+    const hasel_driver_level *worst = NULL;
+    for (size_t i = 0; i < or->r->ndriver_levels; ++i)
+        if (worst == NULL || or->r->driver_levels[i].fit_error > worst->fit_error) worst = &or->r->driver_levels[i];
+    if (worst != NULL && worst->fit_error > HASEL_DRIVER_FIT_WARN)
+        fprintf(fp,
+                "haselsim: warning: %s: the driver tier's reduced model of the netlist misses its voltage by %.3g of "
+                "the level (%.6g V; more than %g): its candidates' current, time and energy are a rough screen, the "
+                "circuit tier's are the figures (docs/optimisation.md)\n",
+                sc->netlist, worst->fit_error, worst->voltage, HASEL_DRIVER_FIT_WARN);
 }
 
 /* An infeasible search keeps its results (and exits 1). */

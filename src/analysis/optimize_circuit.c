@@ -44,8 +44,10 @@ int hasel_circuit_eval(const hasel_scene *s, const hasel_fibre *f, double target
     if (st == HASEL_OK) st = hasel_cosim_scene_run(sc, NULL, NULL, r, err);
     if (st == HASEL_OK) {
         hasel_dynamic_figures_of(r->fibre[0], target_strain, out);
-        /* The circuit's own figures where it has them: every source, every fibre. */
-        out->peak_current = r->peak_source_current;
+        /* The circuit's own figures where it has them: the current into all fibres together (what
+         * the driver tier's reduced source gives, and what a driver's rating is about), the
+         * supply of every source, the margins of the first fibre. */
+        out->peak_current = r->peak_fibre_current;
         out->supply_energy = r->supply;
         out->film_margin = r->margins[0].film;
         out->liquid_margin = r->margins[0].liquid;

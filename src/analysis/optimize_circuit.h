@@ -11,7 +11,7 @@
 /* Runs the scene's netlist with the scene's fibre replaced by f. With [optimize]
  * circuit_voltage_param, that .param of the netlist is set to circuit_voltage_scale x f->voltage
  * (a [drive] parameters override); without it the netlist's sources set the voltage. The figures:
- * the largest |current| of any source, the largest power into the fibres (sum over fibres of
+ * the largest |total current into the fibres|, the largest power into the fibres (sum over fibres of
  * max v i: charging; power a discharge gives back is not counted), the sources' net energy, and for the first fibre its largest strain, its margins
  * and the first time its strain reached 90 % of target_strain (driver.h). */
 int hasel_circuit_eval(const hasel_scene *s, const hasel_fibre *f, double target_strain, hasel_dynamic_figures *out,

@@ -56,7 +56,7 @@ typedef struct hasel_cost_options {
 
 /* What a dynamic run (the driver tier's transient or the circuit tier's co-simulation) measured. */
 typedef struct hasel_dynamic_figures {
-    double peak_current;  /* A: largest |current| of the source(s) */
+    double peak_current;  /* A: largest |total current into the fibres| (both tiers) */
     double peak_power;    /* W: largest power into the fibres, max v i (charging) */
     double supply_energy; /* J: net energy out of the source(s) over the run */
     double run_strain;    /* largest strain of the (first) fibre in the run */

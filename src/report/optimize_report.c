@@ -204,7 +204,13 @@ void hasel_report_optimize_json_fill(void *object, const hasel_scene *s, const h
             cJSON *l = cJSON_CreateObject();
             cJSON_AddNumberToObject(l, "voltage_V", r->driver_levels[i].voltage);
             cJSON_AddNumberToObject(l, "resistance_ohm", r->driver_levels[i].resistance);
-            cJSON_AddNumberToObject(l, "fit_error", r->driver_levels[i].fit_error);
+            const hasel_driver_level *L = &r->driver_levels[i];
+            cJSON_AddNumberToObject(l, "fit_error", L->fit_error);
+            cJSON_AddBoolToObject(l, "fit_warning", L->fit_error > HASEL_DRIVER_FIT_WARN);
+            cJSON_AddNumberToObject(l, "charge_current_limit_A", L->current_limit[0]);
+            cJSON_AddNumberToObject(l, "discharge_current_limit_A", L->current_limit[1]);
+            cJSON_AddNumberToObject(l, "quiescent_energy_J", L->quiescent_energy);
+            cJSON_AddNumberToObject(l, "return_share", L->return_share);
             cJSON_AddItemToArray(dl, l);
         }
     }

@@ -27,6 +27,15 @@ typedef struct hasel_model {
     int supply_by_work;       /* with an input and no series resistance: the source's energy booked as the
                                  field's change plus the force's work (transient.c, supply_of); 0: as v i */
     double series_resistance; /* ohm; 0 = ideal source across the fibres */
+    hasel_voltage_input resistance_input; /* NULL: series_resistance throughout; else R(t) (ohm, > 0) from
+                                 here, with series_resistance > 0 (a driver whose output path
+                                 changes: a switch that opens, analysis/optimize_driver.c) */
+    void *resistance_user;
+    double current_limit[2];  /* A, with series_resistance: a driver's current limits, charging [0] and
+                                 discharging [1] (0 = none): the current through R is then
+                                 I tanh(drop / (R I)), a saturating source (analysis/optimize_driver.c),
+                                 and the source delivers (v + R i) i, its output pulled down to what
+                                 that current needs */
     /* Summaries of the effects in the list, for the linearisations and checks outside the stepper
      * (analysis/freqresp.c, tests/stress): copies of their parameters, set at assembly. */
     double load_force;        /* N, constant, opposing contraction (the load effect) */

@@ -113,6 +113,7 @@ static void layout(run_ctx *c)
 /* Everything the callbacks and the recorder need at one (t, y). */
 typedef struct {
     double alpha, x, v, u, vs, dvs, vc, q, C, dC, force, f_cons, f_load, load_accel, current, alpha_rate, tension;
+    double rs; /* ohm, the series resistance at t (with a charge state) */
     double damping, pouch_damping, conductance, mass, dmass, stiffness;
     double loss_power[HASEL_MODEL_MAX_EFFECTS]; /* W, each effect's dissipation */
     double store[HASEL_MODEL_MAX_EFFECTS];      /* J, each effect's store: potential + 1/2 mass v^2 */
@@ -229,7 +230,19 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
             e->loss_power[i] += m->effect[i]->state_loss(&m->params[i], &ls);
         }
     }
-    if (c->iq >= 0) e->current = (e->vs - e->vc) / m->series_resistance;
+    if (c->iq >= 0) {
+        const double d = e->vs - e->vc, lim = d > 0.0 ? m->current_limit[0] : m->current_limit[1];
+        double unused;
+        e->rs = m->series_resistance;
+        if (m->resistance_input != NULL) m->resistance_input(m->resistance_user, t, &e->rs, &unused);
+        if (lim > 0.0) {
+            /* A limited driver (model.h): a saturating source whose output falls to what its
+             * current needs, so that what it delivers (vs i, the books' supply) is the fibre's
+             * v i plus R's loss and the books still close. */
+            e->current = lim * tanh(d / (e->rs * lim));
+            e->vs = e->vc + e->current * e->rs;
+        } else e->current = d / e->rs;
+    }
     else e->current = e->dC * e->alpha_rate * e->vs + e->C * e->dvs + e->conductance * e->vs;
     if (isfinite(e->force) && isfinite(e->v) && isfinite(e->u) && isfinite(e->current) && isfinite(e->load_accel)) return 0;
     hasel_error_clear(&c->model_failure);
@@ -290,7 +303,7 @@ static int quad_rhs(double t, N_Vector yv, N_Vector qdot, void *user)
         qd[Q_SUPPLY] = p;
         qd[Q_RETURNED] = p < 0.0 ? -p : 0.0;
     }
-    qd[Q_SERIES] = (c->iq >= 0) ? e.current * e.current * c->m->series_resistance : 0.0;
+    qd[Q_SERIES] = (c->iq >= 0) ? e.current * e.current * e.rs : 0.0;
     for (size_t i = 0; i < c->m->neffects; ++i)
         if (c->qslot[i] >= 0) qd[c->qslot[i]] = e.loss_power[i];
     return 0;

@@ -115,5 +115,64 @@ static void test_candidate_against_netlist(void **state)
     free(s);
 }
 
-HASEL_TEST_MAIN(
-    cmocka_unit_test(test_reduced_driver_of_ideal_ramp), cmocka_unit_test(test_candidate_against_netlist))
+#define SCENE_HV HASEL_SOURCE_DIR "/tests/scenes/optimize-driver-hv.ini"
+
+/* A current-limited driver, netlists/hv-dcdc-optocoupler.cir at 7.6 kV: its module and its
+ * optocouplers hold the fibre's current to about 100 uA charging and discharging, and its charge
+ * optocoupler opens at 100 ms. The reduced driver must find both limits and fit to 5 % (the
+ * warning's threshold); then three widths (the charge a candidate draws, 0.6-1.4 times the
+ * scene's) on the reduced driver against the same designs through the netlist: peak current to
+ * 5 % (the saturating source's limit is the fit's, within a few % of the largest current a load drew),
+ * charge time to 90 % of the stroke under load to 10 %, supply energy to 10 % (the driver's own
+ * consumption, about half of its supply here, booked from the loads), peak power into the fibre
+ * to 15 % (docs/optimisation.md). */
+static void test_current_limited_driver(void **state)
+{
+    (void)state;
+    hasel_scene *s = malloc(sizeof *s);
+    hasel_error err = {0};
+    int st = hasel_scene_load(SCENE_HV, s, &err);
+    if (st != HASEL_OK) print_error("%s\n", err.message);
+    assert_int_equal(st, HASEL_OK);
+    hasel_driver *d = NULL;
+    st = hasel_driver_alloc(&d, s, 1, 7600.0, 7600.0, &err);
+    if (st != HASEL_OK) print_error("%s\n", err.message);
+    assert_int_equal(st, HASEL_OK);
+    size_t n = 0;
+    const hasel_driver_level *L = hasel_driver_levels(d, &n);
+    print_message("fit: R %.4g ohm, limits %.4g / %.4g A, fit error %.4g, quiescent %.4g J, share %.3g\n", L->resistance,
+                  L->current_limit[0], L->current_limit[1], L->fit_error, L->quiescent_energy, L->return_share);
+    assert_true(L->fit_error < HASEL_DRIVER_FIT_WARN);
+    /* The netlist's ilim and ion are 100 uA. */
+    assert_close(L->current_limit[0], 100e-6, 0.1, 0.0);
+    assert_close(L->current_limit[1], 100e-6, 0.1, 0.0);
+    const hasel_cost_options co = hasel_optimize_cost_options(s);
+    hasel_cost_workspace *w = NULL;
+    assert_int_equal(hasel_cost_alloc(&w, &co, 0.5, NULL), HASEL_OK);
+    static const double widths[] = {50e-3, 80e-3, 110e-3};
+    for (size_t j = 0; j < sizeof widths / sizeof widths[0]; ++j) {
+        hasel_fibre f = s->design.fibre;
+        f.width = widths[j];
+        hasel_cost_terms t;
+        assert_int_equal(hasel_cost_eval(w, &f, &t, NULL), HASEL_OK);
+        hasel_dynamic_figures a, b;
+        st = hasel_driver_eval(d, s, &f, t.load_strain, &a, &err);
+        if (st == HASEL_OK) st = hasel_circuit_eval(s, &f, t.load_strain, &b, &err);
+        if (st != HASEL_OK) print_error("%s\n", err.message);
+        assert_int_equal(st, HASEL_OK);
+        print_message("width %.0f mm: peak current %.6g / %.6g A, charge time %.6g / %.6g s, supply %.6g / %.6g J, "
+                      "peak power %.6g / %.6g W\n",
+                      1e3 * widths[j], a.peak_current, b.peak_current, a.charge_time, b.charge_time, a.supply_energy,
+                      b.supply_energy, a.peak_power, b.peak_power);
+        assert_close(a.peak_current, b.peak_current, 5e-2, 0.0);
+        assert_close(a.charge_time, b.charge_time, 0.1, 0.0);
+        assert_close(a.supply_energy, b.supply_energy, 0.1, 0.0);
+        assert_close(a.peak_power, b.peak_power, 0.15, 0.0);
+    }
+    hasel_cost_free(w);
+    hasel_driver_free(d);
+    free(s);
+}
+
+HASEL_TEST_MAIN(cmocka_unit_test(test_reduced_driver_of_ideal_ramp), cmocka_unit_test(test_candidate_against_netlist),
+                cmocka_unit_test(test_current_limited_driver))
