@@ -103,5 +103,15 @@ expect 2 "ideal-ramp.cir: no .param nosuch" -- run novolt.ini --out novolt
 circuit needparam ''
 expect 2 "needparam.ini:[0-9]+: \[optimize\] voltage is searched and the driver or circuit tier is on" -- run needparam.ini
 
+# The driver tier's fit error: netlists/polarity-reversal.cir (its fibre carries a drift branch, its
+# supply a reservoir the loads drain) is far from a source behind a resistance and a limit, which
+# the run says on standard error (one line, also with --quiet) and in summary.json; the run goes on.
+printf '[scene]\nname = fit\nanalysis = optimize\n[fibre]\ndesign = %s/models/designs/paper-optimum.ini\n[drive]\nkind = netlist\nnetlist = %s/netlists/polarity-reversal.cir\n[output]\nplots = none\n[optimize]\nparameters = width\nmu = 2\nlambda = 2\ngenerations = 1\ndriver_tier = on\n' \
+  "$src" "$src" >fit.ini
+expect 0 "^haselsim: warning: .*polarity-reversal.cir: the driver tier's reduced model of the netlist misses its voltage by 0\.[0-9]+ of the level \(7600 V; more than 0\.05\)" -- run fit.ini --out fit --quiet
+grep -q '"fit_warning":[[:space:]]*true' fit/summary.json && ok || bad "driver tier: fit_warning not in summary.json"
+# The ideal ramp's reduced model is exact: no warning (the capped search above ran the driver tier).
+grep -q '"fit_warning":[[:space:]]*false' capped-circ/summary.json && ok || bad "driver tier: ideal ramp flagged"
+
 echo "cli optimize: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -2,7 +2,8 @@
  * netlist's own parameters: its Thevenin resistance is the 100 kohm of Rs (1e-6) and its
  * waveform the PWL source (0 -> vmax over 40 ms, 60 ms hold, 1 ms fall, to 1e-4 of vmax). Then a
  * candidate on the reduced driver against the same candidate through the full netlist (ngspice
- * co-simulation): the accuracy the docs state for the driver tier. */
+ * co-simulation): the accuracy the docs state for the driver tier; and the same on a driver that
+ * limits its current (netlists/hv-dcdc-optocoupler.cir). */
 #include "testutil.h"
 
 #include <stdlib.h>
@@ -47,6 +48,13 @@ static void test_reduced_driver_of_ideal_ramp(void **state)
     for (size_t i = 0; i < n; ++i) {
         assert_close(L[i].resistance, 100e3, 1e-6, 0.0);
         assert_true(L[i].c_high > 2.0 * L[i].c_low); /* two loads far enough apart to separate R */
+        /* No limit where the driver has none (a found one would hold a candidate that draws more
+         * than the loads to their largest current), and the plain fit replays the loads to within
+         * its own integration's error (implicit Euler at 1/8 of the grid step). */
+        assert_true(L[i].current_limit[0] == 0.0 && L[i].current_limit[1] == 0.0);
+        assert_true(L[i].fit_error < 1e-3);
+        assert_close(L[i].return_share, 1.0, 1e-6, 0.0); /* the fibre's charge returns into Vdrv */
+        assert_close(L[i].quiescent_energy, 0.0, 0.0, 1e-9); /* and Vdrv feeds nothing else */
         const double dt = s->t_end / (HASEL_DRIVER_GRID - 1);
         for (size_t k = 0; k < HASEL_DRIVER_GRID; ++k) {
             const double t = (double)k * dt;
