@@ -1,5 +1,6 @@
-/* The driver tier (see driver.h): Thevenin fit of the driver netlist from two held-fibre
- * co-simulations per voltage level, and candidates on the ideal-source transient behind it. */
+/* The driver tier (see optimize_driver.h): a source behind a time-varying resistance and a saturating
+ * current limit, fitted to three held-fibre co-simulations of the driver netlist per voltage level,
+ * and candidates on the ideal-source transient behind it. */
 #include "optimize_driver.h"
 
 #include <math.h>

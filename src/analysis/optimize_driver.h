@@ -1,13 +1,14 @@
 /* The driver tier of the optimisation (docs/optimisation.md): the scene's driver netlist reduced,
- * once per voltage level, to what it delivers into a capacitive load, a Thevenin source: an
- * open-circuit waveform v_th(t) behind an output resistance R. It is measured by two co-simulations
- * of the netlist (solve/cosim.h) with the fibre held at two angles (two capacitances), fitted by
- * least squares (v = v_th - R i for both loads), with a current limit where the driver has one (both
- * loads held at one largest current while their voltages differ). Each candidate then runs on the
- * fast engine, the ideal-source transient (solve/transient.h) with v_th as its input behind R and
- * the limit, which gives its peak
- * current, peak power, charge time, supply energy and margins in milliseconds. Plain data once made:
- * every rank holds the same table, so evaluating is a pure function of the design. */
+ * once per voltage level, to what it delivers into a capacitive load: a waveform v_th(t) behind an
+ * output resistance R(t) and, where the driver has one, a saturating current limit (charging and
+ * discharging), plus the supply's books (the driver's own consumption, the share of a discharge
+ * its supply recovers). It is measured by three co-simulations of the netlist (solve/cosim.h) with
+ * the fibre held (at rest, at the stop, and many fibres at the stop), fitted by least squares at
+ * each time, the limits chosen by how well the model replays the loads. Each candidate then runs
+ * on the fast engine, the ideal-source transient (solve/transient.h) with v_th as its input behind
+ * R(t) and the limit, which gives its peak current, peak power, charge time, supply energy and
+ * margins in milliseconds. Plain data once made: every rank holds the same table, so evaluating
+ * is a pure function of the design. */
 #ifndef HASEL_DRIVER_H
 #define HASEL_DRIVER_H
 
@@ -42,7 +43,7 @@ typedef struct hasel_driver_level {
 typedef struct hasel_driver hasel_driver;
 
 /* Characterises the netlist of s at nlevels voltages (evenly spaced over [vmin, vmax]; one level at
- * vmin if nlevels is 1 or vmin == vmax), the two held runs of every level spread over the MPI ranks. */
+ * vmin if nlevels is 1 or vmin == vmax), the three held runs of every level spread over the MPI ranks. */
 int hasel_driver_alloc(hasel_driver **d, const hasel_scene *s, size_t nlevels, double vmin, double vmax,
                        hasel_error *err);
 void hasel_driver_free(hasel_driver *d);
