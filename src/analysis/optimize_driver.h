@@ -24,11 +24,12 @@
 /* One characterised voltage level. */
 typedef struct hasel_driver_level {
     double voltage;            /* V, the candidate voltage this level was measured at */
-    double resistance;         /* ohm, the fitted output resistance (0: an ideal source) */
-    double current_limit[2];   /* A, the largest charging [0] and discharging [1] current the driver gave either
-                                  load, where it limits its current (0: no limit found) */
+    double resistance;         /* ohm, the output resistance of all times together (0: an ideal source) */
+    double current_limit[2];   /* A, the saturating limits, charging [0] and discharging [1]: 1.0005-2 times
+                                  the largest current a load drew, where the driver limits its current
+                                  (0: no limit found) */
     double fit_error;          /* the reduced model run on each load against the netlist's voltage there:
-                                  rms difference relative to voltage, the larger of the two loads */
+                                  rms difference relative to voltage, the largest over the loads */
     double quiescent_energy;   /* J, what the netlist's sources deliver beyond the reduced source's v i (the
                                   driver's own consumption: dividers, its internal capacitors) */
     double return_share;       /* of the energy a discharge gives back, the share the supply takes back
