@@ -313,7 +313,7 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
     hasel_cost_terms *terms = calloc(eo.mu > eo.lambda ? eo.mu : eo.lambda, sizeof *terms);
     double *cost = calloc(2 * (eo.mu + eo.lambda), sizeof *cost), *violation = cost + eo.mu + eo.lambda;
     c.archive = calloc(total + 1, sizeof *c.archive);
-    c.circuit = calloc(k + 1, sizeof *c.circuit);
+    c.circuit = calloc(k + 2, sizeof *c.circuit); /* the top k, or the final best and the reference */
     int st = terms && cost && c.archive && c.circuit ? HASEL_OK : hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     if (st == HASEL_OK)
         st = hasel_cost_alloc(&c.cost, &co, s->design.fibre.electrode_length / s->design.fibre.pouch_length, err);
@@ -385,17 +385,7 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
             r->final[q] = c.archive[pop[q].id];
         }
         r->best = r->final[0];
-        if (cfg->circuit_final && !r->best.terms.circuit) {
-            tick = now();
-            c.circuit[0] = pop[0].id;
-            st = circuit_tier(&c, 1, &r->circuit_evaluations, err);
-            r->best = r->final[0] = c.archive[pop[0].id];
-            r->circuit_s += now() - tick;
-        }
-        r->best_fibre = hasel_optimize_fibre(s, r->best.design);
         r->evaluations = evaluations;
-    }
-    if (st == HASEL_OK) {
         /* The scene's own design, evaluated the same way, outside the search (in the archive's
          * spare last slot). */
         hasel_optimize_member *ref = &c.archive[total];
@@ -407,9 +397,17 @@ int hasel_optimize_run(const hasel_scene *s, hasel_optimize_result *r, hasel_pro
         st = hasel_mpi_map(1, eval_reference, &c, &ref->terms, err);
         if (st == HASEL_OK) st = driver_tier(&c, total, 1, &ref->terms, &r->driver_evaluations, err);
         if (st == HASEL_OK && cfg->circuit_final) {
-            c.circuit[0] = total;
-            st = circuit_tier(&c, 1, &r->circuit_evaluations, err);
+            /* The final best (unless a generation's top k ran it) and the reference in one batch:
+             * on two ranks they run side by side instead of one after the other. */
+            tick = now();
+            size_t n = 0;
+            if (!r->best.terms.circuit) c.circuit[n++] = pop[0].id;
+            c.circuit[n++] = total;
+            st = circuit_tier(&c, n, &r->circuit_evaluations, err);
+            r->best = r->final[0] = c.archive[pop[0].id];
+            r->circuit_s += now() - tick;
         }
+        r->best_fibre = hasel_optimize_fibre(s, r->best.design);
         r->reference = *ref;
     }
     r->driver_refused = c.driver_refused;

@@ -1,7 +1,9 @@
 /* Batch evaluation over MPI ranks, or in one process (see distribute.h). */
+#define _POSIX_C_SOURCE 200809L /* nanosleep */
 #include "distribute.h"
 
 #include <stdlib.h>
+#include <time.h>
 
 #ifdef HASEL_HAVE_MPI
 #include <mpi.h>
@@ -69,6 +71,27 @@ int hasel_mpi_size(void)
     return n;
 }
 
+#ifdef HASEL_HAVE_MPI
+/* Waits until every rank has finished its block without holding a core. In a blocking collective a
+ * rank that finished first polls (Open MPI's default, and sched_yield with mpi_yield_when_idle,
+ * which gives nothing back to a process of the same priority): with as many cores as ranks, or on a
+ * shared machine, the poll takes the core the other rank's co-simulation child needs
+ * (docs/performance.md, "MPI"). A non-blocking barrier tested between sleeps that grow from 10 us
+ * to 1 ms costs a quasi-static batch at most a few tens of us and a co-simulation batch under 1 ms. */
+static void wait_for_all(void)
+{
+    MPI_Request barrier;
+    MPI_Ibarrier(MPI_COMM_WORLD, &barrier);
+    int done = 0;
+    long pause_ns = 10000;
+    for (MPI_Test(&barrier, &done, MPI_STATUS_IGNORE); !done; MPI_Test(&barrier, &done, MPI_STATUS_IGNORE)) {
+        const struct timespec pause = {0, pause_ns};
+        nanosleep(&pause, NULL);
+        if (pause_ns < 1000000) pause_ns = 2 * pause_ns < 1000000 ? 2 * pause_ns : 1000000;
+    }
+}
+#endif
+
 typedef struct {
     hasel_eval_fn fn;
     void *user;
@@ -103,6 +126,7 @@ int hasel_mpi_map_items(size_t count, size_t item_size, hasel_item_fn fn, void *
         return status;
     }
 #ifdef HASEL_HAVE_MPI
+    wait_for_all();
     int failed_rank = status != HASEL_OK ? (int)rank : (int)size, first = 0;
     MPI_Allreduce(&failed_rank, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
     if (first < (int)size) {

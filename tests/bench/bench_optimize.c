@@ -5,10 +5,12 @@
  * Prints figures; asserts nothing (docs/performance.md records them).
  * Usage: bench_optimize [SCENE] [repeats (0: the search only)] [searches (1)]: with several
  * searches, the smallest CPU time of them is printed too (on a shared machine the figure nearest an
- * idle one). */
+ * idle one). Each rank's CPU time is its own plus that of its finished children: the driver and
+ * circuit tiers run every ngspice co-simulation in a child process, which the process clock leaves out. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/resource.h>
 #include <time.h>
 
 #include "analysis/optimize.h"
@@ -21,6 +23,17 @@ static double now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* CPU seconds (user + system) of this process and of its finished children. */
+static double cpu_self_children(double *children)
+{
+    struct rusage self, kids;
+    getrusage(RUSAGE_SELF, &self);
+    getrusage(RUSAGE_CHILDREN, &kids);
+    *children = (double)(kids.ru_utime.tv_sec + kids.ru_stime.tv_sec) + 1e-6 * (double)(kids.ru_utime.tv_usec + kids.ru_stime.tv_usec);
+    return (double)(self.ru_utime.tv_sec + self.ru_stime.tv_sec) + 1e-6 * (double)(self.ru_utime.tv_usec + self.ru_stime.tv_usec) +
+           *children;
 }
 
 static int compare(const void *a, const void *b)
@@ -71,17 +84,17 @@ int main(int argc, char **argv)
     hasel_optimize_result *r = st == HASEL_OK ? hasel_optimize_alloc(s) : NULL;
     if (st == HASEL_OK && r == NULL) st = HASEL_ENOMEM;
     const int searches = argc > 3 && atoi(argv[3]) > 1 ? atoi(argv[3]) : 1;
-    struct timespec c0, c1;
-    double cpu_min = INFINITY;
+    double cpu_min = INFINITY, cpu = 0.0, kids = 0.0;
     for (int k = 0; k < searches && st == HASEL_OK; ++k) {
         if (k > 0) {
             hasel_optimize_free(r);
             if ((r = hasel_optimize_alloc(s)) == NULL) st = HASEL_ENOMEM;
         }
-        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+        double k0 = 0.0, k1 = 0.0;
+        const double c0 = cpu_self_children(&k0);
         if (st == HASEL_OK) st = hasel_optimize_run(s, r, NULL, NULL, &err);
-        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
-        const double cpu = (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
+        cpu = cpu_self_children(&k1) - c0;
+        kids = k1 - k0;
         if (cpu < cpu_min) cpu_min = cpu;
     }
     if (st == HASEL_OK && root) {
@@ -97,10 +110,11 @@ int main(int argc, char **argv)
                r->characterise_s, r->circuit_s, r->circuit_evaluations,
                r->circuit_evaluations ? 1e3 * r->circuit_s / (double)r->circuit_evaluations : 0.0);
     }
-    /* Each rank's own CPU time: with K dedicated cores the wall time would be the largest of these. */
+    /* Each rank's CPU time with its children's (the last search): with K dedicated cores the wall
+     * time would be near the largest of these. */
     if (st == HASEL_OK)
-        printf("rank %d: cpu %.4f s\n", hasel_mpi_rank(),
-               (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec));
+        printf("rank %d: cpu %.4f s (%.4f s of it in co-simulation children), wall %.4f s\n", hasel_mpi_rank(), cpu, kids,
+               r->wall_s);
     if (st == HASEL_OK && searches > 1) printf("rank %d: smallest cpu of %d searches %.4f s\n", hasel_mpi_rank(), searches, cpu_min);
     if (st != HASEL_OK && root) fprintf(stderr, "bench_optimize: %s\n", err.message);
     hasel_optimize_free(r);
