@@ -187,7 +187,19 @@ static int parse_integer(const hasel_ini_key *k, const char *label, const char *
     int digits = *p != '\0';
     for (; *p != '\0'; ++p)
         if (!isdigit((unsigned char)*p)) digits = 0;
-    if (!digits) return hasel_error_set(err, HASEL_EPARSE, "%s = '%s': not a whole number", label, value);
+    if (!digits) {
+        /* 1e7, 20k, 3.0: a number, but not written as a count. Its range first (1e7 for a count of at
+         * most 1e6 is too large, whatever its spelling), then the spelling. */
+        double x = 0.0;
+        hasel_error ignored = {0};
+        if (hasel_units_parse(value, label, &x, &ignored) == HASEL_OK && isfinite(x) && x == floor(x)) {
+            const int s = check_range(k, label, value, x, err);
+            return s != HASEL_OK ? s
+                                 : hasel_error_set(err, HASEL_EPARSE, "%s = '%s': a count is written in plain digits (%.0f)",
+                                                   label, value, x);
+        }
+        return hasel_error_set(err, HASEL_EPARSE, "%s = '%s': not a whole number", label, value);
+    }
     errno = 0;
     long v = strtol(value, NULL, 10);
     if (errno == ERANGE || v < INT_MIN || v > INT_MAX)

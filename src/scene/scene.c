@@ -928,8 +928,10 @@ static int load(scene_file *f, const char *path, hasel_error *err)
     if ((st = check_sweep(f, path, err))) return st;
     if ((st = check_effects(f, path, err))) return st;
     if ((st = check_analysis_sections(f, path, err))) return st;
+    const hasel_fibre *fd = &s->design.fibre;
+    const double design[HASEL_OPT_NPARAM] = {fd->width, fd->alpha0, fd->thickness, fd->voltage};
     if ((st = hasel_optimize_config_finish(&s->optimize, f->seen + NKEYS, path, s->analysis == HASEL_ANALYSIS_OPTIMIZE,
-                                           s->drive_kind == HASEL_DRIVE_NETLIST, hasel_load_force(s), err)))
+                                           s->drive_kind == HASEL_DRIVE_NETLIST, hasel_load_force(s), design, err)))
         return st;
 
     if (!given(f, "solver", "t_end") && s->drive_kind != HASEL_DRIVE_NETLIST) {

@@ -44,8 +44,8 @@ static const hasel_ini_key optimize_keys[] = {
     OCHOICE("selection", selection, selection_names),
     OCHOICE("recombination", recombination, recombination_names),
     OCHOICE("objective", objective, objective_names),
-    ONUM("tau_global", tau_global, 0.0, 1, 10.0, 0),
-    ONUM("tau_local", tau_local, 0.0, 1, 10.0, 0),
+    ONUM("tau_global", tau_global, 0.0, 0, 10.0, 0), /* 0: the strategy's 1/sqrt(2n) */
+    ONUM("tau_local", tau_local, 0.0, 0, 10.0, 0),   /* 0: 1/sqrt(2 sqrt(n)) */
     ONUM("sigma_init", sigma_init, 0.0, 1, 1.0, 0),
     ONUM("sigma_min", sigma_min, 0.0, 1, 1.0, 0),
     OINT("points", points, 16, 100000),
@@ -176,8 +176,76 @@ static int parse_parameters(hasel_optimize_config *c, const unsigned *seen, cons
     return HASEL_OK;
 }
 
+/* A key that changes nothing is refused, never ignored (docs/scenes.md, "[optimize] keys that have
+ * no effect"): the bounds of a parameter the search does not vary, the keys only the paper's cost
+ * reads under objective = max_strain, the strategy's mutation keys without a generation, a voltage
+ * cap no candidate can exceed or meet. design: the scene's width, alpha0, thickness and voltage. */
+static int check_effect(const hasel_optimize_config *c, const unsigned *seen, const char *path,
+                        const double design[HASEL_OPT_NPARAM], hasel_error *err)
+{
+    int searched[HASEL_OPT_NPARAM] = {0};
+    for (int i = 0; i < c->nparams; ++i) searched[c->param[i]] = 1;
+    for (int k = 0; k < HASEL_OPT_NPARAM; ++k) {
+        if (searched[k]) continue;
+        for (size_t b = 2 * (size_t)k; b <= 2 * (size_t)k + 1; ++b) {
+            if (!seen[b]) continue;
+            const double lo = seen[2 * k] ? c->lower[k] : -HUGE_VAL, hi = seen[2 * k + 1] ? c->upper[k] : HUGE_VAL;
+            char outside[160] = "";
+            if (!(design[k] >= lo && design[k] <= hi))
+                snprintf(outside, sizeof outside, ", and the design's %s %g %s, which every candidate has, lies outside them",
+                         hasel_opt_param_names[k], design[k], hasel_opt_param_units[k]);
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] %s has no effect: %s is not searched (parameters = %s)%s",
+                                   at(path, seen, b).text, optimize_keys[b].name, hasel_opt_param_names[k],
+                                   c->parameters_text, outside);
+        }
+    }
+    if (c->objective == HASEL_OBJECTIVE_MAX_STRAIN) {
+        /* The geometric stroke alone: no force curve, so none of the paper cost's terms and limits. */
+        static const char *const paper_only[] = {"points", "nodes", "muscle", "strain_fraction", "split_strain",
+                                                 "force_target", "weight_strain", "weight_mimicry", "weight_force",
+                                                 "min_efficiency", "min_load_margin"};
+        for (size_t i = 0; i < sizeof paper_only / sizeof paper_only[0]; ++i)
+            if (seen[key(paper_only[i])])
+                return hasel_error_set(err, HASEL_EINVAL,
+                                       "%s: [optimize] %s has no effect with objective = max_strain: it is read by the paper's "
+                                       "cost (Eq. 11-14), which this objective does not compute",
+                                       at(path, seen, key(paper_only[i])).text, paper_only[i]);
+    }
+    if (c->generations == 0) {
+        static const char *const mutation[] = {"lambda", "selection", "recombination", "tau_global", "tau_local", "sigma_min"};
+        for (size_t i = 0; i < sizeof mutation / sizeof mutation[0]; ++i)
+            if (seen[key(mutation[i])])
+                return hasel_error_set(err, HASEL_EINVAL,
+                                       "%s: [optimize] %s has no effect with generations = 0: only the initial population is evaluated",
+                                       at(path, seen, key(mutation[i])).text, mutation[i]);
+    }
+    const size_t vmax = key("max_voltage");
+    if (seen[vmax]) {
+        const int v = HASEL_OPT_VOLTAGE;
+        if (!searched[v])
+            return hasel_error_set(err, HASEL_EINVAL,
+                                   "%s: [optimize] max_voltage has no effect: voltage is not searched (parameters = %s), every "
+                                   "candidate has the design's %g V%s",
+                                   at(path, seen, vmax).text, c->parameters_text, design[v],
+                                   design[v] > c->max_voltage ? ", above it: none could meet it" : "");
+        if (c->max_voltage < c->lower[v])
+            return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] max_voltage = %g V is below voltage_min = %g V%s: no candidate can meet it",
+                                   at(path, seen, vmax).text, c->max_voltage, c->lower[v],
+                                   seen[2 * v] ? "" : " (the default)");
+        if (c->max_voltage >= c->upper[v])
+            return hasel_error_set(err, HASEL_EINVAL,
+                                   "%s: [optimize] max_voltage = %g V has no effect: it is not below voltage_max = %g V%s, so no candidate exceeds it",
+                                   at(path, seen, vmax).text, c->max_voltage, c->upper[v], seen[2 * v + 1] ? "" : " (the default)");
+    }
+    if (seen[key("circuit_voltage_scale")] && c->circuit_voltage_param[0] == '\0')
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [optimize] circuit_voltage_scale has no effect without circuit_voltage_param (it scales that .param)",
+                               at(path, seen, key("circuit_voltage_scale")).text);
+    return HASEL_OK;
+}
+
 int hasel_optimize_config_finish(hasel_optimize_config *c, const unsigned *seen, const char *path, int active,
-                                 int netlist, double load_force, hasel_error *err)
+                                 int netlist, double load_force, const double design[HASEL_OPT_NPARAM], hasel_error *err)
 {
     if (!active) {
         for (size_t i = 0; i < NOPT; ++i)
@@ -196,6 +264,7 @@ int hasel_optimize_config_finish(hasel_optimize_config *c, const unsigned *seen,
                                    at(path, seen, key).text, hasel_opt_param_names[k], c->lower[k],
                                    hasel_opt_param_names[k], c->upper[k]);
         }
+    if ((s = check_effect(c, seen, path, design, err)) != HASEL_OK) return s;
     if (c->selection == HASEL_ES_COMMA && c->lambda < c->mu)
         return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] selection = comma needs lambda >= mu (lambda %d, mu %d)",
                                at(path, seen, seen[key("selection")] ? key("selection") : key("lambda")).text, c->lambda, c->mu);
@@ -223,10 +292,21 @@ int hasel_optimize_config_finish(hasel_optimize_config *c, const unsigned *seen,
     if (c->driver_tier == HASEL_DRIVER_TIER_ON && !netlist)
         return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] driver_tier = on needs a driver netlist ([drive] kind = netlist)",
                                at(path, seen, tier_key).text);
+    if (c->driver_tier == HASEL_DRIVER_TIER_OFF && seen[tier_key] && !(netlist && any_dynamic))
+        return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] driver_tier = off has no effect: %s, so the tier is off anyway",
+                               at(path, seen, tier_key).text,
+                               netlist ? "no max_peak_current, max_peak_power or max_charge_time is given" : "there is no driver netlist");
     c->driver_tier = c->driver_tier == HASEL_DRIVER_TIER_ON || (c->driver_tier == HASEL_DRIVER_TIER_AUTO && netlist && any_dynamic);
     if (seen[key("driver_levels")] && !c->driver_tier)
         return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] driver_levels is for the driver tier (driver_tier = on)",
                                at(path, seen, key("driver_levels")).text);
+    int voltage_searched = 0;
+    for (int i = 0; i < c->nparams; ++i) voltage_searched |= c->param[i] == HASEL_OPT_VOLTAGE;
+    if (seen[key("driver_levels")] && !voltage_searched)
+        return hasel_error_set(err, HASEL_EINVAL,
+                               "%s: [optimize] driver_levels has no effect: voltage is not searched (parameters = %s), so the "
+                               "driver is characterised at the design's one voltage",
+                               at(path, seen, key("driver_levels")).text, c->parameters_text);
     for (size_t i = 0; i < 3; ++i)
         if (seen[key(dynamic[i])] && c->circuit_top_k == 0 && !c->circuit_final && !c->driver_tier)
             return hasel_error_set(err, HASEL_EINVAL,
@@ -237,8 +317,6 @@ int hasel_optimize_config_finish(hasel_optimize_config *c, const unsigned *seen,
         return hasel_error_set(err, HASEL_EINVAL, "%s: [optimize] nodes = %d: 0 (the model at every state) or at least 8",
                                at(path, seen, key("nodes")).text, c->nodes);
     const int circuit = c->circuit_top_k > 0 || c->circuit_final || c->driver_tier;
-    int voltage_searched = 0;
-    for (int i = 0; i < c->nparams; ++i) voltage_searched |= c->param[i] == HASEL_OPT_VOLTAGE;
     if (circuit && voltage_searched && c->circuit_voltage_param[0] == '\0')
         return hasel_error_set(err, HASEL_EINVAL,
                                "%s: [optimize] voltage is searched and the driver or circuit tier is on: give circuit_voltage_param "

@@ -58,10 +58,12 @@ void hasel_optimize_config_defaults(hasel_optimize_config *c);
  * copied) when max cannot hold them all: a key table cut short would silently lose keys. */
 size_t hasel_optimize_keys(hasel_ini_key *keys, size_t max, size_t base);
 
-/* After reading: parses the parameter list, loads the muscle, checks the bounds and the keys that
- * go together. seen: the lines of the keys hasel_optimize_keys gave (0: absent); active: the
- * scene's analysis is optimize; netlist: the scene drives a netlist; load_force: its [load] force, N. Errors name path:line. */
+/* After reading: parses the parameter list, loads the muscle, checks the bounds, the keys that
+ * go together and that every key given has an effect. seen: the lines of the keys hasel_optimize_keys
+ * gave (0: absent); active: the scene's analysis is optimize; netlist: the scene drives a netlist;
+ * load_force: its [load] force, N; design: the scene's width, alpha0, thickness and voltage (the
+ * values of the parameters not searched). Errors name path:line. */
 int hasel_optimize_config_finish(hasel_optimize_config *c, const unsigned *seen, const char *path, int active,
-                                 int netlist, double load_force, hasel_error *err);
+                                 int netlist, double load_force, const double design[HASEL_OPT_NPARAM], hasel_error *err);
 
 #endif

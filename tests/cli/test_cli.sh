@@ -146,7 +146,8 @@ scene_number load force nan "'nan': not a"
 scene_number load mass -1 "'-1': must be >= 0"
 scene_number solver t_end inf "'inf': not a"
 scene_number drive ramp 1e-300 "1e-300 s: must be 0 \(a step\) or at least 1e-12 s"
-scene_number fibre count 1e3 "'1e3': not a whole number"
+scene_number fibre count 1e3 "'1e3': a count is written in plain digits \(1000\)"
+scene_number fibre count 2.5 "'2.5': not a whole number"
 scene_number effects leakage_resistance 0 "'0': must be >= 1"
 printf '[design]\nname = d\npouch_length = 20m\nelectrode_length = 10m\nwidth = 80m\nthickness = inf\nalpha0 = 0.4\nvoltage = 7.6k\nfilm = %s/models/materials/bopp.ini\nliquid = %s/models/materials/fr3.ini\n' "$src" "$src" >d1.ini
 expect 2 "d1.ini:6: \[design\] thickness = 'inf': not a" -- curve --design d1.ini

@@ -37,6 +37,42 @@ expect 2 "muscle.ini:9: \[optimize\] muscle: .*nowhere.ini: cannot open" -- run 
 printf '[scene]\nanalysis = transient\n[optimize]\nmu = 10\n' >notopt.ini
 expect 2 "notopt.ini:4: \[optimize\] mu is given but \[scene\] analysis is not optimize" -- run notopt.ini
 
+scene mu7 'mu = 1e7\n'
+expect 2 "mu7.ini:9: \[optimize\] mu = '1e7': must be >= 2 and <= 1e\+06" -- run mu7.ini
+scene mu20k 'mu = 20k\n'
+expect 2 "mu20k.ini:9: \[optimize\] mu = '20k': a count is written in plain digits \(20000\)" -- run mu20k.ini
+
+# A key that has no effect: exit 2, file:line, the reason (docs/scenes.md, "[optimize] keys that
+# have no effect").
+scene unsearched 'parameters = voltage, alpha0\nwidth_max = 150m\n'
+expect 2 "unsearched.ini:10: \[optimize\] width_max has no effect: width is not searched \(parameters = voltage, alpha0\)$" -- run unsearched.ini
+scene outside 'parameters = voltage, alpha0\nthickness_min = 55u\n'
+expect 2 "outside.ini:10: \[optimize\] thickness_min has no effect: thickness is not searched \(parameters = voltage, alpha0\), and the design's thickness 2e-05 m, which every candidate has, lies outside them" -- run outside.ini
+for k in 'weight_force = 2' 'force_target = 8' 'split_strain = 0.04' 'strain_fraction = 0.7' \
+  "muscle = $src/models/muscles/triceps-surae.ini" 'points = 32' 'nodes = 8' 'min_efficiency = 0.1'; do
+  scene strain "objective = max_strain\n$k\n"
+  expect 2 "strain.ini:10: \[optimize\] ${k%% *} has no effect with objective = max_strain" -- run strain.ini
+done
+scene nogen 'generations = 0\nselection = comma\n'
+expect 2 "nogen.ini:10: \[optimize\] selection has no effect with generations = 0" -- run nogen.ini
+scene vfixed 'parameters = width\nmax_voltage = 6k\n'
+expect 2 "vfixed.ini:10: \[optimize\] max_voltage has no effect: voltage is not searched \(parameters = width\), every candidate has the design's 7600 V, above it" -- run vfixed.ini
+scene vlow 'voltage_min = 4k\nmax_voltage = 3.5k\n'
+expect 2 "vlow.ini:10: \[optimize\] max_voltage = 3500 V is below voltage_min = 4000 V: no candidate can meet it" -- run vlow.ini
+scene vhigh 'max_voltage = 9k\n'
+expect 2 "vhigh.ini:9: \[optimize\] max_voltage = 9000 V has no effect: it is not below voltage_max = 8000 V \(the default\)" -- run vhigh.ini
+scene tieroff 'driver_tier = off\n'
+expect 2 "tieroff.ini:9: \[optimize\] driver_tier = off has no effect: there is no driver netlist" -- run tieroff.ini
+
+# tau_global = tau_local = 0 are the strategy's own rates, 1/sqrt(2n) and 1/sqrt(2 sqrt(n)) with
+# n = 4 parameters: the same search as those values written out.
+scene tauauto 'mu = 6\nlambda = 6\ngenerations = 3\ntau_global = 0\ntau_local = 0\n'
+scene taugiven 'mu = 6\nlambda = 6\ngenerations = 3\ntau_global = 0.35355339059327373\ntau_local = 0.5\n'
+expect 0 "" -- run tauauto.ini --out tauauto --quiet
+expect 0 "" -- run taugiven.ini --out taugiven --quiet
+cmp -s tauauto/history.csv taugiven/history.csv && cmp -s tauauto/population-final.csv taugiven/population-final.csv && ok ||
+  bad "tau = 0 is not 1/sqrt(2n), 1/sqrt(2 sqrt(n))"
+
 # A small 4-D search: the files, the summary, a best design any scene can use.
 scene small 'mu = 20\nlambda = 10\ngenerations = 5\nseed = 3\n'
 expect 0 "" -- run small.ini --out small
@@ -102,6 +138,12 @@ circuit novolt 'circuit_voltage_param = nosuch\n'
 expect 2 "ideal-ramp.cir: no .param nosuch" -- run novolt.ini --out novolt
 circuit needparam ''
 expect 2 "needparam.ini:[0-9]+: \[optimize\] voltage is searched and the driver or circuit tier is on" -- run needparam.ini
+circuit levels 'parameters = width\nmax_peak_current = 1m\ndriver_levels = 5\n'
+expect 2 "levels.ini:21: \[optimize\] driver_levels has no effect: voltage is not searched \(parameters = width\)" -- run levels.ini
+circuit scale 'circuit_voltage_scale = 2\n'
+expect 2 "scale.ini:19: \[optimize\] circuit_voltage_scale has no effect without circuit_voltage_param" -- run scale.ini
+circuit tieroff2 'circuit_voltage_param = vmax\ndriver_tier = off\n'
+expect 2 "tieroff2.ini:20: \[optimize\] driver_tier = off has no effect: no max_peak_current, max_peak_power or max_charge_time is given" -- run tieroff2.ini
 
 echo "cli optimize: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -29,9 +29,11 @@ static void test_every_key(void **state)
     hasel_scene *s = load();
     const hasel_optimize_config *c = &s->optimize;
     assert_int_equal(s->analysis, HASEL_ANALYSIS_OPTIMIZE);
-    assert_int_equal(c->nparams, 2);
+    assert_int_equal(c->nparams, 4);
     assert_int_equal(c->param[0], HASEL_OPT_VOLTAGE);
     assert_int_equal(c->param[1], HASEL_OPT_ALPHA0);
+    assert_int_equal(c->param[2], HASEL_OPT_THICKNESS);
+    assert_int_equal(c->param[3], HASEL_OPT_WIDTH);
     const double lo[] = {40e-3, 0.3, 20e-6, 4e3}, hi[] = {150e-3, 1.0, 60e-6, 7e3};
     for (int k = 0; k < HASEL_OPT_NPARAM; ++k) {
         assert_close(c->lower[k], lo[k], 1e-15, 0.0);
@@ -69,12 +71,17 @@ static void run_and_check(hasel_scene *s, int plus)
     for (int k = 0; k < 2; ++k)
         for (size_t m = 0; m < r->mu; ++m) {
             const double *d = sets[k][m].design;
+            const double fixed[HASEL_OPT_NPARAM] = {s->design.fibre.width, s->design.fibre.alpha0,
+                                                    s->design.fibre.thickness, s->design.fibre.voltage};
+            int searched[HASEL_OPT_NPARAM] = {0};
             for (int i = 0; i < c->nparams; ++i) {
                 const int p = c->param[i];
+                searched[p] = 1;
                 assert_true(d[p] >= c->lower[p] && d[p] <= c->upper[p]);
             }
             /* Not searched: the scene's design (paper optimum, 80 mm, 20 um). */
-            assert_true(d[HASEL_OPT_WIDTH] == s->design.fibre.width && d[HASEL_OPT_THICKNESS] == s->design.fibre.thickness);
+            for (int p = 0; p < HASEL_OPT_NPARAM; ++p)
+                if (!searched[p]) assert_true(d[p] == fixed[p]);
         }
     /* The best ranks first among the final parents by the rule (feasible before infeasible, then
      * the cost, or the violation among infeasible ones), checked against each member here rather
@@ -114,6 +121,7 @@ static void test_run_invariants(void **state)
     run_and_check(s, 0);
     s->optimize.selection = HASEL_ES_PLUS;
     s->optimize.recombination = HASEL_ES_DISCRETE;
+    s->optimize.nparams = 2; /* voltage and alpha0 only: width and thickness stay the design's */
     run_and_check(s, 1);
     /* The scene caps the voltage at 6.5 kV, inside the 7 kV bound: the best respects the cap. */
     hasel_optimize_result *r = hasel_optimize_alloc(s);
