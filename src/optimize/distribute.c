@@ -77,7 +77,9 @@ int hasel_mpi_size(void)
  * which gives nothing back to a process of the same priority): with as many cores as ranks, or on a
  * shared machine, the poll takes the core the other rank's co-simulation child needs
  * (docs/performance.md, "MPI"). A non-blocking barrier tested between sleeps that grow from 10 us
- * to 1 ms costs a quasi-static batch at most a few tens of us and a co-simulation batch under 1 ms. */
+ * to 250 us: a batch ends at most 250 us after the last rank's block (a 100-generation search's
+ * 300 batches, 75 ms at worst), and a rank waiting seconds for a circuit run wakes 4000 times a
+ * second for a few us each. */
 static void wait_for_all(void)
 {
     MPI_Request barrier;
@@ -87,7 +89,7 @@ static void wait_for_all(void)
     for (MPI_Test(&barrier, &done, MPI_STATUS_IGNORE); !done; MPI_Test(&barrier, &done, MPI_STATUS_IGNORE)) {
         const struct timespec pause = {0, pause_ns};
         nanosleep(&pause, NULL);
-        if (pause_ns < 1000000) pause_ns = 2 * pause_ns < 1000000 ? 2 * pause_ns : 1000000;
+        if (pause_ns < 250000) pause_ns = 2 * pause_ns < 250000 ? 2 * pause_ns : 250000;
     }
 }
 #endif
