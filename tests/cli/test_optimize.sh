@@ -49,12 +49,15 @@ expect 2 "unsearched.ini:10: \[optimize\] width_max has no effect: width is not 
 scene outside 'parameters = voltage, alpha0\nthickness_min = 55u\n'
 expect 2 "outside.ini:10: \[optimize\] thickness_min has no effect: thickness is not searched \(parameters = voltage, alpha0\), and the design's thickness 2e-05 m, which every candidate has, lies outside them" -- run outside.ini
 for k in 'weight_force = 2' 'force_target = 8' 'split_strain = 0.04' 'strain_fraction = 0.7' \
-  "muscle = $src/models/muscles/triceps-surae.ini" 'points = 32' 'nodes = 8' 'min_efficiency = 0.1'; do
+  "muscle = $src/models/muscles/triceps-surae.ini" 'points = 32' 'nodes = 8' 'min_efficiency = 0.1' \
+  'weight_strain = 2' 'weight_mimicry = 2' 'min_load_margin = 2'; do
   scene strain "objective = max_strain\n$k\n"
   expect 2 "strain.ini:10: \[optimize\] ${k%% *} has no effect with objective = max_strain" -- run strain.ini
 done
-scene nogen 'generations = 0\nselection = comma\n'
-expect 2 "nogen.ini:10: \[optimize\] selection has no effect with generations = 0" -- run nogen.ini
+for k in 'lambda = 20' 'selection = comma' 'recombination = intermediate' 'tau_global = 0.3' 'tau_local = 0.3' 'sigma_min = 1e-5'; do
+  scene nogen "generations = 0\n$k\n"
+  expect 2 "nogen.ini:10: \[optimize\] ${k%% *} has no effect with generations = 0" -- run nogen.ini
+done
 scene vfixed 'parameters = width\nmax_voltage = 6k\n'
 expect 2 "vfixed.ini:10: \[optimize\] max_voltage has no effect: voltage is not searched \(parameters = width\), every candidate has the design's 7600 V, above it" -- run vfixed.ini
 scene vlow 'voltage_min = 4k\nmax_voltage = 3.5k\n'
