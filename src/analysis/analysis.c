@@ -135,7 +135,7 @@ static int curve_run(const hasel_scene *sc, const hasel_run_env *env, void **res
     if (s != HASEL_OK || !sc->pocket) return s;
     r->pocket = hasel_curve_pocket_alloc(201);
     if (r->pocket == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-    const hasel_pocket_film film = {sc->design.film.youngs_modulus, sc->design.film.poisson_ratio};
+    const hasel_pocket_film film = {sc->design.film.youngs_modulus, sc->design.film.poisson_ratio, NULL};
     return hasel_curve_pocket_compute(r->pocket, &r->p, &film, sc->design.liquid.viscosity, sc->capacitance,
                                       sc->precision, err);
 }

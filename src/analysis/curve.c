@@ -74,16 +74,16 @@ hasel_curve_pocket *hasel_curve_pocket_alloc(size_t n)
     hasel_curve_pocket *c = calloc(1, sizeof *c);
     if (c == NULL) return NULL;
     c->n = n;
-    c->state[0] = calloc(2 * n, sizeof *c->state[0]);
+    c->state[0] = calloc(HASEL_CURVE_POCKET_CASES * n, sizeof *c->state[0]);
     if (c->state[0] == NULL) { free(c); return NULL; }
-    c->state[1] = c->state[0] + n;
+    for (int b = 1; b < HASEL_CURVE_POCKET_CASES; ++b) c->state[b] = c->state[0] + (size_t)b * n;
     return c;
 }
 
 void hasel_curve_pocket_free(hasel_curve_pocket *c)
 {
     if (c == NULL) return;
-    free(c->state[0]); /* the first owns both */
+    free(c->state[0]); /* the first owns all */
     free(c);
 }
 
@@ -91,11 +91,18 @@ int hasel_curve_pocket_compute(hasel_curve_pocket *c, const hasel_pouch *p, cons
                                double viscosity, const hasel_capacitance_type *model, int precision,
                                hasel_error *err)
 {
-    static const int bounds[2] = {HASEL_POCKET_CLAMPED, HASEL_POCKET_SEALS};
-    for (int b = 0; b < 2; ++b) {
+    static const int bounds[HASEL_CURVE_POCKET_CASES] = {HASEL_POCKET_CLAMPED, HASEL_POCKET_SEALS, HASEL_POCKET_FIELD};
+    /* The field's front corner once per node of its table instead of at every state. */
+    hasel_pocket_film tabulated = *film;
+    hasel_pocket_front_table *table = NULL;
+    int s = hasel_pocket_front_table_alloc(p, film, &table, err);
+    if (s != HASEL_OK) return s;
+    tabulated.front = table;
+    film = &tabulated;
+    for (int b = 0; b < HASEL_CURVE_POCKET_CASES && s == HASEL_OK; ++b) {
         hasel_pocket_stroke *st = &c->stroke[b];
-        int s = hasel_pocket_stroke_eval(p, film, bounds[b], model, precision, st, err);
-        if (s != HASEL_OK) return s;
+        s = hasel_pocket_stroke_eval(p, film, bounds[b], model, precision, st, err);
+        if (s != HASEL_OK) break;
         const double a0 = st->start.alpha, a1 = st->end.alpha;
         for (size_t i = 0; i < c->n; ++i) {
             hasel_pocket_state *x = &c->state[b][i];
@@ -103,16 +110,18 @@ int hasel_curve_pocket_compute(hasel_curve_pocket *c, const hasel_pouch *p, cons
             if (i + 1 == c->n) { *x = st->end; continue; }
             const double a = a0 + (a1 - a0) * (double)i / (double)(c->n - 1);
             s = hasel_pocket_eval(p, film, bounds[b], a, model, precision, x, err);
-            if (s != HASEL_OK) return s;
+            if (s != HASEL_OK) break;
         }
     }
+    hasel_pocket_front_table_free(table);
+    if (s != HASEL_OK) return s;
     c->has_drainage = viscosity > 0.0;
     c->drainage_time[0] = 40e-3;
     c->drainage_time[1] = 1.0;
     hasel_kinematics end;
     hasel_geometry_eval(p, p->alpha_end, &end);
     for (int j = 0; c->has_drainage && j < 2; ++j) {
-        const int s = hasel_pocket_drainage_eval(p, viscosity, end.zipped_length, c->drainage_time[j], &c->drainage[j], err);
+        s = hasel_pocket_drainage_eval(p, viscosity, end.zipped_length, c->drainage_time[j], &c->drainage[j], err);
         if (s != HASEL_OK) return s;
     }
     return HASEL_OK;

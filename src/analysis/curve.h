@@ -34,12 +34,14 @@ typedef struct hasel_curve_summary {
     double breakdown_voltage;    /* V at which the smaller known margin reaches 1; 0 if unknown */
 } hasel_curve_summary;
 
-/* The fluid pocket's two bounds beside the ideal stroke (fibre/pocket.h), each its own curve of n
- * states evenly spaced in alpha from its start to its stop. */
+/* The fluid pocket's two bounds and the field's figure between them beside the ideal stroke
+ * (fibre/pocket.h), each its own curve of n states evenly spaced in alpha from its start to its
+ * stop. */
+#define HASEL_CURVE_POCKET_CASES 3
 typedef struct hasel_curve_pocket {
-    hasel_pocket_stroke stroke[2];  /* [0] HASEL_POCKET_CLAMPED, [1] HASEL_POCKET_SEALS */
+    hasel_pocket_stroke stroke[HASEL_CURVE_POCKET_CASES]; /* HASEL_POCKET_CLAMPED, _SEALS, _FIELD */
     size_t n;
-    hasel_pocket_state *state[2];   /* n states each */
+    hasel_pocket_state *state[HASEL_CURVE_POCKET_CASES];  /* n states each */
     /* The residual film over the ideal stop's zipped length, 40 ms (the paper's ramp) and 1 s after
      * it was as thick as the films' own gap; has_drainage = 0 when the liquid has no viscosity. */
     int has_drainage;

@@ -5,6 +5,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdlib.h>
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_roots.h>
@@ -36,13 +37,93 @@ static int check_film(const hasel_pouch *p, const hasel_pocket_film *film, int b
     if (!(film->poisson_ratio > -1.0 && film->poisson_ratio < 0.5))
         return hasel_error_set(err, HASEL_EINVAL, "pocket: the film's poisson_ratio = %g must be in (-1, 0.5)",
                                film->poisson_ratio);
-    if (bound != HASEL_POCKET_CLAMPED && bound != HASEL_POCKET_SEALS)
+    if (bound != HASEL_POCKET_CLAMPED && bound != HASEL_POCKET_SEALS && bound != HASEL_POCKET_FIELD)
         return hasel_error_set(err, HASEL_EINTERNAL, "pocket: unknown bound %d", bound);
     if (!(p->fibre.voltage > 0.0))
         return hasel_error_set(err, HASEL_EINVAL,
                                "pocket: voltage = %g V: the pocket needs the zipping tension of a powered fibre",
                                p->fibre.voltage);
     return HASEL_OK;
+}
+
+/* Kellaris' zipping balance: both films peel at the front, 2 T (1 - cos alpha) = G, with
+ * G = eps0 eps_f V^2 / (4 t) the zipped plate's energy release per unit area. */
+static double zipping_release(const hasel_fibre *f)
+{
+    return HASEL_EPS0 * f->eps_film * f->voltage * f->voltage / (4.0 * f->thickness);
+}
+
+static double zipping_tension(const hasel_fibre *f, double alpha)
+{
+    const double one_minus_cos = 2.0 * sin(0.5 * alpha) * sin(0.5 * alpha);
+    return zipping_release(f) / (2.0 * one_minus_cos);
+}
+
+/* The FIELD bound's front corner under Kellaris' tension: G / (2T) = 1 - cos alpha, the films'
+ * dielectric gap in liquid units. */
+static int field_front(const hasel_fibre *f, double alpha, double lambda, hasel_pocket_corner *c, hasel_error *err)
+{
+    const double sa = sin(0.5 * alpha);
+    return hasel_pocket_corner_field(alpha, 2.0 * f->thickness * f->eps_liquid / f->eps_film, 2.0 * sa * sa, lambda, c,
+                                     NULL, err);
+}
+
+struct hasel_pocket_front_table {
+    double lo, hi;                              /* alpha range */
+    double c[3][HASEL_POCKET_FRONT_NODES];      /* Chebyshev coefficients: kink / lambda, extra / lambda, fillet / lambda^2 */
+};
+
+/* The corner in lambda's units depends on alpha and g / lambda(alpha) only: one smooth function
+ * of alpha per pouch and film. */
+int hasel_pocket_front_table_alloc(const hasel_pouch *p, const hasel_pocket_film *film, hasel_pocket_front_table **out,
+                                   hasel_error *err)
+{
+    *out = NULL;
+    const hasel_fibre *f = &p->fibre;
+    if (!(f->alpha0 > 0.0 && f->alpha0 < HASEL_PI_2))
+        return hasel_error_set(err, HASEL_EINVAL, "pocket: alpha0 = %g rad is outside (0, pi/2)", f->alpha0);
+    hasel_pocket_front_table *t = calloc(1, sizeof *t);
+    if (t == NULL) return hasel_error_set(err, HASEL_ENOMEM, "pocket: cannot allocate the front's table");
+    enum { N = HASEL_POCKET_FRONT_NODES };
+    t->lo = f->alpha0;
+    t->hi = HASEL_PI_2;
+    double v[3][N];
+    for (int k = 0; k < N; ++k) {
+        const double x = cos((2.0 * HASEL_PI_2) * (k + 0.5) / N), a = 0.5 * (t->lo + t->hi) + 0.5 * (t->hi - t->lo) * x;
+        hasel_elastica el;
+        hasel_elastica_kink(zipping_tension(f, a), a, f->thickness, film->youngs_modulus, film->poisson_ratio, &el);
+        const double L = el.boundary_layer;
+        hasel_pocket_corner c;
+        const int s = field_front(f, a, L, &c, err);
+        if (s != HASEL_OK) {
+            free(t);
+            return s;
+        }
+        v[0][k] = c.virtual_kink / L;
+        v[1][k] = c.extra_length / L;
+        v[2][k] = c.fillet_area / (L * L);
+    }
+    for (int q = 0; q < 3; ++q)
+        for (int j = 0; j < N; ++j) {
+            double sum = 0.0;
+            for (int k = 0; k < N; ++k) sum += v[q][k] * cos((2.0 * HASEL_PI_2) * j * (k + 0.5) / N);
+            t->c[q][j] = 2.0 * sum / N;
+        }
+    *out = t;
+    return HASEL_OK;
+}
+
+void hasel_pocket_front_table_free(hasel_pocket_front_table *t) { free(t); }
+
+static double chebyshev(const double *c, double x)
+{
+    double b1 = 0.0, b2 = 0.0;
+    for (int j = HASEL_POCKET_FRONT_NODES - 1; j >= 1; --j) {
+        const double b0 = 2.0 * x * b1 - b2 + c[j];
+        b2 = b1;
+        b1 = b0;
+    }
+    return x * b1 - b2 + 0.5 * c[0];
 }
 
 /* The geometry without the capacitance: what the root solves need. */
@@ -52,35 +133,45 @@ static int pocket_geometry(const hasel_pouch *p, const hasel_pocket_film *film, 
     const hasel_fibre *f = &p->fibre;
     if (!(alpha > 0.0 && alpha <= HASEL_PI_2))
         return hasel_error_set(err, HASEL_ERANGE, "pocket: alpha = %g rad is outside (0, pi/2]", alpha);
-    /* Kellaris' zipping balance: both films peel at the front, 2 T (1 - cos alpha) = G, with
-     * G = eps0 eps_f V^2 / (4 t) the zipped plate's energy release per unit area. */
-    const double G = HASEL_EPS0 * f->eps_film * f->voltage * f->voltage / (4.0 * f->thickness);
-    const double one_minus_cos = 2.0 * sin(0.5 * alpha) * sin(0.5 * alpha);
-    const double T = G / (2.0 * one_minus_cos);
+    const double T = zipping_tension(f, alpha);
     hasel_elastica el;
     hasel_elastica_kink(T, alpha, f->thickness, film->youngs_modulus, film->poisson_ratio, &el);
-    hasel_pocket_corner c;
-    hasel_pocket_corner_eval(el.boundary_layer, alpha, &c);
-    const double n = (double)bound; /* rounded corners per film */
-    /* Both films (the cross-section is symmetric), n corners each. */
-    const double pocket = 2.0 * n * c.fillet_area;
+    const double lambda = el.boundary_layer;
+    hasel_pocket_corner seal, front = {0.0, 0.0, 0.0};
+    hasel_pocket_corner_eval(lambda, alpha, &seal);
+    if (bound == HASEL_POCKET_CLAMPED) front = seal;
+    else if (bound == HASEL_POCKET_FIELD) {
+        const hasel_pocket_front_table *t = film->front;
+        if (t != NULL && alpha >= t->lo && alpha <= t->hi) {
+            const double x = (2.0 * alpha - t->lo - t->hi) / (t->hi - t->lo);
+            front.virtual_kink = lambda * chebyshev(t->c[0], x);
+            front.extra_length = lambda * chebyshev(t->c[1], x);
+            front.fillet_area = lambda * lambda * chebyshev(t->c[2], x);
+        } else {
+            const int s = field_front(f, alpha, lambda, &front, err);
+            if (s != HASEL_OK) return s;
+        }
+    }
+    /* Both films (the cross-section is symmetric), a seal and (unless SEALS) a front corner each. */
+    const double kinks = seal.virtual_kink + front.virtual_kink, extras = seal.extra_length + front.extra_length;
+    const double pocket = 2.0 * (seal.fillet_area + front.fillet_area);
     if (!(pocket < p->area))
         return hasel_error_set(err, HASEL_ERANGE,
                                "pocket: the rounded corners (lambda = %g m) would hold %g m^2, more than the liquid "
                                "%g m^2, at alpha = %g rad: the films are too stiff for the membrane lens",
-                               el.boundary_layer, pocket, p->area, alpha);
+                               lambda, pocket, p->area, alpha);
     const double lv = alpha * sqrt(2.0 * (p->area - pocket) / f_area(alpha)); /* virtual arc */
-    if (!(n * c.virtual_kink < 0.5 * lv))
+    if (!(kinks < 0.5 * lv))
         return hasel_error_set(err, HASEL_ERANGE,
                                "pocket: the corners' boundary layer lambda = %g m does not fit the free film %g m at "
                                "alpha = %g rad: the films are too stiff for the membrane lens",
-                               el.boundary_layer, lv, alpha);
-    const double free_real = lv + n * (c.virtual_kink - c.extra_length);
+                               lambda, lv, alpha);
+    const double free_real = lv + kinks - extras;
     out->alpha = alpha;
     out->tension = T;
-    out->boundary_layer = el.boundary_layer;
+    out->boundary_layer = lambda;
     out->zipped_length = f->pouch_length - free_real;
-    out->length = out->zipped_length + lv * sin(alpha) / alpha + n * c.virtual_kink;
+    out->length = out->zipped_length + lv * sin(alpha) / alpha + kinks;
     out->strain = 1.0 - out->length / p->length0;
     out->pocket_area = pocket;
     out->pocket_fraction = pocket / p->area;

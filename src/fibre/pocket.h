@@ -31,11 +31,53 @@ typedef struct hasel_pocket_corner {
 
 void hasel_pocket_corner_eval(double boundary_layer, double alpha, hasel_pocket_corner *out);
 
+/* The zipping front's corner in the unzipped electrode's field (pocket_field.c): the elastica
+ * under the tension T and the Maxwell pull of the local gap, q = eps0 eps_l V^2 / (2 (g + h)^2),
+ * h the liquid gap between the films, g = 2 t eps_l / eps_f (the films in series), acting along
+ * the film's normal. The front (where the film leaves the other film) is a free boundary: its
+ * curvature is set by the first integral, D kappa0^2 / 2 = T (1 - cos alpha) - G / 2 per film,
+ * zero where Kellaris' balance holds (no moment at the front), the clamp's with the field off.
+ * The corner is measured, as the clamped one is against the straight tangent, against the outer
+ * solution: the membrane (D = 0) under the same field, which leaves the flat tangentially and
+ * turns over g / (2 (1 - cos alpha)); the virtual kink is how far the film's far part lies
+ * shifted along the flat from that membrane, the extra length and the fillet are against the
+ * flat and the shifted membrane. release = G / (2 T) (0: the field off: the clamped closed forms
+ * back; 1 - cos alpha: Kellaris' balance), gap g in m, boundary_layer lambda in m. Shooting on the
+ * front's vertical force (bisection, GSL's rk8pd), the corner read off at 16 lambda. */
+typedef struct hasel_pocket_front {
+    double curvature;      /* kappa0 at the front, 1/m */
+    double reaction_ratio; /* the flat's point force on the film at the front over T (>= 0: contact) */
+} hasel_pocket_front;
+
+int hasel_pocket_corner_field(double alpha, double gap, double release, double boundary_layer,
+                              hasel_pocket_corner *out, hasel_pocket_front *front, hasel_error *err);
+
 /* Which corners round. The front's corner lies in the electrode's field, which pulls it towards
- * the flat (the field term of the capacitance), so the truth lies between the two bounds:
- * CLAMPED rounds all four corners (the field ignored in the corner: the largest pocket); SEALS
- * rounds the two at the heat seal only (the field pulls the front's corner sharp: the smallest). */
-enum hasel_pocket_bound { HASEL_POCKET_CLAMPED = 2, HASEL_POCKET_SEALS = 1 };
+ * the flat (the field term of the capacitance). CLAMPED rounds all four corners (the field ignored
+ * in the corner: the largest pocket); SEALS rounds the two at the heat seal only (the field pulls
+ * the front's corner sharp: the smallest); FIELD rounds the seal's as clamps and the front's as
+ * the elastica in the field (hasel_pocket_corner_field, with Kellaris' tension: no moment at the
+ * front). */
+enum hasel_pocket_bound { HASEL_POCKET_CLAMPED = 2, HASEL_POCKET_SEALS = 1, HASEL_POCKET_FIELD = 3 };
+
+/* The FIELD bound's front corner tabulated over alpha in [alpha0, pi/2] for one pouch and film
+ * (Chebyshev interpolation of the dimensionless corner on HASEL_POCKET_FRONT_NODES solves: within
+ * 1e-6 of a direct solve, test_pocket_fe), for a curve's many states. */
+typedef struct hasel_pocket_front_table hasel_pocket_front_table;
+
+/* The film's bending: D = E t^3 / (12 (1 - nu^2)). E > 0 and -1 < nu < 1/2 are checked. front
+ * (may be NULL: the FIELD bound then solves the front's corner at each alpha) is a table made by
+ * hasel_pocket_front_table_alloc for the same pouch and film. */
+typedef struct hasel_pocket_film {
+    double youngs_modulus; /* Pa */
+    double poisson_ratio;
+    const hasel_pocket_front_table *front;
+} hasel_pocket_film;
+
+#define HASEL_POCKET_FRONT_NODES 16
+int hasel_pocket_front_table_alloc(const hasel_pouch *p, const hasel_pocket_film *film, hasel_pocket_front_table **out,
+                                   hasel_error *err);
+void hasel_pocket_front_table_free(hasel_pocket_front_table *t);
 
 /* The corrected state at the lens's tangent angle alpha (the virtual arcs' half-angle). */
 typedef struct hasel_pocket_state {
@@ -49,12 +91,6 @@ typedef struct hasel_pocket_state {
     double pocket_fraction; /* pocket_area / A */
     double capacitance;    /* the model's C(alpha) less the zipped plate the pocket keeps open, F */
 } hasel_pocket_state;
-
-/* The film's bending: D = E t^3 / (12 (1 - nu^2)). E > 0 and -1 < nu < 1/2 are checked. */
-typedef struct hasel_pocket_film {
-    double youngs_modulus; /* Pa */
-    double poisson_ratio;
-} hasel_pocket_film;
 
 /* The state at alpha for one bound; model (may be NULL: capacitance left 0) gives the C(alpha) it
  * corrects. HASEL_ERANGE when the corners do not fit the lens (2 virtual kinks longer than the

@@ -103,13 +103,13 @@ int hasel_report_curve_json(const hasel_curve *c, const hasel_curve_summary *s, 
     return HASEL_OK;
 }
 
-static const char *const pocket_bound_names[2] = {"clamped", "seals"};
+static const char *const pocket_bound_names[HASEL_CURVE_POCKET_CASES] = {"clamped", "seals", "field"};
 
 int hasel_report_pocket_json(cJSON *root, const hasel_curve_pocket *c, const hasel_curve_summary *s, hasel_error *err)
 {
     cJSON *pk = cJSON_AddObjectToObject(root, "pocket");
     if (pk == NULL) return hasel_error_set(err, HASEL_ENOMEM, "cannot build the JSON summary");
-    for (int b = 0; b < 2; ++b) {
+    for (int b = 0; b < HASEL_CURVE_POCKET_CASES; ++b) {
         const hasel_pocket_stroke *st = &c->stroke[b];
         cJSON *o = cJSON_AddObjectToObject(pk, pocket_bound_names[b]);
         add_number(o, "alpha_start_rad", st->start.alpha, 0);
@@ -159,9 +159,11 @@ int hasel_report_pocket_json(cJSON *root, const hasel_curve_pocket *c, const has
 
 void hasel_report_pocket_text(FILE *fp, const hasel_curve_pocket *c, const hasel_curve_summary *s)
 {
-    static const char *const what[2] = {"all four corners round (the field ignored in the front's corner)",
-                                        "the seal's corners only (the field pulls the front's corner sharp)"};
-    for (int b = 0; b < 2; ++b) {
+    static const char *const what[HASEL_CURVE_POCKET_CASES] = {
+        "all four corners round (the field ignored in the front's corner)",
+        "the seal's corners only (the field pulls the front's corner sharp)",
+        "the seal's corners as clamps, the front's as the elastica in the electrode's field"};
+    for (int b = 0; b < HASEL_CURVE_POCKET_CASES; ++b) {
         const hasel_pocket_stroke *st = &c->stroke[b];
         fprintf(fp, "pocket, %s: %s\n", pocket_bound_names[b], what[b]);
         fprintf(fp, "  max strain %.2f %% (ideal %.2f %%, %s stop at alpha %.4f rad); pocket %.2f %% of the liquid, "

@@ -37,7 +37,7 @@
 #define SECTION_TOLERANCE 0.5        /* of the correction, BOPP */
 #define SECTION_TOLERANCE_SOFT 0.15  /* films ten times softer */
 
-static const hasel_pocket_film bopp = {2.5e9, 0.33};
+static const hasel_pocket_film bopp = {2.5e9, 0.33, NULL};
 
 static void test_corner_against_freefem(void **state)
 {
@@ -214,7 +214,7 @@ static void test_cross_section_against_finite_differences(void **state)
     hasel_error err = {0};
     assert_int_equal(hasel_pouch_init(&p, &f, &err), HASEL_OK);
     const double angles[] = {1.2, 1.4};
-    const hasel_pocket_film films[] = {bopp, {0.1 * bopp.youngs_modulus, bopp.poisson_ratio}};
+    const hasel_pocket_film films[] = {bopp, {0.1 * bopp.youngs_modulus, bopp.poisson_ratio, NULL}};
     const double tolerance[] = {SECTION_TOLERANCE, SECTION_TOLERANCE_SOFT};
     for (size_t m = 0; m < 2; ++m)
         for (size_t j = 0; j < sizeof angles / sizeof angles[0]; ++j) {
@@ -249,7 +249,7 @@ static void test_no_load_against_finite_differences(void **state)
     hasel_kinematics ideal;
     hasel_geometry_eval(&p, p.alpha_end, &ideal);
     const double G = HASEL_EPS0 * f.eps_film * f.voltage * f.voltage / (4.0 * f.thickness);
-    const hasel_pocket_film films[] = {bopp, {0.1 * bopp.youngs_modulus, bopp.poisson_ratio}};
+    const hasel_pocket_film films[] = {bopp, {0.1 * bopp.youngs_modulus, bopp.poisson_ratio, NULL}};
     const double tolerance[] = {0.2, 0.07};
     for (size_t m = 0; m < 2; ++m) {
         hasel_pocket_stroke sk;
@@ -277,7 +277,7 @@ static void test_limits(void **state)
     hasel_error err = {0};
     assert_int_equal(hasel_pouch_init(&p, &f, &err), HASEL_OK);
     /* No bending (E tiny): the ideal kinematics, both bounds. */
-    const hasel_pocket_film soft = {1e-9, 0.33};
+    const hasel_pocket_film soft = {1e-9, 0.33, NULL};
     for (int b = 1; b <= 2; ++b) {
         for (double a = 0.5; a < HASEL_PI_2; a += 0.25) {
             hasel_pocket_state st;
@@ -321,7 +321,7 @@ static void test_limits(void **state)
         assert_true(e.end.alpha > pv.alpha_end && e.end.alpha < HASEL_PI_2);
     }
     /* Refused: no modulus, an unpowered fibre, films too stiff for the lens. */
-    const hasel_pocket_film none = {0.0, 0.33}, steel = {2e11, 0.3};
+    const hasel_pocket_film none = {0.0, 0.33, NULL}, steel = {2e11, 0.3, NULL};
     hasel_pocket_stroke x;
     assert_int_equal(hasel_pocket_stroke_eval(&p, &none, HASEL_POCKET_CLAMPED, NULL, 0, &x, &err), HASEL_EINVAL);
     hasel_fibre g = f;
