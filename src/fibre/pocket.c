@@ -60,12 +60,17 @@ static double zipping_tension(const hasel_fibre *f, double alpha)
 }
 
 /* The FIELD bound's front corner under Kellaris' tension: G / (2T) = 1 - cos alpha, the films'
- * dielectric gap in liquid units. */
+ * dielectric gap in liquid units. Films so soft that the gap exceeds 1e4 lambda take the corner of
+ * 1e4 lambda: in lambda's units it tends to a limit as g / lambda grows (the virtual kink 1.019
+ * at 100, 1.0002 at 1e4, the extra length 0.011 and 1e-4), and lambda itself is then below
+ * 1e-4 g, where the corner no longer matters. */
+#define FIELD_GAP_MAX 1e4
 static int field_front(const hasel_fibre *f, double alpha, double lambda, hasel_pocket_corner *c, hasel_error *err)
 {
     const double sa = sin(0.5 * alpha);
-    return hasel_pocket_corner_field(alpha, 2.0 * f->thickness * f->eps_liquid / f->eps_film, 2.0 * sa * sa, lambda, c,
-                                     NULL, err);
+    double gap = 2.0 * f->thickness * f->eps_liquid / f->eps_film;
+    if (gap > FIELD_GAP_MAX * lambda) gap = FIELD_GAP_MAX * lambda;
+    return hasel_pocket_corner_field(alpha, gap, 2.0 * sa * sa, lambda, c, NULL, err);
 }
 
 struct hasel_pocket_front_table {

@@ -74,7 +74,7 @@ typedef struct hasel_pocket_film {
     const hasel_pocket_front_table *front;
 } hasel_pocket_film;
 
-#define HASEL_POCKET_FRONT_NODES 16
+#define HASEL_POCKET_FRONT_NODES 12
 int hasel_pocket_front_table_alloc(const hasel_pouch *p, const hasel_pocket_film *film, hasel_pocket_front_table **out,
                                    hasel_error *err);
 void hasel_pocket_front_table_free(hasel_pocket_front_table *t);

@@ -6,6 +6,7 @@
 #include <math.h>
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_integration.h>
 #include <gsl/gsl_odeiv2.h>
 
 /* Lengths in lambda = sqrt(D / T), forces in T. One film leaves the flat (the other film, the
@@ -107,6 +108,41 @@ static void integrator_free(integrator *in)
     if (in->step) gsl_odeiv2_step_free(in->step);
     if (in->control) gsl_odeiv2_control_free(in->control);
     if (in->evolve) gsl_odeiv2_evolve_free(in->evolve);
+}
+
+typedef struct {
+    const field_problem *f;
+    int moment; /* 0: g, 1: (1 - cos theta_m) g, 2: y g */
+} tail_problem;
+
+static double tail_integrand(double y, void *params)
+{
+    const tail_problem *t = params;
+    const field_problem *f = t->f;
+    double sm, cm;
+    membrane_angle(f, y, &sm, &cm);
+    const double w = f->b + 2.0 * y, gb = f->gamma * f->b, q = 2.0 * gb / (w * w), qy = -8.0 * gb / (w * w * w);
+    const double g = -qy / sm + cm * q * q / (2.0 * sm * sm * sm);
+    return t->moment == 0 ? g : t->moment == 1 ? (1.0 - cm) * g : y * g;
+}
+
+static int field_tail(const field_problem *f, double yf, double tail[3], hasel_error *err)
+{
+    gsl_integration_workspace *ws = gsl_integration_workspace_alloc(200);
+    if (ws == NULL) return hasel_error_set(err, HASEL_ENOMEM, "pocket field corner: cannot allocate the quadrature");
+    int status = HASEL_OK;
+    for (int m = 0; m < 3 && status == HASEL_OK; ++m) {
+        tail_problem t = {f, m};
+        gsl_function fn = {tail_integrand, &t};
+        double abserr;
+        const int s = gsl_integration_qagiu(&fn, yf, 1e-14, 1e-10, 200, ws, &tail[m], &abserr);
+        /* GSL_EROUND: the tolerance is below what the arithmetic gives; the estimate stands */
+        if ((s != GSL_SUCCESS && s != GSL_EROUND) || !isfinite(tail[m]))
+            status = hasel_error_set(err, HASEL_ESOLVER, "pocket field corner: the far part's quadrature failed (%s)",
+                                     gsl_strerror(s));
+    }
+    gsl_integration_workspace_free(ws);
+    return status;
 }
 
 /* The film's curvature obeys kappa'' = kappa (1 - kappa^2 / 2) - q(y) (the normal force balance
@@ -236,18 +272,18 @@ int hasel_pocket_corner_field(double alpha, double gap, double release, double b
             status = hasel_error_set(err, HASEL_ESOLVER, "pocket field corner: the membrane's quadrature failed");
     integrator_free(&in);
     if (status != HASEL_OK) return status;
-    /* What the film's far part still does beyond the read-off: it lies off the membrane's angle by
-     * dtheta = kappa' - cot(theta) kappa^2 / 2 (N's own angle differs from the film's by the
-     * shear -kappa' and its magnitude is 1 - kappa^2 / 2), with kappa ~ q there; integrated in
-     * closed form with theta frozen at the read-off (a relative error of the order of phi there). */
-    const double yf = u[2], sf = sin(u[0]), cf = cos(u[0]), wf = f.b + 2.0 * yf, gb = f.gamma * f.b;
-    const double q2 = (2.0 / 3.0) * gb * gb / (wf * wf * wf); /* int_yf^inf q^2 dy */
-    const double tail_x = 2.0 * gb / (wf * wf) / sf + cf / (2.0 * sf * sf * sf) * q2;
-    const double tail_area = gb / wf / sf + cf / (2.0 * sf * sf * sf) * q2 * wf / 4.0;
-    const double L = boundary_layer, xv = u[4] - v[0] + tail_x;
-    out->virtual_kink = L * xv;
-    out->extra_length = L * (u[4] - v[0] + v[1] - MATCH_LENGTH + tail_x * (1.0 - cf));
-    out->fillet_area = L * L * (yf * (u[4] - v[0]) + v[2] - u[5] + yf * tail_x + tail_area);
+    /* What the film's far part still does beyond the read-off y_f: it lies off the membrane's
+     * angle by dtheta = kappa' - cot(theta) kappa^2 / 2 (N's own angle differs from the film's by
+     * the shear -kappa', its magnitude is 1 - kappa^2 / 2), kappa ~ q there, so with
+     * g = -dtheta / sin^2(theta_m): kink + int g dy, extra + int (1 - cos theta_m) g dy,
+     * fillet + int y g dy, over (y_f, inf) (GSL's QAGIU). */
+    double tail[3];
+    status = field_tail(&f, u[2], tail, err);
+    if (status != HASEL_OK) return status;
+    const double L = boundary_layer, xv = u[4] - v[0];
+    out->virtual_kink = L * (xv + tail[0]);
+    out->extra_length = L * (xv + v[1] - MATCH_LENGTH + tail[1]);
+    out->fillet_area = L * L * (u[2] * xv + v[2] - u[5] + tail[2]);
     if (front != NULL) {
         front->curvature = kappa0 / L;
         front->reaction_ratio = -p;

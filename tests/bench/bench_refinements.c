@@ -69,7 +69,7 @@ static const refinement rows[] = {
     {"elliptic capacitance", "examples/paper-activation.ini", "[effects]\ncapacitance = parallel-plate\n", "",
      "max strain", "fibres/0/max_strain", NULL, NULL, NULL},
     {"fluid pocket (curve)", "examples/pocket-curve.ini", "[fibre]\npocket = off\n", "",
-     "max strain (ideal; pocket, seals bound)", "pocket/seals/max_strain", "summary/max_strain", NULL, NULL},
+     "max strain (ideal; pocket, field)", "pocket/field/max_strain", "summary/max_strain", NULL, NULL},
     {"lens modes as states", "examples/ringdown-lens-modes.ini", "[effects]\nlens_modes = off\n", "",
      "ring-down, Hz (mean over sizes)", "sweep/ringdown_mean/frequency_Hz", NULL, NULL, NULL},
 };

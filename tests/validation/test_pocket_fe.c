@@ -19,7 +19,12 @@
  * 3. Limits: films without bending give back the ideal kinematics (geometry.c) to 1e-9; the
  *    corrected stroke is monotone and the refused inputs are refused.
  * 4. The drainage's closed form t(h) against a Runge-Kutta integration of its ODE,
- *    -dh/dt = q(h) h^3 / (4 mu L^2), from h = g (1e-6). */
+ *    -dh/dt = q(h) h^3 / (4 mu L^2), from h = g (1e-6).
+ * 5. The front's corner in the field (pocket_field.c): with the field off, the clamped closed forms
+ *    (5e-6 of lambda); with Kellaris' tension, against the FreeFEM finite-element solution of the
+ *    same corner (pocketfield2d.edp, stored in pocket-field-corners.csv), whose front is not told
+ *    to carry no moment and carries none (the free boundary: Kellaris' balance); the table the
+ *    curve uses against direct solves; the field's stroke between the bounds. */
 #include "testutil.h"
 
 #include <stdlib.h>
@@ -33,6 +38,7 @@
 #include "fibre/pocket.h"
 
 #define REFERENCE HASEL_SOURCE_DIR "/tests/validation/pocket-corners.csv"
+#define FIELD_REFERENCE HASEL_SOURCE_DIR "/tests/validation/pocket-field-corners.csv"
 #define CORNER_TOLERANCE 2e-6
 #define SECTION_TOLERANCE 0.5        /* of the correction, BOPP */
 #define SECTION_TOLERANCE_SOFT 0.15  /* films ten times softer */
@@ -276,9 +282,9 @@ static void test_limits(void **state)
     hasel_pouch p;
     hasel_error err = {0};
     assert_int_equal(hasel_pouch_init(&p, &f, &err), HASEL_OK);
-    /* No bending (E tiny): the ideal kinematics, both bounds. */
+    /* No bending (E tiny): the ideal kinematics, all three cases. */
     const hasel_pocket_film soft = {1e-9, 0.33, NULL};
-    for (int b = 1; b <= 2; ++b) {
+    for (int b = 1; b <= 3; ++b) {
         for (double a = 0.5; a < HASEL_PI_2; a += 0.25) {
             hasel_pocket_state st;
             hasel_kinematics k;
@@ -313,11 +319,12 @@ static void test_limits(void **state)
     hasel_pouch pv;
     assert_int_equal(hasel_pouch_init(&pv, &v, &err), HASEL_OK);
     assert_int_equal(pv.stop, HASEL_STOP_ELECTRODE);
-    for (int b = 1; b <= 2; ++b) {
+    for (int b = 1; b <= 3; ++b) {
         hasel_pocket_stroke e;
         assert_int_equal(hasel_pocket_stroke_eval(&pv, &bopp, b, NULL, 0, &e, &err), HASEL_OK);
         assert_int_equal(e.stop, HASEL_STOP_ELECTRODE);
-        assert_close(e.end.zipped_length, v.electrode_length, 0.0, 1e-12 * v.pouch_length);
+        /* the field's corner is a shooting solution: its lengths carry 1e-9 of lambda's noise */
+        assert_close(e.end.zipped_length, v.electrode_length, 0.0, (b == HASEL_POCKET_FIELD ? 1e-9 : 1e-12) * v.pouch_length);
         assert_true(e.end.alpha > pv.alpha_end && e.end.alpha < HASEL_PI_2);
     }
     /* Refused: no modulus, an unpowered fibre, films too stiff for the lens. */
@@ -333,6 +340,106 @@ static void test_limits(void **state)
     g.voltage = 0.0;
     assert_int_equal(hasel_pouch_init(&q, &g, &err), HASEL_OK);
     assert_int_equal(hasel_pocket_stroke_eval(&q, &bopp, HASEL_POCKET_CLAMPED, NULL, 0, &x, &err), HASEL_EINVAL);
+}
+
+/* With the field off (release 0) the corner in the field is the clamped one: its closed forms, the
+ * clamp's curvature 2 sin(alpha/2) / lambda and the clamp's pull T sin(alpha) on the film. */
+#define FIELD_OFF_TOLERANCE 5e-6
+static void test_field_corner_limits(void **state)
+{
+    (void)state;
+    hasel_error err = {0};
+    const double lambda = 3.7e-4;
+    for (double a = 0.3; a < HASEL_PI_2 + 1e-9; a += 0.25) {
+        const double alpha = a > HASEL_PI_2 ? HASEL_PI_2 : a;
+        hasel_pocket_corner c, k;
+        hasel_pocket_front fr;
+        assert_int_equal(hasel_pocket_corner_field(alpha, 0.3 * lambda, 0.0, lambda, &c, &fr, &err), HASEL_OK);
+        hasel_pocket_corner_eval(lambda, alpha, &k);
+        assert_close(c.virtual_kink / lambda, k.virtual_kink / lambda, 0.0, FIELD_OFF_TOLERANCE);
+        assert_close(c.extra_length / lambda, k.extra_length / lambda, 0.0, FIELD_OFF_TOLERANCE);
+        assert_close(c.fillet_area / (lambda * lambda), k.fillet_area / (lambda * lambda), 0.0, FIELD_OFF_TOLERANCE);
+        assert_close(fr.curvature * lambda, 2.0 * sin(0.5 * alpha), 1e-12, 0.0);
+        assert_close(fr.reaction_ratio, -sin(alpha), 0.0, 1e-8);
+    }
+    /* More release than 1 - cos(alpha) has no equilibrium front; bad inputs are refused. */
+    hasel_pocket_corner c;
+    assert_int_equal(hasel_pocket_corner_field(1.2, 1e-4, 1.01 * (1.0 - cos(1.2)), lambda, &c, NULL, &err), HASEL_ERANGE);
+    assert_int_equal(hasel_pocket_corner_field(1.2, 0.0, 0.1, lambda, &c, NULL, &err), HASEL_EINVAL);
+    assert_int_equal(hasel_pocket_corner_field(2.0, 1e-4, 0.1, lambda, &c, NULL, &err), HASEL_EINVAL);
+}
+
+/* pocket-field-corners.csv: FreeFEM's corner at 1000 elements (250 and 500 differ by 6e-8). Found:
+ * the front's force within 1e-8, the kink and the extra length within 5e-6, the fillet within
+ * 4e-5 (the C code's read-off at 16 lambda, where its shots' growing mode is zeroed with the
+ * quasi-static curvature, leaves that much), so 1e-4. The FE front was left free of moment (the
+ * free boundary) and the far tension T not imposed: it must come out as Kellaris' T, 2T (1 - cos
+ * alpha) = G, to the FE's own 4e-8, so 1e-6. */
+#define FIELD_TOLERANCE 1e-4
+#define FIELD_KELLARIS 1e-6
+static void test_field_corner_against_freefem(void **state)
+{
+    (void)state;
+    FILE *fp = hasel_test_table_open(FIELD_REFERENCE);
+    int rows = 0;
+    double a, b, k, e, f, far_tension, reaction;
+    hasel_error err = {0};
+    while (hasel_test_table_row(fp, 7, "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &a, &b, &far_tension, &reaction, &k, &e, &f)) {
+        const double lambda = 3.7e-4, release = 1.0 - cos(a);
+        hasel_pocket_corner c;
+        hasel_pocket_front fr;
+        assert_int_equal(hasel_pocket_corner_field(a, b * lambda, release, lambda, &c, &fr, &err), HASEL_OK);
+        print_message("alpha %.4f g/lambda %.3f: kink %.7f (FE %.7f), extra %.7f (%.7f), fillet %.7f (%.7f), "
+                      "front force %.9f T (%.9f), FE far tension %.9f T\n",
+                      a, b, c.virtual_kink / lambda, k, c.extra_length / lambda, e, c.fillet_area / (lambda * lambda), f,
+                      fr.reaction_ratio, reaction, far_tension);
+        assert_close(c.virtual_kink / lambda, k, FIELD_TOLERANCE, 0.0);
+        assert_close(c.extra_length / lambda, e, FIELD_TOLERANCE, 0.0);
+        assert_close(c.fillet_area / (lambda * lambda), f, FIELD_TOLERANCE, 0.0);
+        assert_close(fr.reaction_ratio, reaction, FIELD_TOLERANCE, 0.0);
+        /* The free boundary: the moment-free front sits where Kellaris' tension pulls. */
+        assert_close(far_tension, 1.0, 0.0, FIELD_KELLARIS);
+        assert_true(fr.reaction_ratio > 0.0); /* the flat pushes: a contact, no adhesion needed */
+        ++rows;
+    }
+    fclose(fp);
+    assert_true(rows >= 4);
+}
+
+/* The curve's table against direct solves between its nodes, and the field's stroke between the
+ * two bounds (BOPP, the paper's optimum; and films ten times softer). */
+#define FIELD_TABLE_TOLERANCE 1e-6 /* of the corner's lengths, relative to lambda */
+static void test_field_stroke(void **state)
+{
+    (void)state;
+    hasel_fibre f = hasel_fibre_default();
+    hasel_pouch p;
+    hasel_error err = {0};
+    assert_int_equal(hasel_pouch_init(&p, &f, &err), HASEL_OK);
+    const hasel_pocket_film films[] = {bopp, {0.1 * bopp.youngs_modulus, bopp.poisson_ratio, NULL}};
+    for (int m = 0; m < 2; ++m) {
+        hasel_pocket_front_table *t = NULL;
+        assert_int_equal(hasel_pocket_front_table_alloc(&p, &films[m], &t, &err), HASEL_OK);
+        hasel_pocket_film tabulated = films[m];
+        tabulated.front = t;
+        for (double a = f.alpha0 + 0.013; a < HASEL_PI_2; a += 0.117) {
+            hasel_pocket_state direct, table;
+            assert_int_equal(hasel_pocket_eval(&p, &films[m], HASEL_POCKET_FIELD, a, NULL, 0, &direct, &err), HASEL_OK);
+            assert_int_equal(hasel_pocket_eval(&p, &tabulated, HASEL_POCKET_FIELD, a, NULL, 0, &table, &err), HASEL_OK);
+            assert_close(table.zipped_length, direct.zipped_length, 0.0, FIELD_TABLE_TOLERANCE * direct.boundary_layer);
+            assert_close(table.length, direct.length, 0.0, FIELD_TABLE_TOLERANCE * direct.boundary_layer);
+            assert_close(table.pocket_area, direct.pocket_area, 0.0,
+                         FIELD_TABLE_TOLERANCE * direct.boundary_layer * direct.boundary_layer);
+        }
+        hasel_pocket_stroke c, s, x;
+        assert_int_equal(hasel_pocket_stroke_eval(&p, &tabulated, HASEL_POCKET_CLAMPED, NULL, 0, &c, &err), HASEL_OK);
+        assert_int_equal(hasel_pocket_stroke_eval(&p, &tabulated, HASEL_POCKET_SEALS, NULL, 0, &s, &err), HASEL_OK);
+        assert_int_equal(hasel_pocket_stroke_eval(&p, &tabulated, HASEL_POCKET_FIELD, NULL, 0, &x, &err), HASEL_OK);
+        print_message("E %.3g Pa: stroke end clamped %.4f %%, field %.4f %%, seals %.4f %%\n", films[m].youngs_modulus,
+                      100 * c.end.strain, 100 * x.end.strain, 100 * s.end.strain);
+        assert_true(c.end.strain < x.end.strain && x.end.strain < s.end.strain);
+        hasel_pocket_front_table_free(t);
+    }
 }
 
 static double drain_rate(double h, double K, double g, double mu, double L)
@@ -376,4 +483,5 @@ static void test_drainage_against_ode(void **state)
 
 HASEL_TEST_MAIN(cmocka_unit_test(test_drainage_against_ode), cmocka_unit_test(test_corner_against_freefem), cmocka_unit_test(test_cross_section_against_finite_differences),
                 cmocka_unit_test(test_no_load_against_finite_differences),
-                cmocka_unit_test(test_limits))
+                cmocka_unit_test(test_limits), cmocka_unit_test(test_field_corner_limits),
+                cmocka_unit_test(test_field_corner_against_freefem), cmocka_unit_test(test_field_stroke))
