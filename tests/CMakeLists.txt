@@ -149,6 +149,12 @@ if(FREEFEM_EXECUTABLE)
   hasel_freefem_check(freefem_reproduces_pocket pocket2d.edp pocket-corners.csv 4 5e-5 alpha=alpha_rad
     virtual_kink_over_lambda=virtual_kink_over_lambda,extra_length_over_lambda=extra_length_over_lambda,fillet_area_over_lambda2=fillet_area_over_lambda2
     -n 1000)
+  # The zipping front's corner in the field (pocket-field-corners.csv, N = 1000), 1.2 rad on the
+  # optimum's stroke, at N = 250 (seconds): 6e-8 from N = 500 and 1000 at most, so 1e-6.
+  hasel_freefem_check(freefem_reproduces_pocketfield pocketfield2d.edp pocket-field-corners.csv 3 1e-6
+    alpha=alpha_rad,b=g_over_lambda
+    far_tension=far_tension_over_T,front_reaction=front_reaction_over_T,virtual_kink_over_lambda=virtual_kink_over_lambda,extra_length_over_lambda=extra_length_over_lambda,fillet_area_over_lambda2=fillet_area_over_lambda2
+    -n 250)
   # The film's elastica at the seal (elastica-states.csv, n = 2000), the paper's optimum, at
   # n = 200 (a fraction of a second): 4e-10 from n = 2000, so 1e-8.
   hasel_freefem_check(freefem_reproduces_elastica elastica2d.edp elastica-states.csv 1 1e-8

@@ -370,12 +370,15 @@ static void test_field_corner_limits(void **state)
 }
 
 /* pocket-field-corners.csv: FreeFEM's corner at 1000 elements (250 and 500 differ by 6e-8). Found:
- * the front's force within 1e-8, the kink and the extra length within 5e-6, the fillet within
- * 4e-5 (the C code's read-off at 16 lambda, where its shots' growing mode is zeroed with the
- * quasi-static curvature, leaves that much), so 1e-4. The FE front was left free of moment (the
- * free boundary) and the far tension T not imposed: it must come out as Kellaris' T, 2T (1 - cos
- * alpha) = G, to the FE's own 4e-8, so 1e-6. */
-#define FIELD_TOLERANCE 1e-4
+ * the front's force within 1.2e-8 relatively, the kink and the extra length within 8.4e-6 lambda,
+ * the fillet within 2.9e-5 lambda^2 (the C code's read-off at 16 lambda, where its shots' growing
+ * mode is zeroed against the quasi-static curvature, leaves that much; it grows with g / lambda),
+ * so 1e-7, 2e-5 lambda and 6e-5 lambda^2. The FE front was left free of moment (the free boundary)
+ * and the far tension T not imposed: it must come out as Kellaris' T, 2T (1 - cos alpha) = G, to
+ * the FE's own 5e-8 at most, so 1e-6. */
+#define FIELD_FORCE_TOLERANCE 1e-7
+#define FIELD_LENGTH_TOLERANCE 2e-5
+#define FIELD_AREA_TOLERANCE 6e-5
 #define FIELD_KELLARIS 1e-6
 static void test_field_corner_against_freefem(void **state)
 {
@@ -393,10 +396,10 @@ static void test_field_corner_against_freefem(void **state)
                       "front force %.9f T (%.9f), FE far tension %.9f T\n",
                       a, b, c.virtual_kink / lambda, k, c.extra_length / lambda, e, c.fillet_area / (lambda * lambda), f,
                       fr.reaction_ratio, reaction, far_tension);
-        assert_close(c.virtual_kink / lambda, k, FIELD_TOLERANCE, 0.0);
-        assert_close(c.extra_length / lambda, e, FIELD_TOLERANCE, 0.0);
-        assert_close(c.fillet_area / (lambda * lambda), f, FIELD_TOLERANCE, 0.0);
-        assert_close(fr.reaction_ratio, reaction, FIELD_TOLERANCE, 0.0);
+        assert_close(c.virtual_kink / lambda, k, 0.0, FIELD_LENGTH_TOLERANCE);
+        assert_close(c.extra_length / lambda, e, 0.0, FIELD_LENGTH_TOLERANCE);
+        assert_close(c.fillet_area / (lambda * lambda), f, 0.0, FIELD_AREA_TOLERANCE);
+        assert_close(fr.reaction_ratio, reaction, FIELD_FORCE_TOLERANCE, 0.0);
         /* The free boundary: the moment-free front sits where Kellaris' tension pulls. */
         assert_close(far_tension, 1.0, 0.0, FIELD_KELLARIS);
         assert_true(fr.reaction_ratio > 0.0); /* the flat pushes: a contact, no adhesion needed */
