@@ -13,7 +13,7 @@
  * mid-plane y = 0 of the symmetric pair) at s = 0. The field's co-energy per unit length along the
  * flat, per film, is -(G/2) g / (g + 2y) (two films' dielectric g = 2 t eps_l / eps_f in series
  * with the liquid gap 2y): in these units -phi(y), phi = gamma b / (b + 2y), gamma = G / (2T),
- * b = g / lambda, and its pull q = phi'... = 2 gamma b / (b + 2y)^2 acts along the film's normal.
+ * b = g / lambda, and its pull q = -phi' = 2 gamma b / (b + 2y)^2 acts along the film's normal.
  * With lambda_x = cos(alpha) (the far tension's horizontal part, conserved: nothing else pulls
  * along the flat) and lambda_y the vertical force the film carries:
  *   theta' = kappa,  kappa' = sin(theta) (cos(alpha) + phi(y)) - lambda_y cos(theta),
@@ -76,8 +76,6 @@ static int membrane_rhs(double u, const double v[], double dv[], void *params)
     dv[2] = 2.0 * u * v[0];
     return GSL_SUCCESS;
 }
-
-enum { SHOT_LOW = -1, SHOT_HIGH = 1 };
 
 /* Where the corner is read off and the shots' growing mode is zeroed, in lambda: e^-16 of the
  * corner's own layer is left, and the far part's approach to the membrane (of order q, 1/y^2) is
@@ -158,9 +156,10 @@ static double growing_mode(const field_problem *f, const double u[NSTATE])
     return (u[1] - q - 0.5 * q * q * q - qss) + (dkappa - qs);
 }
 
-/* One shot with lambda_y(0) = p, to `length`: the growing mode's amplitude there, (theta -
- * theta_m) + (kappa - kappa_m) (its sign: which side of the membrane the shot leaves to), or
- * -+DIVERGED where the shot has left the membrane before (u then holds the state reached). */
+/* One shot with lambda_y(0) = p, to `length`: the growing mode's amplitude there (its sign: which
+ * side of the membrane the shot leaves to), or -+DIVERGED where the shot has left the membrane
+ * before, by more than 0.3 rad past 6 lambda or back through the flat (u then holds the state
+ * reached). */
 #define DIVERGED 10.0
 static double shoot(integrator *in, const field_problem *f, double kappa0, double p, double length, double u[NSTATE])
 {

@@ -174,6 +174,9 @@ void hasel_report_pocket_text(FILE *fp, const hasel_curve_pocket *c, const hasel
         if (st->stop & HASEL_STOP_ELECTRODE)
             fprintf(fp, "  (at the electrode stop: under the load that just holds the front at the electrode's end; "
                         "with less load the films slacken there, beyond this model)\n");
+        if ((st->stop & HASEL_STOP_ELECTRODE) && st->bound == HASEL_POCKET_FIELD)
+            fprintf(fp, "  (the field ends at the electrode's end, where the front's corner is held like a clamp: "
+                        "'clamped' is the case that applies there)\n");
     }
     if (c->has_drainage)
         fprintf(fp, "pocket, drainage of the zipped region (time scale %.3g ms): a film of %.3g um after 40 ms, %.3g um "

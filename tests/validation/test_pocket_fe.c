@@ -44,6 +44,8 @@
 #define SECTION_TOLERANCE_SOFT 0.15  /* films ten times softer */
 
 static const hasel_pocket_film bopp = {2.5e9, 0.33, NULL};
+/* BOPP and films ten times softer (lambda / R three times smaller) */
+static const hasel_pocket_film bopp_and_softer[2] = {{2.5e9, 0.33, NULL}, {2.5e8, 0.33, NULL}};
 
 static void test_corner_against_freefem(void **state)
 {
@@ -220,7 +222,7 @@ static void test_cross_section_against_finite_differences(void **state)
     hasel_error err = {0};
     assert_int_equal(hasel_pouch_init(&p, &f, &err), HASEL_OK);
     const double angles[] = {1.2, 1.4};
-    const hasel_pocket_film films[] = {bopp, {0.1 * bopp.youngs_modulus, bopp.poisson_ratio, NULL}};
+    const hasel_pocket_film *films = bopp_and_softer;
     const double tolerance[] = {SECTION_TOLERANCE, SECTION_TOLERANCE_SOFT};
     for (size_t m = 0; m < 2; ++m)
         for (size_t j = 0; j < sizeof angles / sizeof angles[0]; ++j) {
@@ -255,7 +257,7 @@ static void test_no_load_against_finite_differences(void **state)
     hasel_kinematics ideal;
     hasel_geometry_eval(&p, p.alpha_end, &ideal);
     const double G = HASEL_EPS0 * f.eps_film * f.voltage * f.voltage / (4.0 * f.thickness);
-    const hasel_pocket_film films[] = {bopp, {0.1 * bopp.youngs_modulus, bopp.poisson_ratio, NULL}};
+    const hasel_pocket_film *films = bopp_and_softer;
     const double tolerance[] = {0.2, 0.07};
     for (size_t m = 0; m < 2; ++m) {
         hasel_pocket_stroke sk;
@@ -419,7 +421,7 @@ static void test_field_stroke(void **state)
     hasel_pouch p;
     hasel_error err = {0};
     assert_int_equal(hasel_pouch_init(&p, &f, &err), HASEL_OK);
-    const hasel_pocket_film films[] = {bopp, {0.1 * bopp.youngs_modulus, bopp.poisson_ratio, NULL}};
+    const hasel_pocket_film *films = bopp_and_softer;
     for (int m = 0; m < 2; ++m) {
         hasel_pocket_front_table *t = NULL;
         assert_int_equal(hasel_pocket_front_table_alloc(&p, &films[m], &t, &err), HASEL_OK);
