@@ -79,8 +79,8 @@ static int membrane_rhs(double u, const double v[], double dv[], void *params)
 
 /* Where the corner is read off and the shots' growing mode is zeroed, in lambda: e^-16 of the
  * corner's own layer is left, and the far part's approach to the membrane (of order q, 1/y^2) is
- * added in closed form. Read off at 14 and 18 instead, the figures move by 3e-5 (kink) and 4e-4
- * (fillet) relative at g / lambda = 0.4 (docs/model.md 8.4). */
+ * added by quadrature. Read off at 14 and 18 instead, the figures move by 2e-5 (kink, extra
+ * length) and 4e-4 (fillet) relative at g / lambda = 0.4 (docs/model.md 8.2). */
 #define MATCH_LENGTH 16.0
 
 typedef struct {
