@@ -7,6 +7,8 @@
 #define HASEL_FIBRE_NAMES_H
 
 #define HASEL_FIBRE_SUBCKT "hasel_fibre" /* the subcircuit's name, as netlists instantiate it */
+/* What an instance without charge retention becomes (Vcap, Cf p-n, Rleak: no node d). */
+#define HASEL_FIBRE_SLIM_SUBCKT "hasel_fibre_slim"
 
 /* The external source whose voltage is C(t) in farads (the bridge's source callback sets it): card
  * Vcap, vector v.<instance>.vcap. */

@@ -4,6 +4,7 @@
 #include "netlist.h"
 
 #include "fibre_names.h"
+#include "../units.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -32,6 +33,13 @@ const char *const hasel_netlist_fibre_subckt[] = {
     "Cdrift d n {cdrift > 0 ? cdrift : 1}",
     "Rdoff d n {cdrift > 0 ? 1e30 : 1m}",
     ".ends hasel_fibre",
+    "* haselsim: the same fibre without charge retention (no cdrift, or cdrift=0), what such an instance",
+    "* is given: d is n, and ngspice evaluates 3 elements and 1 internal node a fibre, not 6 and 3.",
+    ".subckt " HASEL_FIBRE_SLIM_SUBCKT " p n c0=100p rleak=1t rdrift=1t cdrift=0",
+    "Vcap c 0 external",
+    "Cf p n Q='v(c)*v(p,n)'",
+    "Rleak p n {rleak}",
+    ".ends " HASEL_FIBRE_SLIM_SUBCKT,
     NULL};
 
 static const char *const fibre_params[] = {"c0", "rleak", "rdrift", "cdrift", NULL};
@@ -136,7 +144,38 @@ static int is_fibre_param(const char *name, size_t len)
     return 0;
 }
 
-static int add_fibre(builder *b, char *logical, unsigned line, const char *subckt, hasel_error *err)
+/* Whether an instance's parameters ("name=value ...") turn charge retention on: cdrift given as
+ * anything but a plain number equal to 0. An expression ({cdrift}) counts as on: nothing is
+ * evaluated here, and the full subcircuit is right for any value. */
+static int wants_retention(const char *params)
+{
+    char copy[512];
+    snprintf(copy, sizeof copy, "%s", params);
+    char *save = NULL;
+    for (char *p = strtok_r(copy, " ", &save); p != NULL; p = strtok_r(NULL, " ", &save)) {
+        if (strncasecmp(p, "cdrift=", 7) != 0) continue;
+        double v = 1.0;
+        hasel_error ignored;
+        return hasel_units_parse(p + 7, "cdrift", &v, &ignored) != HASEL_OK || v != 0.0;
+    }
+    return 0;
+}
+
+/* A fibre without charge retention gets hasel_fibre_slim: its prepared lines (mark on, the card and
+ * its continuations) become one card, the instance with that subcircuit and its parameters. */
+static int make_slim(builder *b, size_t mark, char *const *tok, const char *params, hasel_error *err)
+{
+    const unsigned line = b->nl->file_line[mark];
+    const size_t need = strlen(tok[0]) + strlen(tok[1]) + strlen(tok[2]) + strlen(params) + 32;
+    char *card = malloc(need);
+    if (card == NULL) return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+    snprintf(card, need, "%s %s %s " HASEL_FIBRE_SLIM_SUBCKT "%s%s", tok[0], tok[1], tok[2], *params ? " " : "",
+             params);
+    pop_to(b, mark);
+    return push_line(b, card, line, err);
+}
+
+static int add_fibre(builder *b, char *logical, unsigned line, size_t mark, const char *subckt, hasel_error *err)
 {
     char *tok[256];
     size_t n = tokenize(logical, tok, 256);
@@ -189,6 +228,7 @@ static int add_fibre(builder *b, char *logical, unsigned line, const char *subck
     f->node_p = strdup(tok[1]);
     f->node_n = strdup(tok[2]);
     f->params = strdup(params);
+    f->retention = wants_retention(params);
     size_t sl = strlen(inst) + 8;
     f->source = malloc(sl);
     nl->n_fibres++; /* counted now so that free releases whatever was allocated */
@@ -198,7 +238,7 @@ static int add_fibre(builder *b, char *logical, unsigned line, const char *subck
     lower(f->source);
     lower(f->node_p);
     lower(f->node_n);
-    return HASEL_OK;
+    return f->retention ? HASEL_OK : make_slim(b, mark, tok, params, err);
 }
 
 /* An include line, in any spelling ngspice 39 takes for one (a card starting `.inc` or `.lib`,
@@ -322,11 +362,12 @@ static int prepare(builder *b, const char *text, hasel_error *err)
                 nl->has_control = 1;
             } else if (strcmp(word, ".subckt") == 0) {
                 char name[128] = "";
-                if (sscanf(rest, "%127s", name) == 1 && strcasecmp(name, HASEL_FIBRE_SUBCKT) == 0)
+                if (sscanf(rest, "%127s", name) == 1 &&
+                    (strcasecmp(name, HASEL_FIBRE_SUBCKT) == 0 || strcasecmp(name, HASEL_FIBRE_SLIM_SUBCKT) == 0))
                     st = hasel_error_set(err, HASEL_EINVAL,
-                                         "%s:%u: the netlist defines hasel_fibre itself: include %s instead, so that "
+                                         "%s:%u: the netlist defines %s itself: include %s instead, so that "
                                          "haselsim can replace it",
-                                         b->name, first_line, HASEL_NETLIST_STANDIN);
+                                         b->name, first_line, name, HASEL_NETLIST_STANDIN);
                 if (depth++ == 0) snprintf(subckt_name, sizeof subckt_name, "%s", name);
             } else if (strcmp(word, ".ends") == 0) {
                 if (depth > 0 && --depth == 0) subckt_name[0] = '\0';
@@ -340,7 +381,7 @@ static int prepare(builder *b, const char *text, hasel_error *err)
         } else if (st == HASEL_OK && !in_control && (*l == 'x' || *l == 'X')) {
             char *scratch = strdup(l);
             if (scratch == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
-            else st = add_fibre(b, scratch, first_line, depth > 0 ? subckt_name : NULL, err);
+            else st = add_fibre(b, scratch, first_line, mark, depth > 0 ? subckt_name : NULL, err);
             free(scratch);
         }
         free(logical);

@@ -27,6 +27,10 @@ typedef struct hasel_netlist_fibre {
     char *node_n;
     char *params;   /* instance parameters as written, normalised to "name=value ..." ("" if none) */
     unsigned line;  /* 1-based line of the instance in the file */
+    /* cdrift given other than as a plain 0: the full hasel_fibre, active layer p to <instance>.d.
+     * Otherwise (the default) the instance is given hasel_fibre_slim: no retention branch and no
+     * node d, the active layer is p to n. */
+    int retention;
 } hasel_netlist_fibre;
 
 typedef struct hasel_netlist {
@@ -99,6 +103,10 @@ typedef struct hasel_netlist_measure {
     unsigned line;
 } hasel_netlist_measure;
 int hasel_netlist_measures(const hasel_netlist *nl, hasel_netlist_measure **out, size_t *n, hasel_error *err);
+
+/* HASEL_EINVAL when a file the netlist includes defines hasel_fibre or hasel_fibre_slim (e.g. an
+ * exported table fibre, docs/spice-export.md): its definition would stand in for haselsim's. */
+int hasel_netlist_fibre_check(const hasel_netlist *nl, hasel_error *err);
 
 /* Index of the fibre whose external source ngspice calls `source` (as passed to the bridge's
  * source callback), or -1 if it is not a fibre's. hint (may be NULL) is where to look first

@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "../units.h"
+#include "fibre_names.h"
 
 #define DECK_DEPTH_MAX 8              /* as the netlist policy (deeper is refused there) */
 #define DECK_FILE_MAX (16u << 20)     /* bytes per included file */
@@ -563,4 +564,38 @@ int hasel_netlist_params_lines(const hasel_netlist *nl, const char *params, char
     *lines = o.lines;
     *n = o.n;
     return HASEL_OK;
+}
+
+/* A `.subckt hasel_fibre` (or _slim) card in a file the netlist includes (the netlist's own lines,
+ * which hold haselsim's definitions, come with file = nl->path). */
+typedef struct {
+    const char *top;
+    const char *file;
+    unsigned line;
+} fibre_def;
+
+static int fibre_def_card(void *user, const card *c, hasel_error *err)
+{
+    (void)err;
+    fibre_def *d = user;
+    char word[16], name[64];
+    if (d->file != NULL || c->file == d->top || sscanf(c->text, "%15s %63s", word, name) != 2 ||
+        strcasecmp(word, ".subckt") != 0)
+        return HASEL_OK;
+    if (strcasecmp(name, HASEL_FIBRE_SUBCKT) == 0 || strcasecmp(name, HASEL_FIBRE_SLIM_SUBCKT) == 0) {
+        d->file = c->file;
+        d->line = c->line;
+    }
+    return HASEL_OK;
+}
+
+int hasel_netlist_fibre_check(const hasel_netlist *nl, hasel_error *err)
+{
+    fibre_def d = {nl->path, NULL, 0};
+    int s = deck_walk(nl, fibre_def_card, &d, err);
+    if (s != HASEL_OK || d.file == NULL) return s;
+    return hasel_error_set(err, HASEL_EINVAL,
+                           "%s: fibre %s is not haselsim's hasel_fibre (an included file defines a subcircuit of that "
+                           "name, e.g. an exported table fibre: include it only in netlists for plain ngspice): %s:%u",
+                           nl->path, nl->n_fibres > 0 ? nl->fibres[0].instance : "?", d.file, d.line);
 }

@@ -63,7 +63,8 @@ static void segment_restart(segment *s, double t0, double v0)
  * 80 fibres: 7 % fewer, docs/performance.md). */
 typedef struct {
     long ip, in;                 /* indices of its nodes in the accepted vector (-1: ground) */
-    long id;                     /* its internal node d, between the active layer and the trapped charge */
+    long id;                     /* its internal node d, between the active layer and the trapped charge
+                                  * (in, without charge retention: hasel_fibre_slim has no d) */
     long iq;                     /* the vector holding its capacitor's charge (-1: none) */
     double v_last, q_last, dvdt; /* at the last accepted point; dv/dt over the last step */
     double vb;                   /* the larger of its terminal and active-layer voltages there, V */
@@ -242,12 +243,13 @@ static int index_vectors(cosim_ctx *c, hasel_error *err)
         /* The mechanics see the active layer, p to d (docs/dynamics.md, "Charge retention"). */
         char dname[300];
         snprintf(dname, sizeof dname, "%s.d", c->nl->fibres[i].instance);
-        f->id = find_vector(names, n, dname);
+        const int retention = c->nl->fibres[i].retention;
+        f->id = retention ? find_vector(names, n, dname) : f->in;
         /* A hasel_fibre defined in an included file (an exported table fibre, docs/spice-export.md)
          * would stand in for haselsim's own: its control source would be missing. */
         char vname[300]; /* instance names of any length (the audit's test: 70 characters) */
         snprintf(vname, sizeof vname, "%s#branch", c->nl->fibres[i].source);
-        if (find_vector(names, n, vname) < 0 || f->id < 0)
+        if (find_vector(names, n, vname) < 0 || (retention && f->id < 0))
             return hasel_error_set(err, HASEL_EINVAL,
                                    "%s: fibre %s is not haselsim's hasel_fibre (an included file defines a subcircuit "
                                    "of that name, e.g. an exported table fibre: include it only in netlists for "
@@ -451,7 +453,7 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
         fibre_state *f = &c->f[i];
         /* v across the terminals (the circuit's view, with the fibre's current), va across the
          * active layer (the variable capacitor: what makes the force and takes the charge q). */
-        const double v = vec(values, f->ip) - vec(values, f->in), va = vec(values, f->ip) - values[f->id];
+        const double v = vec(values, f->ip) - vec(values, f->in), va = vec(values, f->ip) - vec(values, f->id);
         if (!isfinite(v) || fabs(v) > 1e9 || !isfinite(va) || fabs(va) > 1e9)
             return hasel_error_set(err, HASEL_ESOLVER, "fibre %s: the circuit ran away (%.3g V across the fibre) at t = %.9g s",
                                    c->nl->fibres[i].instance, isfinite(v) && fabs(v) <= 1e9 ? va : v, t);
@@ -724,6 +726,7 @@ static int load_circuit(cosim_ctx *c, hasel_error *err)
     size_t ncards = 0;
     if (s == HASEL_OK) s = hasel_netlist_measures(c->nl, &cards, &ncards, err);
     free(cards);
+    if (s == HASEL_OK) s = hasel_netlist_fibre_check(c->nl, err);
     if (s == HASEL_OK && c->o->params != NULL) s = hasel_netlist_params_lines(c->nl, c->o->params, &params, &np, err);
     if (s != HASEL_OK) return s;
     static const char *const savecurrents[] = {".options savecurrents"};

@@ -659,6 +659,7 @@ static int start_integrator(hasel_transient_stepper *st, double t, int first)
         if (flag == CV_SUCCESS) flag = CVodeSetErrHandlerFn(in->mem, error_handler, c);
         if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(in->mem, in->LS, in->A);
         if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(in->mem, 1000000);
+        if (flag == CV_SUCCESS) flag = CVodeSetMaxErrTestFails(in->mem, 20);
         if (flag == CV_SUCCESS && o->max_step > 0.0) flag = CVodeSetMaxStep(in->mem, o->max_step);
         if (flag == CV_SUCCESS) flag = CVodeRootInit(in->mem, st->nroots, roots);
         if (flag == CV_SUCCESS) flag = CVodeSetNoInactiveRootWarn(in->mem);

@@ -59,6 +59,8 @@ static void test_fibre_names(void **state)
     (void)state;
     assert_true(subckt_has_card(".subckt " HASEL_FIBRE_SUBCKT));
     assert_true(subckt_has_card(".ends " HASEL_FIBRE_SUBCKT));
+    assert_true(subckt_has_card(".subckt " HASEL_FIBRE_SLIM_SUBCKT));
+    assert_true(subckt_has_card(".ends " HASEL_FIBRE_SLIM_SUBCKT));
     assert_true(subckt_has_card(HASEL_FIBRE_CAP_SOURCE));
     assert_true(subckt_has_card(HASEL_FIBRE_CAPACITOR));
     assert_true(subckt_has_card(HASEL_FIBRE_LEAK));
@@ -96,22 +98,33 @@ static void test_fibres_and_replacement(void **state)
     assert_int_equal(nl->fibres[1].line, 8);
     assert_string_equal(nl->fibres[2].node_p, "ch3");
     assert_string_equal(nl->fibres[2].params, "cdrift=20p rdrift=10g");
+    /* Retention on only where cdrift is given other than as a plain 0. */
+    assert_false(nl->fibres[0].retention);
+    assert_false(nl->fibres[1].retention);
+    assert_true(nl->fibres[2].retention);
     assert_true(nl->standin_included);
     assert_false(nl->has_control);
     assert_int_equal(hasel_netlist_fibre_index(nl, "v.xf2.vcap", NULL), 1);
     assert_int_equal(hasel_netlist_fibre_index(nl, "v.xother.vcap", NULL), -1);
     /* The stand-in include is gone, haselsim's subcircuit is in its place, exactly once. */
     assert_int_equal(count_lines(nl, ".include hasel_fibre_standin.lib"), 0);
-    assert_int_equal(count_lines(nl, "Vcap c 0 external"), 1);
+    assert_int_equal(count_lines(nl, "Vcap c 0 external"), 2); /* hasel_fibre and hasel_fibre_slim */
     assert_int_equal(count_lines(nl, hasel_netlist_fibre_subckt[1]), 1);
     assert_string_equal(nl->lines[0], "* title line");
     assert_string_equal(nl->lines[nl->n_lines - 1], ".end");
     /* Relative includes now point into the netlist's folder; absolute ones are untouched. */
     assert_int_equal(count_lines(nl, ".include \"/some/dir/models/diodes.lib\""), 1);
     assert_int_equal(count_lines(nl, ".lib \"/abs/lib file.lib\" tt"), 1);
-    /* Lines kept as written (CR stripped), continuations included; file lines recorded. */
+    /* Lines kept as written (CR stripped), continuations included; file lines recorded. A fibre
+     * without retention is one card, the instance with hasel_fibre_slim and its parameters. */
     assert_int_equal(count_lines(nl, "V1 bus 0 PWL(0 0 40m 8k)"), 1);
-    assert_int_equal(count_lines(nl, "+ 0 HASEL_FIBRE rleak = 2t ; leakier"), 1);
+    assert_int_equal(count_lines(nl, "Xf1 bus 0 hasel_fibre"), 0);
+    assert_int_equal(count_lines(nl, "Xf1 bus 0 " HASEL_FIBRE_SLIM_SUBCKT), 1);
+    assert_int_equal(count_lines(nl, "XF2 bus 0 " HASEL_FIBRE_SLIM_SUBCKT " rleak=2t"), 1);
+    assert_int_equal(count_lines(nl, "+ 0 HASEL_FIBRE rleak = 2t ; leakier"), 0);
+    for (size_t i = 0; i < nl->n_lines; ++i)
+        if (strcmp(nl->lines[i], "XF2 bus 0 " HASEL_FIBRE_SLIM_SUBCKT " rleak=2t") == 0)
+            assert_int_equal(nl->file_line[i], 8);
     assert_int_equal(count_lines(nl, "anything after .end is ignored"), 0);
     for (size_t i = 0; i < nl->n_lines; ++i)
         if (strcmp(nl->lines[i], "Xch3 ch3 0 hasel_fibre params: cdrift=20p rdrift=10g") == 0)
@@ -127,9 +140,27 @@ static void test_no_include_and_control(void **state)
     assert_int_equal(nl->n_fibres, 1); /* lines inside .control are commands, not instances */
     assert_true(nl->has_control);
     assert_false(nl->standin_included);
-    assert_string_equal(nl->lines[nl->n_lines - 2], ".ends hasel_fibre");
+    assert_string_equal(nl->lines[nl->n_lines - 2], ".ends " HASEL_FIBRE_SLIM_SUBCKT);
+    assert_int_equal(count_lines(nl, ".ends " HASEL_FIBRE_SUBCKT), 1);
     assert_string_equal(nl->lines[nl->n_lines - 1], ".end");
     assert_int_equal(nl->file_line[nl->n_lines - 1], 0);
+    hasel_netlist_free(nl);
+}
+
+/* Nothing is evaluated: a plain 0 (with or without a scale) is off, anything else, an expression
+ * included, keeps the full subcircuit. */
+static void test_retention_choice(void **state)
+{
+    (void)state;
+    hasel_netlist *nl = parse_ok("title\n.param c=0\nX1 a 0 hasel_fibre cdrift=0\nX2 b 0 hasel_fibre cdrift=0p rleak=1g\n"
+                                 "X3 c 0 hasel_fibre cdrift={c}\nX4 d 0 hasel_fibre cdrift=1n\nX5 e 0 hasel_fibre cdrift=0x\n.end\n");
+    assert_int_equal(nl->n_fibres, 5);
+    const int want[] = {0, 0, 1, 1, 1};
+    for (size_t i = 0; i < 5; ++i) assert_int_equal(nl->fibres[i].retention, want[i]);
+    assert_int_equal(count_lines(nl, "X1 a 0 " HASEL_FIBRE_SLIM_SUBCKT " cdrift=0"), 1);
+    assert_int_equal(count_lines(nl, "X2 b 0 " HASEL_FIBRE_SLIM_SUBCKT " cdrift=0p rleak=1g"), 1);
+    assert_int_equal(count_lines(nl, "X3 c 0 hasel_fibre cdrift={c}"), 1);
+    assert_int_equal(count_lines(nl, "X4 d 0 hasel_fibre cdrift=1n"), 1);
     hasel_netlist_free(nl);
 }
 
@@ -162,6 +193,8 @@ static void test_refusals(void **state)
                 "t.cir:3: fibre x1 is already placed on line 2");
     parse_fails("title\n.subckt hasel_fibre p n\nC1 p n 1n\n.ends\nX1 p 0 hasel_fibre\n", HASEL_EINVAL,
                 "t.cir:2: the netlist defines hasel_fibre itself");
+    parse_fails("title\n.subckt hasel_fibre_slim p n\nC1 p n 1n\n.ends\nX1 p 0 hasel_fibre\n", HASEL_EINVAL,
+                "t.cir:2: the netlist defines hasel_fibre_slim itself");
     parse_fails("title\n.include\nX1 p 0 hasel_fibre\n", HASEL_EPARSE, "t.cir:2: .include without a file name");
     parse_fails("", HASEL_EPARSE, "empty netlist");
     hasel_netlist *nl = NULL;
@@ -252,4 +285,5 @@ static void test_shipped_netlists(void **state)
 HASEL_TEST_MAIN(
     cmocka_unit_test(test_fibre_names), cmocka_unit_test(test_fibres_and_replacement),
     cmocka_unit_test(test_no_include_and_control), cmocka_unit_test(test_long_continuation),
+    cmocka_unit_test(test_retention_choice),
     cmocka_unit_test(test_refusals), cmocka_unit_test(test_shipped_netlists))
