@@ -1,5 +1,6 @@
 /* The co-simulation against references outside haselsim (issue: HV drive electronics):
  * (0) the shipped ideal-ramp netlist against the same system as one monolithic CVODES integration;
+ *     (0b) a fibre without retention in its slim subcircuit against the full one with cdrift = 0;
  * (1) a fibre held at a fixed angle gives the waveforms of a plain capacitor of that value in the
  *     real ngspice program (its own process, its own netlist), to 1e-6 of the peaks;
  * (2) a constant voltage across a fibre moved along a prescribed path draws V dC/dt, with dC/dalpha
@@ -23,6 +24,7 @@
 
 #include <gsl/gsl_errno.h>
 
+#include "circuit/audit.h"
 #include "report/cosim_report.h"
 #include "scene/scene.h"
 #include "solve/cosim.h"
@@ -114,6 +116,46 @@ static void test_ideal_ramp_matches_monolithic(void **state)
                   r->books.supply, co->driver, series);
     hasel_transient_free(r);
     hasel_cosim_free(co);
+    free(s);
+}
+
+/* ---- (0b) a fibre without retention, slim (hasel_fibre_slim) against the full subcircuit ----
+ * The full subcircuit with cdrift = 0 (an expression, so the front end keeps it) is the fibre as
+ * it was before the slim form: its retention branch (1 mohm across 1 F) carries nothing of note,
+ * so the two differ only by ngspice's steps (the 1 F capacitor took part in its step control). */
+static void test_slim_matches_full(void **state)
+{
+    (void)state;
+    hasel_scene *s = scene_of("netlist-ideal-ramp.ini");
+    hasel_model m;
+    hasel_error err = {0};
+    assert_int_equal(hasel_model_assemble(&m, s, &err), HASEL_OK);
+    static const char *const deck = "* the ideal ramp\n.include hasel_fibre_standin.lib\n.param c=0\n"
+                                    "Vdrv drv 0 PWL(0 0 40m 8k 100m 8k 101m 0)\nRs drv fp 100k\nX1 fp 0 hasel_fibre%s\n"
+                                    ".tran 20u 150m\n.end\n";
+    char slim[600], full[600], text[600];
+    path_in(slim, sizeof slim, "ramp-slim.cir");
+    path_in(full, sizeof full, "ramp-full.cir");
+    snprintf(text, sizeof text, deck, "");
+    hasel_test_write_file(slim, text);
+    snprintf(text, sizeof text, deck, " cdrift={c}");
+    hasel_test_write_file(full, text);
+    hasel_cosim_options o = options_of(s, s->t_end, s->max_step);
+    hasel_cosim_result *a = run(&m, slim, &o), *b = run(&m, full, &o);
+    print_message("slim %zu points, full %zu; strain %.9g vs %.9g; into fibres %.9g vs %.9g J; charge %.9g vs %.9g C\n",
+                  a->npoints, b->npoints, a->fibre[0]->max_strain, b->fibre[0]->max_strain, a->into_fibres, b->into_fibres,
+                  a->charge_delivered, b->charge_delivered);
+    /* The slim fibre is slim: Rdrift, Cdrift and Rdoff are not among its elements. */
+    assert_int_equal(hasel_audit_count(a->audit) + 3, hasel_audit_count(b->audit));
+    assert_close(a->fibre[0]->max_strain, b->fibre[0]->max_strain, 1e-6, 0.0);
+    assert_close(a->fibre[0]->final_strain, b->fibre[0]->final_strain, 0.0, 1e-9);
+    assert_close(a->into_fibres, b->into_fibres, 1e-5, 0.0);
+    assert_close(a->charge_delivered, b->charge_delivered, 1e-5, 0.0);
+    /* The source's energy, a trapezoid over its power at the accepted points, is the least
+     * resolved of these (3e-3 against the monolithic twin in (0)): 1.6e-5 apart. */
+    assert_close(a->supply, b->supply, 1e-4, 0.0);
+    hasel_cosim_free(a);
+    hasel_cosim_free(b);
     free(s);
 }
 
@@ -489,6 +531,7 @@ static void test_spice_options(void **state)
 
 HASEL_TEST_SCRATCH_MAIN(g_dir, "hasel-cosim-test",
                         cmocka_unit_test(test_ideal_ramp_matches_monolithic),
+                        cmocka_unit_test(test_slim_matches_full),
                         cmocka_unit_test(test_fixed_angle_matches_ngspice_program),
                         cmocka_unit_test(test_motional_current),
                         cmocka_unit_test(test_books_every_netlist),
