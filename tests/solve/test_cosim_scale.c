@@ -239,16 +239,24 @@ static void smooth_input(void *user, double t, double *v, double *dvdt)
     }
 }
 
+/* The ideal ramp's fibre under smooth_input, no series resistance: one fibre as a circuit would
+ * drive it, without a circuit. */
+static void smooth_model(const hasel_scene *s, hasel_model *m)
+{
+    hasel_error err = {0};
+    assert_int_equal(hasel_model_assemble(m, s, &err), HASEL_OK);
+    m->input = smooth_input;
+    m->input_user = NULL;
+    m->series_resistance = 0.0;
+}
+
 static void test_supply_by_work(void **state)
 {
     (void)state;
     hasel_scene *s = scene_of("netlist-ideal-ramp.ini");
     hasel_model m;
     hasel_error err = {0};
-    assert_int_equal(hasel_model_assemble(&m, s, &err), HASEL_OK);
-    m.input = smooth_input;
-    m.input_user = NULL;
-    m.series_resistance = 0.0;
+    smooth_model(s, &m);
     const hasel_transient_options o = {s->rtol, s->atol, 0.0, 35e-3, 2, 0.0};
     hasel_transient_result *r[2];
     for (int way = 0; way < 2; ++way) {
@@ -332,11 +340,7 @@ static void test_lanes_error_control(void **state)
     (void)state;
     hasel_scene *s = scene_of("netlist-ideal-ramp.ini");
     hasel_model m;
-    hasel_error err = {0};
-    assert_int_equal(hasel_model_assemble(&m, s, &err), HASEL_OK);
-    m.input = smooth_input;
-    m.input_user = NULL;
-    m.series_resistance = 0.0;
+    smooth_model(s, &m);
     m.supply_by_work = 1;
     const double rtol = 1e-5; /* (looser than the scene's, so that the errors stand above the truth's) */
     double *truth = malloc((POINTS + 1) * sizeof *truth);
