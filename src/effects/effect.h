@@ -70,7 +70,7 @@ typedef struct hasel_effect_key {
 #define HASEL_EFFECT_SWITCH(key, def) {{.section = "effects", .name = key, .kind = HASEL_INI_SWITCH}, def, NULL}
 
 /* Storage of one effect's parameter struct inside the model: no allocation, copied with the model. */
-#define HASEL_EFFECT_PARAMS_MAX 1152 /* the largest: inertia's Chebyshev table of the liquid's mass */
+#define HASEL_EFFECT_PARAMS_MAX 640 /* the largest: inertia's Chebyshev table of the liquid's mass (600 bytes) */
 typedef union hasel_effect_params {
     max_align_t align_;
     unsigned char bytes[HASEL_EFFECT_PARAMS_MAX];

@@ -155,11 +155,17 @@ double hasel_effect_fibre_mass(const hasel_pouch *p, double liquid_density, doub
     return rho_w * liquid_mass_per_density_width(p, alpha) + film_per_length * k.free_length / 3.0;
 }
 
-/* The liquid's mass over rho w is a smooth function of alpha on the stroke: a Chebyshev series of
- * MASS_ORDER terms, made once at setup (its error against the Trefftz solve below 1e-9 relative at
- * alpha0 from 0.24 to 1.1 rad, tests/effects/test_effects.c), replaces three Trefftz solves per
- * right-hand side; its derivative is the series' own, so the kinetic energy's books stay exact. */
+/* The liquid's mass over rho w is a smooth function of alpha on the stroke: a Chebyshev series,
+ * made once at setup (its error against the Trefftz solve below 1e-9 relative at alpha0 from 0.24
+ * to 1.1 rad, tests/effects/test_effects.c), replaces three Trefftz solves per right-hand side.
+ * Its slope is the series' own derivative, summed from the same coefficients, so the kinetic
+ * energy's books stay exact. The series is cut where its coefficients reach the noise of the
+ * Trefftz values they interpolate (MASS_FLOOR of the largest: beyond it they are rounding, about
+ * 1e-18 against 6e-4 at the paper's pouch, from the 38th term on): some 37 of MASS_ORDER terms,
+ * 300 bytes that every fibre's right-hand side reads at every circuit point, where the full
+ * series and a second one for the slope were 1 kB (docs/performance.md, ninth round). */
 #define MASS_ORDER 64
+#define MASS_FLOOR 1e-14
 
 typedef struct {
     double load_mass;      /* kg, [load] mass */
@@ -169,27 +175,28 @@ typedef struct {
     /* the table: over [lo, hi] = [alpha0, alpha_end] of the pouch it was made for (width, lengths,
      * area: any other pouch, or an alpha outside, is computed directly) */
     double lo, hi, width, pouch_length, electrode_length, area;
-    double mass[MASS_ORDER], dmass[MASS_ORDER]; /* Chebyshev coefficients of m / (rho w) and its slope */
+    int nterms;              /* terms of the series kept (<= MASS_ORDER) */
+    double mass[MASS_ORDER]; /* Chebyshev coefficients of m / (rho w), GSL's convention (c0 halved) */
 } inertia_params;
 
 static double table_mass(double a, void *pouch) { return liquid_mass_per_density_width(pouch, a); }
 
-/* Both series on [lo, hi] at a, in one Clenshaw recurrence: GSL's gsl_cheb_eval, operation for
- * operation (the same values to the bit), two series at a time (the right-hand side's largest cost
- * after the tables: docs/performance.md). */
+/* The series and its derivative at a, in one pass over the coefficients: the mass by Clenshaw's
+ * recurrence for sum' c_j T_j(y) (GSL's gsl_cheb_eval, operation for operation), the slope by the
+ * same recurrence for sum j c_j U_{j-1}(y) (T_j' = j U_{j-1}), times dy/dalpha. */
 static void series2(const inertia_params *p, double a, double *m, double *dm)
 {
     const double y = (2.0 * a - p->lo - p->hi) / (p->hi - p->lo), y2 = 2.0 * y;
     double b1 = 0.0, b2 = 0.0, e1 = 0.0, e2 = 0.0;
-    for (int j = MASS_ORDER - 1; j >= 1; --j) {
-        const double tb = b1, te = e1;
-        b1 = y2 * b1 - b2 + p->mass[j];
+    for (int j = p->nterms - 1; j >= 1; --j) {
+        const double tb = b1, te = e1, c = p->mass[j];
+        b1 = y2 * b1 - b2 + c;
         b2 = tb;
-        e1 = y2 * e1 - e2 + p->dmass[j];
+        e1 = y2 * e1 - e2 + j * c;
         e2 = te;
     }
     *m = y * b1 - b2 + 0.5 * p->mass[0];
-    *dm = y * e1 - e2 + 0.5 * p->dmass[0];
+    *dm = e1 * 2.0 / (p->hi - p->lo);
 }
 
 static int same_pouch(const inertia_params *p, const hasel_pouch *q)
@@ -224,21 +231,23 @@ static int inertia_setup(void *pv, const hasel_scene *s, const hasel_pouch *pouc
     p->electrode_length = pouch->fibre.electrode_length;
     p->area = pouch->area;
     p->hi = p->hi > p->lo ? p->hi : p->lo; /* a stroke of zero length: never tabulated (same_pouch fails below) */
-    gsl_cheb_series *cs = gsl_cheb_alloc(MASS_ORDER - 1), *ds = gsl_cheb_alloc(MASS_ORDER - 1);
+    gsl_cheb_series *cs = gsl_cheb_alloc(MASS_ORDER - 1);
     int st = HASEL_OK;
-    if (cs == NULL || ds == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "inertia: out of memory for the mass table");
+    if (cs == NULL) st = hasel_error_set(err, HASEL_ENOMEM, "inertia: out of memory for the mass table");
     else if (!(p->hi > p->lo)) p->lo = p->hi = NAN; /* computed directly */
     else {
         gsl_function fn = {table_mass, (void *)pouch};
-        if (gsl_cheb_init(cs, &fn, p->lo, p->hi) != GSL_SUCCESS || gsl_cheb_calc_deriv(ds, cs) != GSL_SUCCESS)
+        if (gsl_cheb_init(cs, &fn, p->lo, p->hi) != GSL_SUCCESS)
             st = hasel_error_set(err, HASEL_ESOLVER, "%s: inertia: the liquid's mass table failed", s->path);
         else {
             memcpy(p->mass, gsl_cheb_coeffs(cs), sizeof p->mass);
-            memcpy(p->dmass, gsl_cheb_coeffs(ds), sizeof p->dmass);
+            double top = 0.0;
+            for (int j = 0; j < MASS_ORDER; ++j) top = fmax(top, fabs(p->mass[j]));
+            p->nterms = MASS_ORDER;
+            while (p->nterms > 8 && !(fabs(p->mass[p->nterms - 1]) > MASS_FLOOR * top)) --p->nterms;
         }
     }
     if (cs != NULL) gsl_cheb_free(cs);
-    if (ds != NULL) gsl_cheb_free(ds);
     return st;
 }
 

@@ -98,6 +98,8 @@ typedef struct {
     double i_last;   /* the fibres' total current at t_last, A */
     double i2;       /* integral of its square, A^2 s */
     long *node;      /* vector indices of the circuit's node voltages (the runaway watch) */
+    size_t *supply;  /* the audit's elements that are the driver's sources (source_power) */
+    size_t nsupply;
     size_t nnode;
     double wall0;    /* s, monotonic clock at the start (progress) */
     double progress_next; /* s, wall clock of the next progress report */
@@ -229,12 +231,23 @@ static int node_index(const char *const *names, size_t n, const char *node, long
 
 static double vec(const double *values, long i) { return i < 0 ? 0.0 : values[i]; }
 
+static int is_supply(const hasel_audit_element *e)
+{
+    return e->fibre < 0 &&
+           (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED || e->kind == HASEL_AUDIT_CODE_MODEL);
+}
+
 static int index_vectors(cosim_ctx *c, hasel_error *err)
 {
     const char *const *names = NULL;
     size_t n = 0;
     int s = hasel_spice_vector_names(c->spice, &names, &n, err);
     if (s == HASEL_OK) s = hasel_audit_index(c->r->audit, names, n, err);
+    const size_t ne = hasel_audit_count(c->r->audit);
+    if (s == HASEL_OK && (c->supply = malloc((ne > 0 ? ne : 1) * sizeof *c->supply)) == NULL)
+        return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+    for (size_t k = 0; s == HASEL_OK && k < ne; ++k)
+        if (is_supply(hasel_audit_get(c->r->audit, k))) c->supply[c->nsupply++] = k;
     for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) {
         fibre_state *f = &c->f[i];
         s = node_index(names, n, c->nl->fibres[i].node_p, &f->ip, err);
@@ -331,18 +344,13 @@ static void track_margins(cosim_ctx *c, size_t i, double t, double v, double alp
     lowest(b.air_margin, t, alpha, &m->air, &m->air_t, NULL);
 }
 
-static int is_supply(const hasel_audit_element *e)
-{
-    return e->fibre < 0 &&
-           (e->kind == HASEL_AUDIT_SOURCE || e->kind == HASEL_AUDIT_CONTROLLED || e->kind == HASEL_AUDIT_CODE_MODEL);
-}
-
-/* Power the driver's sources deliver at the last accepted point, W. */
-static double source_power(const hasel_audit *a)
+/* Power the driver's sources deliver at the last accepted point, W. Only their entries are read:
+ * a pass over every element's at every point cost two cache lines per element (at 320 fibres on
+ * a bus, a tenth of the accepted-point callback's misses; docs/performance.md, ninth round). */
+static double source_power(const cosim_ctx *c)
 {
     double p = 0.0;
-    for (size_t k = 0; k < hasel_audit_count(a); ++k)
-        if (is_supply(hasel_audit_get(a, k))) p -= hasel_audit_power(a, k);
+    for (size_t k = 0; k < c->nsupply; ++k) p -= hasel_audit_power(c->r->audit, c->supply[k]);
     return p;
 }
 
@@ -489,7 +497,7 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
     c->i_last = total;
     if (fabs(total) > r->peak_fibre_current) r->peak_fibre_current = fabs(total);
     sr->t[sr->n] = t;
-    sr->supply[sr->n] = source_power(r->audit);
+    sr->supply[sr->n] = source_power(c);
     sr->n++;
     c->t_last = t;
     r->npoints++;
@@ -873,6 +881,7 @@ int hasel_cosim_run_here(const hasel_model *m, const char *netlist_path, const h
     for (size_t i = 0; i < c->nf; ++i) hasel_capacitance_table_free(c->f[i].table);
     free(c->f);
     free(c->node);
+    free(c->supply);
     free(c);
     r->wall_s = now_s() - t0;
     return s;

@@ -12,12 +12,18 @@ int hasel_model_add_effect(hasel_model *m, const hasel_effect_type *t, const has
     if (m->neffects == HASEL_MODEL_MAX_EFFECTS)
         return hasel_error_set(err, HASEL_EINTERNAL, "model: more than %d effects (raise HASEL_MODEL_MAX_EFFECTS)",
                                HASEL_MODEL_MAX_EFFECTS);
-    if (t->params_size > sizeof m->params[0])
-        return hasel_error_set(err, HASEL_EINTERNAL, "effect %s: its parameters take %zu bytes, more than %zu", t->name,
-                               t->params_size, sizeof m->params[0]);
-    memset(&m->params[m->neffects], 0, sizeof m->params[0]);
-    int st = t->setup(&m->params[m->neffects], s, &m->pouch, err);
+    const size_t align = _Alignof(max_align_t), at = (m->params_used + align - 1) / align * align;
+    if (t->params_size > HASEL_EFFECT_PARAMS_MAX || at + t->params_size > sizeof m->params.bytes)
+        return hasel_error_set(err, HASEL_EINTERNAL,
+                               "effect %s: its parameters take %zu bytes, more than the %zu left (of %zu)", t->name,
+                               t->params_size, at < sizeof m->params.bytes ? sizeof m->params.bytes - at : 0,
+                               sizeof m->params.bytes);
+    unsigned char *p = m->params.bytes + at;
+    memset(p, 0, t->params_size);
+    int st = t->setup(p, s, &m->pouch, err);
     if (st != HASEL_OK) return st;
+    m->params_at[m->neffects] = at;
+    m->params_used = at + t->params_size;
     m->effect[m->neffects++] = t;
     return HASEL_OK;
 }
@@ -25,7 +31,7 @@ int hasel_model_add_effect(hasel_model *m, const hasel_effect_type *t, const has
 const void *hasel_model_effect_params(const hasel_model *m, const hasel_effect_type *t)
 {
     for (size_t i = 0; i < m->neffects; ++i)
-        if (m->effect[i] == t) return &m->params[i];
+        if (m->effect[i] == t) return hasel_model_params(m, i);
     return NULL;
 }
 
@@ -68,7 +74,7 @@ int hasel_model_assemble(hasel_model *m, const hasel_scene *s, hasel_error *err)
                                    m->effect[i]->nstates, HASEL_MODEL_MAX_STATES);
         hasel_effect_terms t0 = {0};
         es.z = m->effect[i]->nstates > 0 ? z0 : NULL;
-        m->effect[i]->terms(&m->params[i], &es, &t0);
+        m->effect[i]->terms(hasel_model_params(m, i), &es, &t0);
         m->mass += t0.mass;
         es.mass += t0.mass;
         es.stiffness += t0.stiffness;

@@ -9,6 +9,7 @@
 
 #define HASEL_MODEL_MAX_EFFECTS 16 /* >= the rows of hasel_effect_table (checked at assembly) */
 #define HASEL_MODEL_MAX_STATES 16  /* extra states of one effect (checked at assembly) */
+#define HASEL_MODEL_PARAMS_BYTES 2048 /* the effects' parameter structs together (checked at assembly) */
 
 struct hasel_scene;
 
@@ -53,8 +54,19 @@ typedef struct hasel_model {
     double clamp_release; /* s */
     size_t neffects;
     const hasel_effect_type *effect[HASEL_MODEL_MAX_EFFECTS];
-    hasel_effect_params params[HASEL_MODEL_MAX_EFFECTS]; /* each effect's own parameter struct */
+    /* Each effect's own parameter struct, packed one after the other (params_at: where each starts,
+     * aligned for any type): a right-hand side reads every effect's, and in slots of the largest's
+     * size every small one took a cache line of its own (docs/performance.md, ninth round). */
+    size_t params_at[HASEL_MODEL_MAX_EFFECTS];
+    size_t params_used;
+    union {
+        max_align_t align_;
+        unsigned char bytes[HASEL_MODEL_PARAMS_BYTES];
+    } params;
 } hasel_model;
+
+/* The parameter struct of the model's effect i (i < neffects). */
+static inline const void *hasel_model_params(const hasel_model *m, size_t i) { return m->params.bytes + m->params_at[i]; }
 
 /* Sets up effect t from the scene and appends it to the model's list (assembly does this for every
  * effect of hasel_effect_table the scene turns on). */

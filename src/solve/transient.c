@@ -11,6 +11,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <stddef.h>
 #include <string.h>
 #include <time.h>
 
@@ -118,10 +119,21 @@ typedef struct {
     double alpha, x, v, u, vs, dvs, vc, q, C, dC, force, f_cons, f_load, load_accel, current, alpha_rate, tension;
     double rs; /* ohm, the series resistance at t (with a charge state) */
     double damping, pouch_damping, conductance, mass, dmass, stiffness;
+    hasel_kinematics k;
+    /* Last, so that a copy can stop at the model's effects (eval_copy). */
     double loss_power[HASEL_MODEL_MAX_EFFECTS]; /* W, each effect's dissipation */
     double store[HASEL_MODEL_MAX_EFFECTS];      /* J, each effect's store: potential + 1/2 mass v^2 */
-    hasel_kinematics k;
 } eval_t;
+
+/* *dst = *src over the first ne effects' entries: the kept evaluation is written at every
+ * quadrature call of every lane, and the unused tail of the arrays was half its cache lines
+ * (docs/performance.md, ninth round). */
+static void eval_copy(eval_t *dst, const eval_t *src, size_t ne)
+{
+    memcpy(dst, src, offsetof(eval_t, loss_power));
+    memcpy(dst->loss_power, src->loss_power, ne * sizeof src->loss_power[0]);
+    memcpy(dst->store, src->store, ne * sizeof src->store[0]);
+}
 
 static int is_held(const run_ctx *c) { return c->mode != HASEL_MODE_FREE; }
 
@@ -186,7 +198,7 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
     for (size_t i = 0; i < m->neffects; ++i) {
         terms[i] = (hasel_effect_terms){0};
         es.z = c->iz[i] >= 0 ? y + c->iz[i] : NULL;
-        m->effect[i]->terms(&m->params[i], &es, &terms[i]);
+        m->effect[i]->terms(hasel_model_params(m, i), &es, &terms[i]);
         e->mass += terms[i].mass;
         e->dmass += terms[i].dmass;
         e->stiffness += terms[i].stiffness;
@@ -230,7 +242,7 @@ static int evaluate(run_ctx *c, double t, const double *y, eval_t *e)
         if (m->effect[i]->state_loss != NULL) {
             const hasel_effect_state ls = {&m->pouch, m->count, &e->k, e->x, e->v, e->vc, e->mass, e->stiffness,
                                            c->iz[i] >= 0 ? y + c->iz[i] : NULL};
-            e->loss_power[i] += m->effect[i]->state_loss(&m->params[i], &ls);
+            e->loss_power[i] += m->effect[i]->state_loss(hasel_model_params(m, i), &ls);
         }
     }
     if (c->iq >= 0) {
@@ -265,7 +277,7 @@ static void rates(const run_ctx *c, const double *y, const eval_t *e, double *yd
     for (size_t i = 0; i < m->neffects; ++i) {
         if (c->iz[i] < 0) continue;
         const hasel_effect_state es = {&m->pouch, m->count, &e->k, e->x, e->v, e->vc, e->mass, e->stiffness, y + c->iz[i]};
-        m->effect[i]->rates(&m->params[i], &es, yd + c->iz[i]);
+        m->effect[i]->rates(hasel_model_params(m, i), &es, yd + c->iz[i]);
     }
 }
 
@@ -436,7 +448,7 @@ static int quad_rhs_lane(run_ctx *c, double t, const double *y, double *qd)
         c->cache->valid = 1;
         c->cache->t = t;
         memcpy(c->cache->y, y, (size_t)c->n * sizeof *y);
-        c->cache->e = e;
+        eval_copy(&c->cache->e, &e, c->m->neffects);
     }
     const double p = e.vs * e.current;
     if (c->work) {
@@ -584,7 +596,7 @@ static void track(const run_ctx *c, double t, const eval_t *e, hasel_transient_r
     int breakdown_seen = 0;
     for (size_t i = 0; i < m->neffects; ++i) {
         if (m->effect[i]->monitor == NULL) continue;
-        m->effect[i]->monitor(&m->params[i], &es, t, r);
+        m->effect[i]->monitor(hasel_model_params(m, i), &es, t, r);
         breakdown_seen |= m->effect[i] == &hasel_effect_breakdown;
     }
     /* Switched on after assembly (model.h monitor_breakdown): the same monitor. */
@@ -603,7 +615,7 @@ static int evaluate_cached(run_ctx *c, double t, const double *y, eval_t *e)
 {
     const eval_t *k = cached(c, t, y);
     if (k != NULL) {
-        *e = *k;
+        eval_copy(e, k, c->m->neffects);
         return 0;
     }
     return evaluate(c, t, y, e);
@@ -741,7 +753,7 @@ static void impact(run_ctx *c, double mass, double *v)
     if (*v != 0.0) c->impacts++;
     for (size_t i = 0; i < m->neffects; ++i) {
         if (m->effect[i]->impact == NULL) continue;
-        const double lost = m->effect[i]->impact(&m->params[i], mass, v);
+        const double lost = m->effect[i]->impact(hasel_model_params(m, i), mass, v);
         c->impact_loss[i] += lost;
         c->contact_loss += lost;
         return;

@@ -206,7 +206,7 @@ static void test_rayleigh_order(void **state)
         hasel_kinematics k;
         const hasel_effect_state st = state_at(&f, 0.6, &k, 0.0);
         hasel_effect_terms t = {0};
-        m.effect[i]->terms(&m.params[i], &st, &t);
+        m.effect[i]->terms(hasel_model_params(&m, i), &st, &t);
         assert_true(t.mass == 0.0 && t.stiffness == 0.0);
     }
 }
