@@ -72,6 +72,8 @@ typedef struct {
     long ti[TERMINAL_MAX];       /* currents into its + node, and their signs */
     double ts[TERMINAL_MAX];
     double t_c, alpha_c, rate_c; /* committed state */
+    double alpha_lo, alpha_hi;   /* its pouch's stroke, alpha0 to alpha_end (circuit_alpha, at every
+                                  * Newton iteration: the model's lines stay out of the cache) */
     double bkpt;                 /* the stop time last given to ngspice as a breakpoint (0: none) */
     double cache_t, cache_c;     /* the capacitance last answered, and for which t; valid while */
     int cache_ok;                /* the committed state has not changed (Newton asks many times) */
@@ -133,10 +135,9 @@ static int circuit_alpha(const cosim_ctx *c, size_t i, double t, double *alpha, 
             return hasel_error_set(err, HASEL_EINVAL, "the prescribed path failed at t = %.9g s", t);
         return HASEL_OK;
     }
-    const hasel_pouch *p = &f->model.pouch;
     double a = f->alpha_c + f->rate_c * (t - f->t_c);
-    if (a < p->fibre.alpha0) a = p->fibre.alpha0;
-    if (a > p->alpha_end) a = p->alpha_end;
+    if (a < f->alpha_lo) a = f->alpha_lo;
+    if (a > f->alpha_hi) a = f->alpha_hi;
     *alpha = a;
     return HASEL_OK;
 }
@@ -401,17 +402,25 @@ static int fibre_commit(cosim_ctx *c, size_t i, hasel_error *err)
     return HASEL_OK;
 }
 
-/* Every group of fibres advanced to the last accepted point t, each fibre committed there. */
+/* The group of fibres g .. g1-1 (lanes of one integrator, g its lead) advanced to the last
+ * accepted point t, each fibre committed there. */
+static int group_commit(cosim_ctx *c, size_t g, size_t g1, double t, hasel_error *err)
+{
+    int s = hasel_transient_advance(c->f[g].st, t, 1);
+    if (s != HASEL_OK)
+        hasel_error_prefix(err, "the mechanics of fibre %s's group at t = %.9g s", c->nl->fibres[g].instance, t);
+    for (size_t i = g; s == HASEL_OK && i < g1; ++i) s = fibre_commit(c, i, err);
+    return s;
+}
+
+/* Every group advanced to t, each fibre committed there (the end of a run). */
 static int lanes_commit(cosim_ctx *c, double t, hasel_error *err)
 {
     int s = HASEL_OK;
-    for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) {
-        if (!c->f[i].lead) continue;
-        s = hasel_transient_advance(c->f[i].st, t, 1);
-        if (s != HASEL_OK)
-            hasel_error_prefix(err, "the mechanics of fibre %s's group at t = %.9g s", c->nl->fibres[i].instance, t);
+    for (size_t g = 0, g1; s == HASEL_OK && g < c->nf; g = g1) {
+        for (g1 = g + 1; g1 < c->nf && !c->f[g1].lead; ++g1) {}
+        s = group_commit(c, g, g1, t, err);
     }
-    for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) s = fibre_commit(c, i, err);
     return s;
 }
 
@@ -457,34 +466,38 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
     hasel_audit_accept(r->audit, t, values);
     hasel_cosim_series *sr = &r->series;
     double total = 0.0;
-    for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) {
-        fibre_state *f = &c->f[i];
-        /* v across the terminals (the circuit's view, with the fibre's current), va across the
-         * active layer (the variable capacitor: what makes the force and takes the charge q). */
-        const double v = vec(values, f->ip) - vec(values, f->in), va = vec(values, f->ip) - vec(values, f->id);
-        if (!isfinite(v) || fabs(v) > 1e9 || !isfinite(va) || fabs(va) > 1e9)
-            return hasel_error_set(err, HASEL_ESOLVER, "fibre %s: the circuit ran away (%.3g V across the fibre) at t = %.9g s",
-                                   c->nl->fibres[i].instance, isfinite(v) && fabs(v) <= 1e9 ? va : v, t);
-        double cur = 0.0;
-        for (size_t k = 0; k < f->nt; ++k) cur += f->ts[k] * vec(values, f->ti[k]);
-        total += cur;
-        if (fabs(v) > r->peak_fibre_voltage) r->peak_fibre_voltage = fabs(v);
-        sr->v[sr->n * c->nf + i] = v;
-        sr->i[sr->n * c->nf + i] = cur;
-        const double q = f->iq >= 0 ? values[f->iq] : 0.0;
-        if (r->npoints > 0) {
-            r->charge_energy[i] += 0.5 * (va + f->v_last) * (q - f->q_last);
-            if (t > c->t_last) f->dvdt = (va - f->v_last) / (t - c->t_last);
+    /* Group by group (a fibre alone without lanes): its fibres' voltages taken, its integrator
+     * advanced, its fibres committed and settled, while what they touch is still in the cache; all
+     * fibres' taking, then all groups' advancing, then all settling walked every fibre's records
+     * three times a point (docs/performance.md, ninth round). The sums run in fibre order as before. */
+    for (size_t g = 0, g1; s == HASEL_OK && g < c->nf; g = g1) {
+        for (g1 = g + 1; g1 < c->nf && !c->f[g1].lead; ++g1) {}
+        for (size_t i = g; s == HASEL_OK && i < g1; ++i) {
+            fibre_state *f = &c->f[i];
+            /* v across the terminals (the circuit's view, with the fibre's current), va across the
+             * active layer (the variable capacitor: what makes the force and takes the charge q). */
+            const double v = vec(values, f->ip) - vec(values, f->in), va = vec(values, f->ip) - vec(values, f->id);
+            if (!isfinite(v) || fabs(v) > 1e9 || !isfinite(va) || fabs(va) > 1e9)
+                return hasel_error_set(err, HASEL_ESOLVER, "fibre %s: the circuit ran away (%.3g V across the fibre) at t = %.9g s",
+                                       c->nl->fibres[i].instance, isfinite(v) && fabs(v) <= 1e9 ? va : v, t);
+            double cur = 0.0;
+            for (size_t k = 0; k < f->nt; ++k) cur += f->ts[k] * vec(values, f->ti[k]);
+            total += cur;
+            if (fabs(v) > r->peak_fibre_voltage) r->peak_fibre_voltage = fabs(v);
+            sr->v[sr->n * c->nf + i] = v;
+            sr->i[sr->n * c->nf + i] = cur;
+            const double q = f->iq >= 0 ? values[f->iq] : 0.0;
+            if (r->npoints > 0) {
+                r->charge_energy[i] += 0.5 * (va + f->v_last) * (q - f->q_last);
+                if (t > c->t_last) f->dvdt = (va - f->v_last) / (t - c->t_last);
+            }
+            f->v_last = va;
+            f->q_last = q;
+            f->vb = fmax(fabs(v), fabs(va));
+            s = fibre_take(c, i, t, va, err);
         }
-        f->v_last = va;
-        f->q_last = q;
-        f->vb = fmax(fabs(v), fabs(va));
-        s = fibre_take(c, i, t, va, err);
-        if (s == HASEL_OK && !c->lanes) s = fibre_settle(c, i, t, f->vb, err);
-    }
-    if (s == HASEL_OK && c->lanes) {
-        if (r->npoints > 0) s = lanes_commit(c, t, err);
-        for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) s = fibre_settle(c, i, t, c->f[i].vb, err);
+        if (s == HASEL_OK && c->lanes && r->npoints > 0) s = group_commit(c, g, g1, t, err);
+        for (size_t i = g; s == HASEL_OK && i < g1; ++i) s = fibre_settle(c, i, t, c->f[i].vb, err);
     }
     if (s != HASEL_OK) return s;
     if (r->npoints > 0) {
@@ -677,7 +690,8 @@ static int setup_fibres(cosim_ctx *c, const hasel_model *m, hasel_error *err)
         }
         f->model.input = segment_input;
         f->model.input_user = &f->seg;
-        f->alpha_c = f->model.pouch.fibre.alpha0;
+        f->alpha_c = f->alpha_lo = f->model.pouch.fibre.alpha0;
+        f->alpha_hi = f->model.pouch.alpha_end;
         snprintf(r->fibre_name[i], sizeof r->fibre_name[i], "%s", c->nl->fibres[i].instance);
         r->fibre[i] = hasel_transient_alloc();
         if (r->fibre[i] == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");

@@ -48,17 +48,19 @@ typedef struct {
                           2 the load is clamped (a force-velocity sweep's isometric phase) */
     double x_end;      /* m, the geometric stroke x(alpha_end): the load's stop with slack films */
     double contact_loss; /* J, booked at the inelastic impacts so far (all contact laws) */
-    double impact_loss[HASEL_MODEL_MAX_EFFECTS]; /* J, of each effect's contact law so far */
     long impacts;        /* inelastic impacts so far (a stop caught a moving mass) */
     struct eval_cache *cache; /* the last accepted step's evaluation (see evaluate_cached; NULL: none) */
     int work;          /* the supply booked by work (model.h supply_by_work; see supply_of) */
     double clamp_end;  /* s: until then the pouch is clamped isometric at clamp_alpha (0: no clamp) */
-    hasel_error model_failure; /* the last failure of an evaluation (CVODES may recover from it) */
-    hasel_error cvode_failure; /* CVODES's own message when it gives up */
     hasel_error *err;
     double deadline;   /* monotonic s after which the run stops (0: none) */
     unsigned long calls; /* right-hand-side evaluations since the clock was read */
     int timed_out;
+    double impact_loss[HASEL_MODEL_MAX_EFFECTS]; /* J, of each effect's contact law so far */
+    /* The messages last: 1 kB that the right-hand sides never read, where they sat between the
+     * fields they read at every call (a co-simulation's lanes, docs/performance.md, ninth round). */
+    hasel_error model_failure; /* the last failure of an evaluation (CVODES may recover from it) */
+    hasel_error cvode_failure; /* CVODES's own message when it gives up */
 } run_ctx;
 
 static double clock_s(void)
@@ -295,17 +297,17 @@ typedef struct {
  * one block of q, its root functions one block of the roots. A stepper of one lane is the
  * single-model stepper; a co-simulation's fibres are the lanes of one (hasel_transient_begin_lanes). */
 typedef struct {
+    sunindextype oy, oq;   /* its first state in y, its first quadrature in q */
+    int oroot;             /* its first root function */
     const hasel_model *m;
     hasel_transient_result *r;
     run_ctx c;
     double h0;
-    double store_init[HASEL_MODEL_MAX_EFFECTS]; /* J, each effect's store at the start */
     double last_t, last_v; /* the last point track_step saw: time and load velocity */
-    struct eval_cache cache;
     double supply_seen, returned; /* booked by work: the supply at the last advance's end, J, and what
                                      the source took back, the falls of the supply from advance to advance */
-    sunindextype oy, oq;   /* its first state in y, its first quadrature in q */
-    int oroot;             /* its first root function */
+    double store_init[HASEL_MODEL_MAX_EFFECTS]; /* J, each effect's store at the start */
+    struct eval_cache cache;
 } lane_t;
 
 /* Where each lane's block starts in a vector (start[nlanes] = the length): the lanes' error norm. */
