@@ -64,9 +64,13 @@ find_program(NGSPICE_EXECUTABLE ngspice)
 hasel_add_test(test_audit_devices circuit/test_audit_devices.c)
 set_tests_properties(test_audit_devices PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
+hasel_add_test(test_audit_currents circuit/test_audit_currents.c)
+set_tests_properties(test_audit_currents PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/circuit/lsan.supp:print_suppressions=0")
 if(NGSPICE_EXECUTABLE)
   target_compile_definitions(test_cosim_circuit PRIVATE HASEL_NGSPICE_EXE="${NGSPICE_EXECUTABLE}")
   target_compile_definitions(test_audit_devices PRIVATE HASEL_NGSPICE_EXE="${NGSPICE_EXECUTABLE}")
+  target_compile_definitions(test_audit_currents PRIVATE HASEL_NGSPICE_EXE="${NGSPICE_EXECUTABLE}")
   # The exported fibre (curve --format spice) in the ngspice program against the co-simulation.
   add_test(NAME cli_spice_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_spice_export.sh
     $<TARGET_FILE:haselsim_cli> ${PROJECT_SOURCE_DIR} ${NGSPICE_EXECUTABLE} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -3,6 +3,7 @@
 #include "audit.h"
 
 #include "fibre_names.h"
+#include "../units.h"
 
 #include <ctype.h>
 #include <math.h>
@@ -31,6 +32,10 @@ typedef struct slot {
 
 enum { MAX_TERM = 8, MAX_GROUP = 2 };
 
+/* Elements whose current the audit computes from node voltages: a resistor (v1 - v2) / R and a
+ * voltage-controlled current source g (v(nc+) - v(nc-)), both as their cards give them. */
+enum { LIN_NONE = 0, LIN_RESISTOR, LIN_VCCS };
+
 typedef struct entry {
     hasel_audit_element e;
     char *full;                  /* the whole name (e.name may be cut) */
@@ -44,6 +49,10 @@ typedef struct entry {
     char extra_suffix[12];       /* an implicit terminal at ground (a 3-node BJT's substrate) */
     lin extra;                   /* its current, joined to the group's Kirchhoff sum */
     int hard;                    /* the saved currents agree with the converged voltages */
+    int soft;                    /* its saved current only where Kirchhoff leaves no other way (B, F, ...) */
+    int linear;                  /* LIN_*: its current is g times a voltage difference, no vector of its own */
+    double g;                    /* S: its conductance (R) or transconductance (G) */
+    int ctrl[2];                 /* a linear G's control nodes (-1: ground) */
     int zero_ok;                 /* unresolved ports may be taken as drawing no current (A) */
     int excluded;
     slot *s;
@@ -323,6 +332,18 @@ static const char *const *device_currents(const entry *x, const model *m, size_t
     return NULL;
 }
 
+/* ngspice 39 replaces a zero resistance by 1 mohm (checked: the saved current of a 0 ohm resistor is
+ * v / 1m); newer ngspice clamps below 1 uohm. Below this the resistor keeps its own saved current. */
+#define HASEL_AUDIT_R_MIN 1e-6
+
+/* A card's value token as a plain finite number with a SPICE scale factor ("2.000000000000000e+12",
+ * "1k", "10meg"); 0 for an expression, a parameter assignment or anything hasel_units_parse refuses. */
+static int plain_number(const char *t, double *v)
+{
+    hasel_error e = {0};
+    return strpbrk(t, "={}()'") == NULL && hasel_units_parse(t, "value", v, &e) == HASEL_OK && isfinite(*v) && *v != 0.0;
+}
+
 static int is_a_port_word(const char *t)
 {
     return t[0] == '%' || strcmp(t, "[") == 0 || strcmp(t, "]") == 0 || strcasecmp(t, "null") == 0;
@@ -412,9 +433,21 @@ static int add_element(hasel_audit *a, char *card, const hasel_netlist *nl, hase
     }
 
     /* Saved currents per terminal. */
-    if (strchr("rclvibefghsw", letter) != NULL && nn == 2) {
-        x->hard = 1;
-        const char *suf = strchr("veh", letter) != NULL ? "#branch" : letter == 'i' ? "[current]" : "[i]";
+    double value = 0.0;
+    if ((letter == 'r' && nt == 4 && plain_number(tok[3], &value) && fabs(value) >= HASEL_AUDIT_R_MIN) ||
+        (letter == 'g' && nt == 6 && plain_number(tok[5], &value))) {
+        x->linear = letter == 'r' ? LIN_RESISTOR : LIN_VCCS;
+        x->g = letter == 'r' ? 1.0 / value : value;
+        x->ctrl[0] = x->ctrl[1] = -1;
+        for (size_t j = 0; letter == 'g' && j < 2; ++j)
+            if ((x->ctrl[j] = node_id(a, tok[3 + j])) == -2) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+    } else if (strchr("rclvibefghsw", letter) != NULL && nn == 2) {
+        /* B and F: Kirchhoff first (the fibre capacitor's B from its L's branch current), their
+         * own current only where the sums leave no way. The R and G the audit cannot compute
+         * (tc1, m=, r=, an expression, ...) keep their saved current, exact like a branch's. */
+        x->soft = letter == 'b' || letter == 'f';
+        x->hard = !x->soft;
+        const char *suf = strchr("lveh", letter) != NULL ? "#branch" : letter == 'i' ? "[current]" : "[i]";
         snprintf(x->tsuffix[0], sizeof x->tsuffix[0], "%s", suf);
         snprintf(x->tsuffix[1], sizeof x->tsuffix[1], "%s", suf);
         x->tsign[0] = 1.0;
@@ -521,68 +554,6 @@ void hasel_audit_free(hasel_audit *a)
     free(a);
 }
 
-/* Appends "@<name><suffix>" (or "<name><suffix>" for a branch) to a growing .save card list. */
-static int save_add(char ***lines, size_t *n, size_t *in_line, const char *name, const char *suffix)
-{
-    const int at = suffix[0] == '[';
-    if (suffix[0] == '#') return HASEL_OK; /* branches and line currents come with `all` */
-    if (*in_line == 0 || *in_line >= 16) {
-        char **grown = realloc(*lines, (*n + 1) * sizeof *grown);
-        if (grown == NULL) return HASEL_ENOMEM;
-        *lines = grown;
-        if (((*lines)[*n] = strdup(".save")) == NULL) return HASEL_ENOMEM;
-        ++*n;
-        *in_line = 0;
-    }
-    char *l = (*lines)[*n - 1];
-    const size_t len = strlen(l), add = strlen(name) + strlen(suffix) + 3;
-    char *grown = realloc(l, len + add);
-    if (grown == NULL) return HASEL_ENOMEM;
-    snprintf(grown + len, add, " %s%s%s", at ? "@" : "", name, suffix);
-    (*lines)[*n - 1] = grown;
-    ++*in_line;
-    return HASEL_OK;
-}
-
-int hasel_audit_save_lines(const hasel_audit *a, char ***lines, size_t *n, hasel_error *err)
-{
-    *lines = NULL;
-    *n = 0;
-    /* savecurrents asks every M, Q and J for its family's full list ([id] [ig] [is] [ib]; [ic]
-     * [ib] [ie] [is]; [id] [ig] [is]): safe only where device_currents says the model answers all */
-    int safe = 1;
-    for (size_t k = 0; k < a->n && safe; ++k) {
-        const entry *x = &a->el[k];
-        const char t = x->full[0];
-        if (t != 'm' && t != 'q' && t != 'j') continue;
-        size_t have = x->extra_suffix[0] != '\0';
-        for (int j = 0; j < x->nterm; ++j) have += x->tsuffix[j][0] != '\0';
-        safe = have >= (t == 'j' ? 3u : 4u);
-    }
-    if (safe) return HASEL_OK;
-    int s = HASEL_OK;
-    char **l = malloc(sizeof *l);
-    if (l == NULL || (l[0] = strdup(".save all")) == NULL) s = HASEL_ENOMEM;
-    size_t nl = l != NULL && s == HASEL_OK ? 1 : 0, in_line = 16;
-    for (size_t k = 0; s == HASEL_OK && k < a->n; ++k) {
-        const entry *x = &a->el[k];
-        for (int j = 0; s == HASEL_OK && j < x->nterm; ++j) {
-            int dup = 0;
-            for (int q = 0; q < j; ++q) dup |= strcmp(x->tsuffix[q], x->tsuffix[j]) == 0;
-            if (x->tsuffix[j][0] != '\0' && !dup) s = save_add(&l, &nl, &in_line, x->full, x->tsuffix[j]);
-        }
-        if (s == HASEL_OK && x->extra_suffix[0] != '\0') s = save_add(&l, &nl, &in_line, x->full, x->extra_suffix);
-    }
-    if (s != HASEL_OK) {
-        for (size_t k = 0; k < nl; ++k) free(l[k]);
-        free(l);
-        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit's save list");
-    }
-    *lines = l;
-    *n = nl;
-    return HASEL_OK;
-}
-
 static long find(const char *const *names, size_t n, const char *want)
 {
     for (size_t i = 0; i < n; ++i)
@@ -590,20 +561,49 @@ static long find(const char *const *names, size_t n, const char *want)
     return -1;
 }
 
-/* The vector "@<name><suffix>" or "<name><suffix>", -1 if absent. */
-static long find_current(const char *const *names, size_t n, const char *name, const char *suffix)
+/* "@<name><suffix>" for a device parameter, "<name><suffix>" for a branch (find_current's form). */
+static char *current_name(const char *name, const char *suffix)
 {
     const size_t len = strlen(name) + strlen(suffix) + 2;
-    char *want = malloc(len);
+    char *s = malloc(len);
+    if (s != NULL) snprintf(s, len, "%s%s%s", suffix[0] == '[' ? "@" : "", name, suffix);
+    return s;
+}
+
+/* The vector current_name gives, -1 if absent. */
+static long find_current(const char *const *names, size_t n, const char *name, const char *suffix)
+{
+    char *want = current_name(name, suffix);
     if (want == NULL) return -1;
-    snprintf(want, len, "%s%s%s", suffix[0] == '[' ? "@" : "", name, suffix);
     long i = find(names, n, want);
     free(want);
     return i;
 }
 
+static long node_iv(const hasel_audit *a, int node) { return node < 0 ? -1 : a->nodes[node].iv; }
+
+/* A linear element's slots, known from the start: the current into it from its first terminal is
+ * g (v1 - v2) for a resistor, g (v(nc+) - v(nc-)) for a VCCS (ngspice's sign, checked against its
+ * own @g[i]), and minus that from the second. */
+static int linear_slots(const hasel_audit *a, entry *x)
+{
+    const int c0 = x->linear == LIN_RESISTOR ? x->term[0] : x->ctrl[0];
+    const int c1 = x->linear == LIN_RESISTOR ? x->term[1] : x->ctrl[1];
+    for (size_t k = 0; k < x->ns; ++k) {
+        slot *sl = &x->s[k];
+        for (int j = 0; j < 2; ++j) {
+            if (x->term[j] != sl->node) continue;
+            const double f = j == 0 ? x->g : -x->g;
+            if (lin_term(&sl->cur, node_iv(a, c0), f) != HASEL_OK || lin_term(&sl->cur, node_iv(a, c1), -f) != HASEL_OK)
+                return HASEL_ENOMEM;
+        }
+        sl->known = 1;
+    }
+    return HASEL_OK;
+}
+
 /* Builds the element's slots: one per (terminal group, non-ground node). */
-static int make_slots(entry *x, const char *const *names, size_t n)
+static int make_slots(const hasel_audit *a, entry *x, const char *const *names, size_t n)
 {
     x->s = calloc((size_t)x->nterm + 1, sizeof *x->s);
     if (x->s == NULL) return HASEL_ENOMEM;
@@ -631,7 +631,7 @@ static int make_slots(entry *x, const char *const *names, size_t n)
     for (size_t k = 0; k < x->ns; ++k)
         if (x->s[k].rep_n == (size_t)-1) x->s[k].rep_n = 0;
     if (x->extra_suffix[0] != '\0') lin_term(&x->extra, find_current(names, n, x->full, x->extra_suffix), 1.0);
-    return HASEL_OK;
+    return x->linear != LIN_NONE ? linear_slots(a, x) : HASEL_OK;
 }
 
 static int slot_fill_reported(slot *sl)
@@ -709,9 +709,11 @@ static int resolve(hasel_audit *a, hasel_error *err)
             }
         }
         if (progress) continue;
-        /* stuck: one reported current, then the code-model port likeliest to be an input */
-        for (size_t k = 0; k < a->n && !progress; ++k) {
-            entry *x = &a->el[k];
+        /* stuck: one reported current (a B's or an F's before a semiconductor's, whose iterate
+         * current is the one to avoid), then the code-model port likeliest to be an input */
+        for (size_t k = 0; k < 2 * a->n && !progress; ++k) {
+            entry *x = &a->el[k % a->n];
+            if ((k < a->n) != (x->soft != 0)) continue;
             for (size_t q = 0; q < x->ns && !progress && !x->excluded; ++q) {
                 slot *sl = &x->s[q];
                 if (sl->known || sl->rep_n == 0) continue;
@@ -767,7 +769,8 @@ static int plan_build(hasel_audit *a)
     return HASEL_OK;
 }
 
-int hasel_audit_index(hasel_audit *a, const char *const *names, size_t n, hasel_error *err)
+/* Slots and their currents from the vector names (hasel_audit_index without the plan). */
+static int index_names(hasel_audit *a, const char *const *names, size_t n, hasel_error *err)
 {
     for (size_t i = 0; i < a->nn; ++i) a->nodes[i].iv = find(names, n, a->nodes[i].name);
     for (size_t k = 0; k < a->n; ++k) {
@@ -781,21 +784,125 @@ int hasel_audit_index(hasel_audit *a, const char *const *names, size_t n, hasel_
             return hasel_error_set(err, HASEL_EINTERNAL, "audit: no voltage vector for node '%s' of %s",
                                    a->nodes[x->term[j]].name, x->full);
         }
-        if (make_slots(x, names, n) != HASEL_OK) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+        for (int j = 0; x->linear == LIN_VCCS && j < 2; ++j)
+            if (x->ctrl[j] >= 0 && a->nodes[x->ctrl[j]].iv < 0)
+                return hasel_error_set(err, HASEL_EINTERNAL, "audit: no voltage vector for control node '%s' of %s",
+                                       a->nodes[x->ctrl[j]].name, x->full);
+        if (make_slots(a, x, names, n) != HASEL_OK) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
         if (!x->hard) continue;
         for (size_t q = 0; q < x->ns; ++q) {
             if (x->s[q].rep_n == 0)
                 return hasel_error_set(err, HASEL_EINVAL,
-                                       "audit: the current of %s is not saved (the circuit needs .options savecurrents)",
+                                       "audit: the current of %s is not saved (the circuit must be loaded with the "
+                                       "audit's .save cards, hasel_audit_save_lines)",
                                        x->full);
             if (slot_fill_reported(&x->s[q]) != HASEL_OK)
                 return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
         }
     }
-    int s = resolve(a, err);
+    return resolve(a, err);
+}
+
+int hasel_audit_index(hasel_audit *a, const char *const *names, size_t n, hasel_error *err)
+{
+    int s = index_names(a, names, n, err);
     if (s != HASEL_OK) return s;
     if (plan_build(a) != HASEL_OK) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
     a->indexed = 1;
+    return HASEL_OK;
+}
+
+/* The audit as it was before hasel_audit_index (save lines' trial run). */
+static void index_undo(hasel_audit *a, size_t unaudited_len)
+{
+    for (size_t k = 0; k < a->n; ++k) {
+        entry *x = &a->el[k];
+        for (size_t q = 0; q < x->ns; ++q) lin_free(&x->s[q].cur);
+        free(x->s);
+        x->s = NULL;
+        x->ns = 0;
+        lin_free(&x->extra);
+        x->excluded = 0;
+    }
+    for (size_t i = 0; i < a->nn; ++i) a->nodes[i].iv = -1;
+    a->unaudited_len = unaudited_len;
+    if (a->unaudited != NULL) a->unaudited[unaudited_len] = '\0';
+}
+
+/* Appends a vector to a growing list of .save cards, 16 a card. */
+static int save_add(char ***lines, size_t *n, size_t *in_line, const char *vector)
+{
+    if (*in_line == 0 || *in_line >= 16) {
+        char **grown = realloc(*lines, (*n + 1) * sizeof *grown);
+        if (grown == NULL) return HASEL_ENOMEM;
+        *lines = grown;
+        if (((*lines)[*n] = strdup(".save")) == NULL) return HASEL_ENOMEM;
+        ++*n;
+        *in_line = 0;
+    }
+    char *l = (*lines)[*n - 1];
+    const size_t len = strlen(l), add = strlen(vector) + 2;
+    char *grown = realloc(l, len + add);
+    if (grown == NULL) return HASEL_ENOMEM;
+    snprintf(grown + len, add, " %s", vector);
+    (*lines)[*n - 1] = grown;
+    ++*in_line;
+    return HASEL_OK;
+}
+
+/* A trial index over the names a load with every current saved would give (every node, every
+ * current device_currents and the branches name): the device currents the resolved sums then use
+ * are the ones to save, since the real index, on the names of that .save list, takes the same
+ * steps (the same topology, the same order). */
+int hasel_audit_save_lines(hasel_audit *a, char ***lines, size_t *n, hasel_error *err)
+{
+    *lines = NULL;
+    *n = 0;
+    if (a->indexed) return hasel_error_set(err, HASEL_EINVAL, "audit: the save list is made before the run's index");
+    size_t cap = a->nn;
+    for (size_t k = 0; k < a->n; ++k) {
+        for (int j = 0; j < a->el[k].nterm; ++j) cap += a->el[k].tsuffix[j][0] != '\0';
+        cap += a->el[k].extra_suffix[0] != '\0';
+    }
+    char **names = calloc(cap > 0 ? cap : 1, sizeof *names);
+    char *used = calloc(cap > 0 ? cap : 1, 1);
+    size_t nv = 0;
+    int s = names != NULL && used != NULL ? HASEL_OK : HASEL_ENOMEM;
+    for (size_t i = 0; s == HASEL_OK && i < a->nn; ++i)
+        if ((names[nv++] = strdup(a->nodes[i].name)) == NULL) s = HASEL_ENOMEM;
+    for (size_t k = 0; s == HASEL_OK && k < a->n; ++k) {
+        const entry *x = &a->el[k];
+        for (int j = 0; s == HASEL_OK && j <= x->nterm; ++j) {
+            const char *suf = j < x->nterm ? x->tsuffix[j] : x->extra_suffix;
+            if (suf[0] != '\0' && (names[nv++] = current_name(x->full, suf)) == NULL) s = HASEL_ENOMEM;
+        }
+    }
+    if (s != HASEL_OK) s = hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit's save list");
+    const size_t unaudited_len = a->unaudited_len;
+    if (s == HASEL_OK) s = index_names(a, (const char *const *)names, nv, err);
+    for (size_t k = 0; s == HASEL_OK && k < a->n; ++k)
+        for (size_t q = 0; !a->el[k].excluded && q < a->el[k].ns; ++q)
+            for (size_t m = 0; m < a->el[k].s[q].cur.n; ++m) used[a->el[k].s[q].cur.idx[m]] = 1;
+    index_undo(a, unaudited_len);
+    char **l = NULL;
+    size_t nl = 0, in_line = 16;
+    if (s == HASEL_OK && ((l = malloc(sizeof *l)) == NULL || (l[0] = strdup(".save all")) == NULL))
+        s = HASEL_ENOMEM;
+    if (l != NULL && l[0] != NULL) nl = 1;
+    /* (.save all has every node and branch; only device parameters are named) */
+    for (size_t v = 0; s == HASEL_OK && v < nv; ++v)
+        if (used[v] && names[v][0] == '@') s = save_add(&l, &nl, &in_line, names[v]);
+    for (size_t v = 0; names != NULL && v < nv; ++v) free(names[v]);
+    free(names);
+    free(used);
+    if (s == HASEL_ENOMEM) s = hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit's save list");
+    if (s != HASEL_OK) {
+        for (size_t k = 0; k < nl; ++k) free(l[k]);
+        free(l);
+        return s;
+    }
+    *lines = l;
+    *n = nl;
     return HASEL_OK;
 }
 

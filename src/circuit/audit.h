@@ -5,8 +5,8 @@
  * tolerance, not to a discretisation error (docs/cosimulation.md, "The audit").
  *
  * Use: alloc from ngspice's `listing e` text (hasel_spice_listing) and the netlist (which elements
- * belong to which fibre), index once the vector names are known (first accepted point; the
- * circuit must have been loaded with `.options savecurrents`), then accept every point. Text
+ * belong to which fibre), load the circuit with the audit's `.save` cards (hasel_audit_save_lines),
+ * index once the vector names are known (first accepted point), then accept every point. Text
  * and arithmetic only: nothing here talks to ngspice. */
 #ifndef HASEL_AUDIT_H
 #define HASEL_AUDIT_H
@@ -51,18 +51,19 @@ typedef struct hasel_audit hasel_audit;
 int hasel_audit_alloc(const char *listing, const hasel_netlist *nl, hasel_audit **out, hasel_error *err);
 void hasel_audit_free(hasel_audit *a);
 
-/* `.save` cards to load the circuit with instead of `.options savecurrents`, or none (*n = 0)
- * when savecurrents is safe for this circuit. ngspice 39's savecurrents asks every M for [id],
- * [ig], [is] and [ib] whatever its model; BSIM and VDMOS models answer only some, the others
- * stay empty vectors, and libngspice's per-point data callback then reads before their start and
- * crashes (docs/cosimulation.md, "The audit"). The cards save all nodes and branches and exactly
- * the device currents the audit uses. The caller frees each line and the array. */
-int hasel_audit_save_lines(const hasel_audit *a, char ***lines, size_t *n, hasel_error *err);
+/* The `.save` cards to load the circuit with (before hasel_audit_index): `.save all` (every node
+ * voltage and branch current, plain vectors) and the device currents (`@c1[i]`, `@d1[id]`) the
+ * audit cannot compute from those: linear resistors and VCCSs are g times a voltage difference,
+ * an inductor's current is its branch, a B or F source's Kirchhoff's law fixes from its neighbours
+ * where it can. Only currents each device's model answers are named: an empty vector crashes
+ * libngspice's per-point data callback (what `.options savecurrents` did to BSIM and VDMOS
+ * models; docs/cosimulation.md, "The audit"). The caller frees each line and the array. */
+int hasel_audit_save_lines(hasel_audit *a, char ***lines, size_t *n, hasel_error *err);
 
 /* Looks up each element's node voltages and currents among the plot's vector names, and derives
  * the terminal currents ngspice does not give (or gives only at the last Newton iterate: diodes,
- * transistors) from Kirchhoff's current law. HASEL_EINVAL naming the element if a two-terminal
- * element's current is not saved (no `.options savecurrents`). */
+ * transistors) from Kirchhoff's current law. HASEL_EINVAL naming the element if a current the
+ * save list names is missing (a circuit loaded without hasel_audit_save_lines' cards). */
 int hasel_audit_index(hasel_audit *a, const char *const *names, size_t n, hasel_error *err);
 
 /* One accepted point (values in the order of the names given to hasel_audit_index). Trapezoids

@@ -104,6 +104,13 @@ typedef struct hasel_netlist_measure {
 } hasel_netlist_measure;
 int hasel_netlist_measures(const hasel_netlist *nl, hasel_netlist_measure **out, size_t *n, hasel_error *err);
 
+/* A `.save @<device>[<parameter>]` card for each device parameter the .meas cards read (`.meas tran
+ * imax max @r1[i]`), lower case, each once: without `.options savecurrents` ngspice keeps such a
+ * vector only when a .save card names it (without one, a .meas reads a wrong value silently:
+ * checked). HASEL_EPARSE for an '@' not followed by a plain @name[param] (the text goes into a
+ * card). Free each line and the array. */
+int hasel_netlist_meas_saves(const hasel_netlist *nl, char ***lines, size_t *n, hasel_error *err);
+
 /* HASEL_EINVAL when a file the netlist includes defines hasel_fibre or hasel_fibre_slim (e.g. an
  * exported table fibre, docs/spice-export.md): its definition would stand in for haselsim's. */
 int hasel_netlist_fibre_check(const hasel_netlist *nl, hasel_error *err);

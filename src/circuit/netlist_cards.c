@@ -411,6 +411,64 @@ int hasel_netlist_measures(const hasel_netlist *nl, hasel_netlist_measure **out,
     return s;
 }
 
+/* ---- device parameters the .meas cards read ---- */
+
+typedef struct {
+    char **line;
+    size_t n, cap;
+} save_list;
+
+static int meas_ref_card(void *user, const card *c, hasel_error *err)
+{
+    save_list *l = user;
+    char word[16];
+    if (!word_at(c->text, 0, word, sizeof word)) return HASEL_OK;
+    if (strcasecmp(word, ".meas") != 0 && strcasecmp(word, ".measure") != 0) return HASEL_OK;
+    for (const char *at = strchr(c->text, '@'); at != NULL; at = strchr(at + 1, '@')) {
+        /* @<device>[<parameter>]: the device as ngspice names it (subcircuit paths hold dots) */
+        size_t nd = 0, np = 0;
+        while (isalnum((unsigned char)at[1 + nd]) || at[1 + nd] == '_' || at[1 + nd] == '.') ++nd;
+        if (nd > 0 && at[1 + nd] == '[')
+            while (isalnum((unsigned char)at[2 + nd + np]) || at[2 + nd + np] == '_') ++np;
+        if (nd == 0 || np == 0 || at[2 + nd + np] != ']' || nd + np > 200)
+            return hasel_error_set(err, HASEL_EPARSE,
+                                   "%s:%u: %.40s: a device parameter in a .meas card is read as @<device>[<parameter>] "
+                                   "(letters, digits, '_' and '.'), which haselsim saves for it",
+                                   c->file, c->line, at);
+        char card_text[224];
+        snprintf(card_text, sizeof card_text, ".save %.*s", (int)(nd + np + 3), at);
+        for (char *p = card_text; *p; ++p) *p = (char)tolower((unsigned char)*p);
+        int dup = 0;
+        for (size_t k = 0; k < l->n && !dup; ++k) dup = strcmp(l->line[k], card_text) == 0;
+        if (dup) continue;
+        if (l->n == l->cap) {
+            const size_t cap = l->cap ? 2 * l->cap : 8;
+            char **g = realloc(l->line, cap * sizeof *g);
+            if (g == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+            l->line = g;
+            l->cap = cap;
+        }
+        if ((l->line[l->n] = strdup(card_text)) == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+        l->n++;
+    }
+    return HASEL_OK;
+}
+
+int hasel_netlist_meas_saves(const hasel_netlist *nl, char ***lines, size_t *n, hasel_error *err)
+{
+    save_list l = {NULL, 0, 0};
+    int s = deck_walk(nl, meas_ref_card, &l, err);
+    if (s != HASEL_OK) {
+        for (size_t k = 0; k < l.n; ++k) free(l.line[k]);
+        free(l.line);
+        l.line = NULL;
+        l.n = 0;
+    }
+    *lines = l.line;
+    *n = l.n;
+    return s;
+}
+
 /* ---- parameter overrides ---- */
 
 /* Splits "name=value" tokens; calls each(name, value) with both NUL-terminated in buf. */

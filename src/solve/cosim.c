@@ -683,9 +683,8 @@ static int setup_fibres(cosim_ctx *c, const hasel_model *m, hasel_error *err)
     return s == HASEL_OK && c->lanes ? setup_groups(c, err) : s;
 }
 
-/* The prepared netlist with the parameter overrides, the audit's cards (`.options savecurrents`
- * or its `.save` list) and the caller's ngspice options before its .end: later .param and
- * .options lines win in ngspice. */
+/* The prepared netlist with the parameter overrides, the audit's `.save` cards and the caller's
+ * ngspice options before its .end: later .param and .options lines win in ngspice. */
 static int load_lines(cosim_ctx *c, char **params, size_t np, const char *const *cards, size_t nc,
                       const char *options, hasel_error *err)
 {
@@ -712,9 +711,11 @@ static int load_lines(cosim_ctx *c, char **params, size_t np, const char *const 
     return s;
 }
 
-/* Loads the circuit so that every element's current reaches the audit: with `.options
- * savecurrents`, and again with the audit's own `.save` list where savecurrents would leave
- * empty vectors that crash libngspice (BSIM and VDMOS models; hasel_audit_save_lines). */
+/* Loads the circuit so that every element's current reaches the audit without `.options
+ * savecurrents` (which had ngspice look every device's current up by name at every point, most of
+ * its memory traffic at 320 fibres: docs/performance.md): first with `.save all` to read the
+ * expanded listing, then, where the audit or a .meas card needs device currents (`@c1[i]`), again
+ * with those named (hasel_audit_save_lines, hasel_netlist_meas_saves). */
 static int load_circuit(cosim_ctx *c, hasel_error *err)
 {
     char **params = NULL;
@@ -726,11 +727,13 @@ static int load_circuit(cosim_ctx *c, hasel_error *err)
     size_t ncards = 0;
     if (s == HASEL_OK) s = hasel_netlist_measures(c->nl, &cards, &ncards, err);
     free(cards);
+    char **meas = NULL;
+    size_t nmeas = 0;
+    if (s == HASEL_OK) s = hasel_netlist_meas_saves(c->nl, &meas, &nmeas, err);
     if (s == HASEL_OK) s = hasel_netlist_fibre_check(c->nl, err);
     if (s == HASEL_OK && c->o->params != NULL) s = hasel_netlist_params_lines(c->nl, c->o->params, &params, &np, err);
-    if (s != HASEL_OK) return s;
-    static const char *const savecurrents[] = {".options savecurrents"};
-    s = load_lines(c, params, np, savecurrents, 1, options, err);
+    static const char *const save_all[] = {".save all"};
+    if (s == HASEL_OK) s = load_lines(c, params, np, save_all, 1, options, err);
     char *listing = NULL;
     if (s == HASEL_OK) s = hasel_spice_listing(c->spice, &listing, err);
     if (s == HASEL_OK) s = hasel_audit_alloc(listing, c->nl, &c->r->audit, err);
@@ -738,9 +741,20 @@ static int load_circuit(cosim_ctx *c, hasel_error *err)
     char **saves = NULL;
     size_t ns = 0;
     if (s == HASEL_OK) s = hasel_audit_save_lines(c->r->audit, &saves, &ns, err);
-    if (s == HASEL_OK && ns > 0) s = load_lines(c, params, np, (const char *const *)saves, ns, options, err);
+    if (s == HASEL_OK && (ns > 1 || nmeas > 0)) { /* (saves[0] is `.save all`) */
+        char **all = realloc(saves, (ns + nmeas) * sizeof *all);
+        if (all == NULL) s = hasel_error_set(err, HASEL_ENOMEM, "out of memory for the save list");
+        else {
+            saves = all;
+            for (size_t i = 0; i < nmeas; ++i) saves[ns++] = meas[i];
+            nmeas = 0;
+            s = load_lines(c, params, np, (const char *const *)saves, ns, options, err);
+        }
+    }
     for (size_t i = 0; i < ns; ++i) free(saves[i]);
     free(saves);
+    for (size_t i = 0; i < nmeas; ++i) free(meas[i]);
+    free(meas);
     for (size_t i = 0; i < np; ++i) free(params[i]);
     free(params);
     return s;
