@@ -1,7 +1,8 @@
 /* The cards haselsim reads from a driver netlist (circuit/netlist_cards.c): `.tran` values, `.meas`
  * names, `.param` definitions and `*@range` bounds, found in the netlist, in files it includes
  * (nested includes resolved against the including file's folder) and in the `.lib` section it
- * selects, never in a section it does not. Text only: the expected values are the numbers written
+ * selects, never in a section it does not; the `.save` cards for the device parameters `.meas`
+ * cards read. Text only: the expected values are the numbers written
  * into the test files. */
 #include "testutil.h"
 
@@ -149,6 +150,33 @@ static void test_measures(void **state)
     hasel_netlist_free(nl);
 }
 
+/* The device parameters .meas cards read, as .save cards: lower case, each once, from included
+ * files too; an '@' that is not @device[param] refused with its line. */
+static void test_meas_saves(void **state)
+{
+    (void)state;
+    write_file("lib/meas.inc", ".meas tran i3 MAX par('@R.X1.Rleak[i]*2')\n");
+    write_file("saves.cir", "* t\nX1 a 0 hasel_fibre\n.include lib/meas.inc\n.meas tran i1 MAX @R1[i]\n"
+                            ".meas tran i2 FIND @r1[i] AT=1m\n.meas tran v1 MAX v(a)\n.end\n");
+    hasel_netlist *nl = read_netlist("saves.cir");
+    char **lines = NULL;
+    size_t n = 0;
+    hasel_error err = {0};
+    assert_int_equal(hasel_netlist_meas_saves(nl, &lines, &n, &err), HASEL_OK);
+    assert_int_equal(n, 2);
+    assert_string_equal(lines[0], ".save @r.x1.rleak[i]");
+    assert_string_equal(lines[1], ".save @r1[i]");
+    for (size_t k = 0; k < n; ++k) free(lines[k]);
+    free(lines);
+    hasel_netlist_free(nl);
+    write_file("saves.cir", "* t\nX1 a 0 hasel_fibre\n.meas tran i1 MAX @r1[i]\n.meas tran i2 MAX @r1 [i]\n.end\n");
+    nl = read_netlist("saves.cir");
+    assert_int_equal(hasel_netlist_meas_saves(nl, &lines, &n, &err), HASEL_EPARSE);
+    assert_null(lines);
+    assert_non_null(strstr(err.message, "saves.cir:4: @r1 [i]"));
+    hasel_netlist_free(nl);
+}
+
 /* lines of the overrides, or the status and a fragment of the message */
 static void overrides(const char *params, int status, const char *fragment)
 {
@@ -196,6 +224,7 @@ static void test_params(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_tran), cmocka_unit_test(test_measures),
+                                       cmocka_unit_test(test_meas_saves),
                                        cmocka_unit_test(test_params)};
     return cmocka_run_group_tests(tests, setup, teardown);
 }
