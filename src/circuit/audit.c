@@ -7,6 +7,7 @@
 
 #include <ctype.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -36,7 +37,13 @@ enum { MAX_TERM = 8, MAX_GROUP = 2 };
  * voltage-controlled current source g (v(nc+) - v(nc-)), both as their cards give them. */
 enum { LIN_NONE = 0, LIN_RESISTOR, LIN_VCCS };
 
+/* What an accepted point reads and updates of an element (its last power and current, its kind
+ * and fibre, its four sums) is the first 64 bytes, one cache line: entries are aligned to it
+ * (entries_alloc). Spread over the entry they were two lines an element, at 320 fibres on a bus
+ * the audit's largest share of the co-simulation's cache misses (docs/performance.md, ninth round). */
 typedef struct entry {
+    _Alignas(64) double p_last;
+    double i_last;
     hasel_audit_element e;
     char *full;                  /* the whole name (e.name may be cut) */
     int nterm;
@@ -57,8 +64,21 @@ typedef struct entry {
     int excluded;
     slot *s;
     size_t ns;
-    double p_last, i_last;
 } entry;
+
+_Static_assert(offsetof(entry, e) + offsetof(hasel_audit_element, name) <= 64,
+               "an entry's per-point fields fit one cache line");
+
+/* n entries, aligned for their first line, zeroed; the first n_old copied from old (freed). */
+static entry *entries_alloc(entry *old, size_t n_old, size_t n)
+{
+    entry *e = aligned_alloc(_Alignof(entry), (n > 0 ? n : 1) * sizeof *e);
+    if (e == NULL) return NULL;
+    memset(e, 0, (n > 0 ? n : 1) * sizeof *e);
+    if (old != NULL) memcpy(e, old, n_old * sizeof *e);
+    free(old);
+    return e;
+}
 
 typedef struct anode {
     char *name;
@@ -369,7 +389,7 @@ static int add_element(hasel_audit *a, char *card, const hasel_netlist *nl, hase
     }
     if (a->n == a->cap) {
         size_t cap = a->cap ? 2 * a->cap : 32;
-        entry *grown = realloc(a->el, cap * sizeof *grown);
+        entry *grown = entries_alloc(a->el, a->n, cap);
         if (grown == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
         a->el = grown;
         a->cap = cap;
@@ -1023,7 +1043,7 @@ int hasel_audit_restore(const hasel_audit_element *el, size_t n, const char *una
     *out = NULL;
     hasel_audit *a = calloc(1, sizeof *a);
     if (a == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
-    a->el = calloc(n > 0 ? n : 1, sizeof *a->el);
+    a->el = entries_alloc(NULL, 0, n);
     const size_t ulen = unaudited != NULL ? strlen(unaudited) : 0;
     a->unaudited = malloc(ulen + 1);
     if (a->el == NULL || a->unaudited == NULL) {

@@ -32,8 +32,8 @@ enum hasel_audit_kind {
     HASEL_AUDIT_CODE_MODEL      /* A: XSPICE code models, over their analog ports */
 };
 
+/* The name last: what every accepted point updates comes first (audit.c, struct entry). */
 typedef struct hasel_audit_element {
-    char name[128];   /* ngspice's name, lower case: "rbleed", "r.x1.rleak" (longer names cut) */
     int kind;         /* enum hasel_audit_kind */
     long fibre;       /* index of the netlist fibre it belongs to, -1 for the driver's own */
     double absorbed;  /* J: integral of the power flowing into it, where positive */
@@ -41,6 +41,7 @@ typedef struct hasel_audit_element {
     double peak_current; /* A, largest |i| (multi-terminal devices: the current into their first
                           * terminal, a transistor's collector or drain) */
     double i2;        /* A^2 s, integral of i^2 (RMS = sqrt(i2 / duration)) */
+    char name[128];   /* ngspice's name, lower case: "rbleed", "r.x1.rleak" (longer names cut) */
 } hasel_audit_element;
 
 typedef struct hasel_audit hasel_audit;
