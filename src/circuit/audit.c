@@ -40,7 +40,7 @@ enum { LIN_NONE = 0, LIN_RESISTOR, LIN_VCCS };
 /* What an accepted point reads and updates of an element (its last power and current, its kind
  * and fibre, its four sums) is the first 64 bytes, one cache line: entries are aligned to it
  * (entries_alloc). Spread over the entry they were two lines an element, at 320 fibres on a bus
- * the audit's largest share of the co-simulation's cache misses (docs/performance.md, ninth round). */
+ * the audit's largest share of the co-simulation's cache misses (docs/performance.md, tenth round). */
 typedef struct entry {
     _Alignas(64) double p_last;
     double i_last;

@@ -163,7 +163,7 @@ double hasel_effect_fibre_mass(const hasel_pouch *p, double liquid_density, doub
  * Trefftz values they interpolate (MASS_FLOOR of the largest: beyond it they are rounding, about
  * 1e-18 against 6e-4 at the paper's pouch, from the 38th term on): some 37 of MASS_ORDER terms,
  * 300 bytes that every fibre's right-hand side reads at every circuit point, where the full
- * series and a second one for the slope were 1 kB (docs/performance.md, ninth round). */
+ * series and a second one for the slope were 1 kB (docs/performance.md, tenth round). */
 #define MASS_ORDER 64
 #define MASS_FLOOR 1e-14
 

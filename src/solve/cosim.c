@@ -347,7 +347,7 @@ static void track_margins(cosim_ctx *c, size_t i, double t, double v, double alp
 
 /* Power the driver's sources deliver at the last accepted point, W. Only their entries are read:
  * a pass over every element's at every point cost two cache lines per element (at 320 fibres on
- * a bus, a tenth of the accepted-point callback's misses; docs/performance.md, ninth round). */
+ * a bus, a tenth of the accepted-point callback's misses; docs/performance.md, tenth round). */
 static double source_power(const cosim_ctx *c)
 {
     double p = 0.0;
@@ -469,7 +469,7 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
     /* Group by group (a fibre alone without lanes): its fibres' voltages taken, its integrator
      * advanced, its fibres committed and settled, while what they touch is still in the cache; all
      * fibres' taking, then all groups' advancing, then all settling walked every fibre's records
-     * three times a point (docs/performance.md, ninth round). The sums run in fibre order as before. */
+     * three times a point (docs/performance.md, tenth round). The sums run in fibre order as before. */
     for (size_t g = 0, g1; s == HASEL_OK && g < c->nf; g = g1) {
         for (g1 = g + 1; g1 < c->nf && !c->f[g1].lead; ++g1) {}
         for (size_t i = g; s == HASEL_OK && i < g1; ++i) {

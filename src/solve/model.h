@@ -56,7 +56,7 @@ typedef struct hasel_model {
     const hasel_effect_type *effect[HASEL_MODEL_MAX_EFFECTS];
     /* Each effect's own parameter struct, packed one after the other (params_at: where each starts,
      * aligned for any type): a right-hand side reads every effect's, and in slots of the largest's
-     * size every small one took a cache line of its own (docs/performance.md, ninth round). */
+     * size every small one took a cache line of its own (docs/performance.md, tenth round). */
     size_t params_at[HASEL_MODEL_MAX_EFFECTS];
     size_t params_used;
     union {

@@ -58,7 +58,7 @@ typedef struct {
     int timed_out;
     double impact_loss[HASEL_MODEL_MAX_EFFECTS]; /* J, of each effect's contact law so far */
     /* The messages last: 1 kB that the right-hand sides never read, where they sat between the
-     * fields they read at every call (a co-simulation's lanes, docs/performance.md, ninth round). */
+     * fields they read at every call (a co-simulation's lanes, docs/performance.md, tenth round). */
     hasel_error model_failure; /* the last failure of an evaluation (CVODES may recover from it) */
     hasel_error cvode_failure; /* CVODES's own message when it gives up */
 } run_ctx;
@@ -129,7 +129,7 @@ typedef struct {
 
 /* *dst = *src over the first ne effects' entries: the kept evaluation is written at every
  * quadrature call of every lane, and the unused tail of the arrays was half its cache lines
- * (docs/performance.md, ninth round). */
+ * (docs/performance.md, tenth round). */
 static void eval_copy(eval_t *dst, const eval_t *src, size_t ne)
 {
     memcpy(dst, src, offsetof(eval_t, loss_power));
