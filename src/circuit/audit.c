@@ -574,6 +574,36 @@ void hasel_audit_free(hasel_audit *a)
     free(a);
 }
 
+int hasel_audit_answers(const hasel_audit *a, const char *device, const char *param)
+{
+    for (size_t k = 0; a != NULL && k < a->n; ++k) {
+        const entry *x = &a->el[k];
+        if (strcasecmp(x->full, device) != 0) continue;
+        const char t = x->full[0];
+        if (strchr("rclgbfswveh", t) != NULL) return strcasecmp(param, "i") == 0;
+        if (t == 'i') return strcasecmp(param, "current") == 0;
+        char want[48];
+        if (snprintf(want, sizeof want, "[%s]", param) >= (int)sizeof want) return 0;
+        for (int j = 0; j < x->nterm; ++j)
+            if (strcasecmp(x->tsuffix[j], want) == 0) return 1;
+        return strcasecmp(x->extra_suffix, want) == 0;
+    }
+    return 0;
+}
+
+const char *hasel_audit_savecurrents_unsafe(const hasel_audit *a)
+{
+    for (size_t k = 0; a != NULL && k < a->n; ++k) {
+        const entry *x = &a->el[k];
+        const char t = x->full[0];
+        if (t != 'm' && t != 'q' && t != 'j') continue;
+        size_t have = x->extra_suffix[0] != '\0';
+        for (int j = 0; j < x->nterm; ++j) have += x->tsuffix[j][0] != '\0';
+        if (have < (t == 'j' ? 3u : 4u)) return x->full;
+    }
+    return NULL;
+}
+
 static long find(const char *const *names, size_t n, const char *want)
 {
     for (size_t i = 0; i < n; ++i)

@@ -61,6 +61,19 @@ void hasel_audit_free(hasel_audit *a);
  * models; docs/cosimulation.md, "The audit"). The caller frees each line and the array. */
 int hasel_audit_save_lines(hasel_audit *a, char ***lines, size_t *n, hasel_error *err);
 
+/* Whether the circuit has the element `device` (ngspice's expanded name, any case) and ngspice 39
+ * answers `param` for it in a transient: a current, as savecurrents would save it ("i" for two-
+ * terminal elements and sources, "current" for I, a semiconductor's terminal currents by its
+ * model). A `.save` of a vector ngspice cannot make stops its transient before it starts (and a
+ * `.meas` of it fails either way), so a `.meas` card's `@device[param]` is saved only when this
+ * holds (solve/cosim.c). */
+int hasel_audit_answers(const hasel_audit *a, const char *device, const char *param);
+
+/* A device whose model answers fewer currents than ngspice 39's `.options savecurrents` asks of its
+ * family (BSIM and VDMOS MOSFETs: docs/cosimulation.md, "The VDMOS (and BSIM) crash"), or NULL.
+ * With savecurrents given, libngspice's per-point callback reads the empty vectors and crashes. */
+const char *hasel_audit_savecurrents_unsafe(const hasel_audit *a);
+
 /* Looks up each element's node voltages and currents among the plot's vector names, and derives
  * the terminal currents ngspice does not give (or gives only at the last Newton iterate: diodes,
  * transistors) from Kirchhoff's current law. HASEL_EINVAL naming the element if a current the

@@ -111,6 +111,11 @@ int hasel_netlist_measures(const hasel_netlist *nl, hasel_netlist_measure **out,
  * card). Free each line and the array. */
 int hasel_netlist_meas_saves(const hasel_netlist *nl, char ***lines, size_t *n, hasel_error *err);
 
+/* Where a `.options` card of the deck (included files too) sets `option` (a word of its own or
+ * `option=...`, any case): its file (into file, size bytes) and *line, or *line = 0 when none does. */
+int hasel_netlist_option_given(const hasel_netlist *nl, const char *option, char *file, size_t size, unsigned *line,
+                               hasel_error *err);
+
 /* HASEL_EINVAL when a file the netlist includes defines hasel_fibre or hasel_fibre_slim (e.g. an
  * exported table fibre, docs/spice-export.md): its definition would stand in for haselsim's. */
 int hasel_netlist_fibre_check(const hasel_netlist *nl, hasel_error *err);

@@ -424,7 +424,18 @@ static int meas_ref_card(void *user, const card *c, hasel_error *err)
     char word[16];
     if (!word_at(c->text, 0, word, sizeof word)) return HASEL_OK;
     if (strcasecmp(word, ".meas") != 0 && strcasecmp(word, ".measure") != 0) return HASEL_OK;
-    for (const char *at = strchr(c->text, '@'); at != NULL; at = strchr(at + 1, '@')) {
+    /* Up to the inline comments ngspice knows (";", "//", " $"): an "@" there is text. */
+    const char *end = c->text + strlen(c->text);
+    const char *cut = strchr(c->text, ';');
+    if (cut != NULL && cut < end) end = cut;
+    cut = strstr(c->text, "//");
+    if (cut != NULL && cut < end) end = cut;
+    for (const char *p = c->text + 1; p < end; ++p)
+        if (*p == '$' && isspace((unsigned char)p[-1])) {
+            end = p;
+            break;
+        }
+    for (const char *at = strchr(c->text, '@'); at != NULL && at < end; at = strchr(at + 1, '@')) {
         /* @<device>[<parameter>]: the device as ngspice names it (subcircuit paths hold dots) */
         size_t nd = 0, np = 0;
         while (isalnum((unsigned char)at[1 + nd]) || at[1 + nd] == '_' || at[1 + nd] == '.') ++nd;
@@ -466,6 +477,43 @@ int hasel_netlist_meas_saves(const hasel_netlist *nl, char ***lines, size_t *n, 
     }
     *lines = l.line;
     *n = l.n;
+    return s;
+}
+
+/* ---- .options ---- */
+
+typedef struct {
+    const char *option;
+    char *file;
+    size_t size;
+    unsigned line;
+} option_find;
+
+static int option_card(void *user, const card *c, hasel_error *err)
+{
+    (void)err;
+    option_find *f = user;
+    char word[64];
+    if (f->line != 0 || !word_at(c->text, 0, word, sizeof word)) return HASEL_OK;
+    if (strcasecmp(word, ".option") != 0 && strcasecmp(word, ".options") != 0 && strcasecmp(word, ".opt") != 0)
+        return HASEL_OK;
+    const size_t len = strlen(f->option);
+    for (size_t k = 1; word_at(c->text, k, word, sizeof word); ++k)
+        if (strncasecmp(word, f->option, len) == 0 && (word[len] == '\0' || word[len] == '=')) {
+            snprintf(f->file, f->size, "%s", c->file);
+            f->line = c->line;
+            break;
+        }
+    return HASEL_OK;
+}
+
+int hasel_netlist_option_given(const hasel_netlist *nl, const char *option, char *file, size_t size, unsigned *line,
+                               hasel_error *err)
+{
+    option_find f = {option, file, size, 0};
+    if (size > 0) file[0] = '\0';
+    int s = deck_walk(nl, option_card, &f, err);
+    *line = f.line;
     return s;
 }
 

@@ -760,6 +760,30 @@ static int load_circuit(cosim_ctx *c, hasel_error *err)
     if (s == HASEL_OK) s = hasel_spice_listing(c->spice, &listing, err);
     if (s == HASEL_OK) s = hasel_audit_alloc(listing, c->nl, &c->r->audit, err);
     free(listing);
+    /* The netlist's own savecurrents asks every M, Q and J for its family's currents: with a model
+     * that answers fewer, libngspice crashes at the first point (docs/cosimulation.md). */
+    char ofile[512];
+    unsigned oline = 0;
+    if (s == HASEL_OK) s = hasel_netlist_option_given(c->nl, "savecurrents", ofile, sizeof ofile, &oline, err);
+    const char *unsafe = s == HASEL_OK && oline > 0 ? hasel_audit_savecurrents_unsafe(c->r->audit) : NULL;
+    if (unsafe != NULL)
+        s = hasel_error_set(err, HASEL_EINVAL,
+                            "%s:%u: .options savecurrents: %s's model answers fewer currents than savecurrents asks "
+                            "for, and libngspice 39 then crashes; remove it (haselsim saves the currents its audit "
+                            "and the .meas cards need, docs/cosimulation.md)",
+                            ofile, oline, unsafe);
+    /* A .meas card's @device[param] is saved where ngspice answers it: a .save of a vector it
+     * cannot make (a misspelt device, the stand-in library's own capacitor, a parameter the model
+     * does not answer) stops its transient before it starts; unsaved, the .meas fails alone, with
+     * ngspice's warning, as it did under savecurrents. */
+    size_t kept = 0;
+    for (size_t i = 0; s == HASEL_OK && i < nmeas; ++i) {
+        char dev[224], par[224];
+        if (sscanf(meas[i], ".save @%223[^[][%223[^]]", dev, par) == 2 && hasel_audit_answers(c->r->audit, dev, par))
+            meas[kept++] = meas[i];
+        else free(meas[i]);
+    }
+    if (s == HASEL_OK) nmeas = kept;
     char **saves = NULL;
     size_t ns = 0;
     if (s == HASEL_OK) s = hasel_audit_save_lines(c->r->audit, &saves, &ns, err);

@@ -61,6 +61,39 @@ check "meas: late is not null" grep -q '"late":[[:space:]]*null' meas/summary.js
 expect 0 "\.meas late gave no value" -- run meas.ini --out meas
 check "meas in the text summary" grep -q '\.meas vb *6\.3212' out.txt
 
+# .meas over device currents (saved for them without savecurrents): R1's largest current is the
+# step's 10 V over its 1 kohm, 10 mA. A misspelt device (its .save would stop ngspice's transient
+# before it starts), a parameter ngspice does not answer for it and an "@" in an inline comment
+# leave the run and the other measurements alone; the misspelt ones are null, as under
+# savecurrents in the ngspice program.
+sed -e 's/^\.measure tran late.*/.meas tran ir MAX @R1[i] $ peak @ the step\n.meas tran ix MAX @rx[i] ; typo@here\n.meas tran iq MAX @r1[ii]/' rc.cir >imeas.cir
+sed 's/rc.cir/imeas.cir/' meas.ini >imeas.ini
+"$bin" run imeas.ini --out imeas --quiet >out.txt 2>err.txt
+st=$?
+check "meas: imeas runs (status $st)" test "$st" -eq 0 -a -s imeas/summary.json
+check "meas: one warning each for ix and iq" test "$(grep -c -E '\.meas (ix|iq) gave no value' err.txt)" -eq 2
+check "meas: ir = $(json_num ir imeas/summary.json), want 0.01 (10 V / 1 kohm)" near "$(json_num ir imeas/summary.json)" 0.01 2e-3
+check "meas: ix (no such device) is null" grep -q '"ix":[[:space:]]*null' imeas/summary.json
+check "meas: iq (no such parameter) is null" grep -q '"iq":[[:space:]]*null' imeas/summary.json
+check "meas: vb unaffected" near "$(json_num vb imeas/summary.json)" 6.32120559 1e-5
+# The netlist's own savecurrents with a VDMOS (whose model answers fewer currents than savecurrents
+# asks for) would crash libngspice at the first point: refused, naming the card.
+cat >vdsc.cir <<'EOF2'
+* a VDMOS under the netlist's own savecurrents
+.include hasel_fibre_standin.lib
+Vhv hv 0 PWL(0 0 0.5m 1k)
+Rch hv fp 100k
+Vg g 0 PULSE(0 10 1m 1u 1u 10 20)
+M1 fp g 0 mhv
+.model mhv vdmos vto=3 kp=2 rd=2 rs=0.1 cgdmax=50p cgdmin=5p
+.options savecurrents
+X1 fp 0 hasel_fibre
+.tran 1u 2m
+.end
+EOF2
+printf '[drive]\nkind = netlist\nnetlist = vdsc.cir\n[load]\nforce = 1\nmass = 10m\n[output]\nplots = none\n' >vdsc.ini
+expect 2 "vdsc.cir:8: \.options savecurrents: m1's model answers fewer currents than savecurrents asks for" -- run vdsc.ini --out x
+
 # A truncated .meas card (it would crash ngspice 39) is refused before ngspice sees it.
 sed 's/^\.measure tran late.*/.meas tran late FIND v(b)/' rc.cir >trunc.cir
 sed 's/rc.cir/trunc.cir/' meas.ini >trunc.ini
