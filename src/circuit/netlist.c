@@ -108,17 +108,19 @@ static int push_subckt(builder *b, hasel_error *err)
 
 /* Splits a logical line into tokens, with "a = b", "a= b" and "a =b" merged into "a=b" and the
  * inline comments ngspice knows (";", " $", "//") cut off. Returns the token count (< max). */
+size_t hasel_netlist_code_length(const char *line)
+{
+    size_t n = strcspn(line, ";");
+    const char *slash = strstr(line, "//");
+    if (slash != NULL && (size_t)(slash - line) < n) n = (size_t)(slash - line);
+    for (size_t k = 0; k < n; ++k)
+        if (line[k] == '$' && (k == 0 || isspace((unsigned char)line[k - 1]))) return k;
+    return n;
+}
+
 static size_t tokenize(char *line, char **tok, size_t max)
 {
-    char *cut = strchr(line, ';');
-    if (cut) *cut = '\0';
-    cut = strstr(line, "//");
-    if (cut) *cut = '\0';
-    for (char *p = line; *p; ++p)
-        if (*p == '$' && (p == line || isspace((unsigned char)p[-1]))) {
-            *p = '\0';
-            break;
-        }
+    line[hasel_netlist_code_length(line)] = '\0';
     size_t n = 0;
     char *save = NULL;
     for (char *p = strtok_r(line, " \t,", &save); p != NULL && n < max; p = strtok_r(NULL, " \t,", &save))

@@ -116,6 +116,10 @@ int hasel_netlist_meas_saves(const hasel_netlist *nl, char ***lines, size_t *n, 
 int hasel_netlist_option_given(const hasel_netlist *nl, const char *option, char *file, size_t size, unsigned *line,
                                hasel_error *err);
 
+/* The length of line before the inline comments ngspice knows (";", "//", "$" at the start or after
+ * a blank): what of a card ngspice reads. */
+size_t hasel_netlist_code_length(const char *line);
+
 /* HASEL_EINVAL when a file the netlist includes defines hasel_fibre or hasel_fibre_slim (e.g. an
  * exported table fibre, docs/spice-export.md): its definition would stand in for haselsim's. */
 int hasel_netlist_fibre_check(const hasel_netlist *nl, hasel_error *err);

@@ -170,7 +170,12 @@ static int walk_lines(walker *w, char **lines, const unsigned *file_line, size_t
     size_t cap = 0;
     for (size_t i = first; s == HASEL_OK && i < n;) {
         const size_t start = i;
-        size_t len = strlen(lines[i]);
+        /* Each line without its inline comments, as ngspice reads it, so that no card function
+         * takes a comment's text for the card's (an "@" in a .meas card's comment); comment lines
+         * (`*@range`) and include paths whole. */
+        const char *first_word = lines[i] + strspn(lines[i], " \t");
+        const int whole = *first_word == '*' || include_kind(first_word) != 0;
+        size_t len = whole ? strlen(lines[i]) : hasel_netlist_code_length(lines[i]);
         if (len + 1 > cap) {
             char *g = realloc(buf, cap = 2 * len + 64);
             if (g == NULL) {
@@ -179,12 +184,13 @@ static int walk_lines(walker *w, char **lines, const unsigned *file_line, size_t
             }
             buf = g;
         }
-        memcpy(buf, lines[i], len + 1);
+        memcpy(buf, lines[i], len);
+        buf[len] = '\0';
         for (++i; i < n; ++i) {
             const char *q = lines[i];
             while (*q == ' ' || *q == '\t') ++q;
             if (*q != '+') break;
-            const size_t add = strlen(q + 1), have = strlen(buf);
+            const size_t add = whole ? strlen(q + 1) : hasel_netlist_code_length(q + 1), have = strlen(buf);
             if (have + add + 2 > cap) {
                 char *g = realloc(buf, cap = 2 * (have + add) + 64);
                 if (g == NULL) {
@@ -194,7 +200,8 @@ static int walk_lines(walker *w, char **lines, const unsigned *file_line, size_t
                 buf = g;
             }
             buf[have] = ' ';
-            memcpy(buf + have + 1, q + 1, add + 1);
+            memcpy(buf + have + 1, q + 1, add);
+            buf[have + 1 + add] = '\0';
         }
         if (s != HASEL_OK) break;
         const char *l = buf;
@@ -424,18 +431,7 @@ static int meas_ref_card(void *user, const card *c, hasel_error *err)
     char word[16];
     if (!word_at(c->text, 0, word, sizeof word)) return HASEL_OK;
     if (strcasecmp(word, ".meas") != 0 && strcasecmp(word, ".measure") != 0) return HASEL_OK;
-    /* Up to the inline comments ngspice knows (";", "//", " $"): an "@" there is text. */
-    const char *end = c->text + strlen(c->text);
-    const char *cut = strchr(c->text, ';');
-    if (cut != NULL && cut < end) end = cut;
-    cut = strstr(c->text, "//");
-    if (cut != NULL && cut < end) end = cut;
-    for (const char *p = c->text + 1; p < end; ++p)
-        if (*p == '$' && isspace((unsigned char)p[-1])) {
-            end = p;
-            break;
-        }
-    for (const char *at = strchr(c->text, '@'); at != NULL && at < end; at = strchr(at + 1, '@')) {
+    for (const char *at = strchr(c->text, '@'); at != NULL; at = strchr(at + 1, '@')) {
         /* @<device>[<parameter>]: the device as ngspice names it (subcircuit paths hold dots) */
         size_t nd = 0, np = 0;
         while (isalnum((unsigned char)at[1 + nd]) || at[1 + nd] == '_' || at[1 + nd] == '.') ++nd;

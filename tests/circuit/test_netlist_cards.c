@@ -151,13 +151,15 @@ static void test_measures(void **state)
 }
 
 /* The device parameters .meas cards read, as .save cards: lower case, each once, from included
- * files too; an '@' that is not @device[param] refused with its line. */
+ * files too, none from an inline comment (a continuation's too); an '@' that is not
+ * @device[param] refused with its line. */
 static void test_meas_saves(void **state)
 {
     (void)state;
     write_file("lib/meas.inc", ".meas tran i3 MAX par('@R.X1.Rleak[i]*2')\n");
     write_file("saves.cir", "* t\nX1 a 0 hasel_fibre\n.include lib/meas.inc\n.meas tran i1 MAX @R1[i]\n"
-                            ".meas tran i2 FIND @r1[i] AT=1m\n.meas tran v1 MAX v(a)\n.end\n");
+                            ".meas tran i2 FIND @r1[i] AT=1m\n.meas tran v1 MAX v(a) $ peak @ a\n"
+                            ".meas tran v2 MAX v(a) ; me@lab\n+ // @x[i]\n.end\n");
     hasel_netlist *nl = read_netlist("saves.cir");
     char **lines = NULL;
     size_t n = 0;
