@@ -106,8 +106,6 @@ static int push_subckt(builder *b, hasel_error *err)
     return HASEL_OK;
 }
 
-/* Splits a logical line into tokens, with "a = b", "a= b" and "a =b" merged into "a=b" and the
- * inline comments ngspice knows (";", " $", "//") cut off. Returns the token count (< max). */
 size_t hasel_netlist_code_length(const char *line)
 {
     size_t n = strcspn(line, ";");
@@ -118,6 +116,8 @@ size_t hasel_netlist_code_length(const char *line)
     return n;
 }
 
+/* Splits a logical line into tokens, with "a = b", "a= b" and "a =b" merged into "a=b" and the
+ * inline comments ngspice knows (";", " $", "//") cut off. Returns the token count (< max). */
 static size_t tokenize(char *line, char **tok, size_t max)
 {
     line[hasel_netlist_code_length(line)] = '\0';
