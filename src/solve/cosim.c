@@ -58,7 +58,7 @@ static void segment_restart(segment *s, double t0, double v0)
     s->v[0] = v0;
 }
 
-/* What every accepted point reads of every fibre comes first and the model (some 20 kB, read by
+/* What every accepted point reads of every fibre comes first and the model (2.7 kB, read by
  * its stepper) last, so that those fields share a few cache lines (the callback's cache misses at
  * 80 fibres: 7 % fewer, docs/performance.md). */
 typedef struct {
