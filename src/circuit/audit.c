@@ -3,6 +3,7 @@
 #include "audit.h"
 
 #include "fibre_names.h"
+#include "name_index.h"
 #include "../units.h"
 
 #include <ctype.h>
@@ -120,6 +121,8 @@ struct hasel_audit {
     size_t n, cap;
     anode *nodes;
     size_t nn, ncap;
+    hasel_name_index *node_ix;   /* node name -> its index in nodes */
+    hasel_name_index *fibre_ix;  /* fibre instance -> its index in the netlist's fibres (alloc only) */
     model *models;
     size_t nm, mcap;
     char *unaudited;
@@ -220,8 +223,8 @@ static char *dup_lower(const char *s, size_t n)
 static int node_id(hasel_audit *a, const char *name)
 {
     if (is_ground(name)) return -1;
-    for (size_t i = 0; i < a->nn; ++i)
-        if (strcasecmp(a->nodes[i].name, name) == 0) return (int)i;
+    const long known = hasel_name_index_find(a->node_ix, name);
+    if (known >= 0) return (int)known;
     if (a->nn == a->ncap) {
         size_t cap = a->ncap ? 2 * a->ncap : 32;
         anode *grown = realloc(a->nodes, cap * sizeof *grown);
@@ -233,6 +236,10 @@ static int node_id(hasel_audit *a, const char *name)
     memset(x, 0, sizeof *x);
     x->name = dup_lower(name, strlen(name));
     if (x->name == NULL) return -2;
+    if (hasel_name_index_add(a->node_ix, x->name, (long)a->nn) != HASEL_OK) {
+        free(x->name);
+        return -2;
+    }
     x->iv = -1;
     return (int)a->nn++;
 }
@@ -242,21 +249,18 @@ static int node_id(hasel_audit *a, const char *name)
  * elements ngspice makes of `Cf ... Q=` (gcf, lcf, bcf). An instance name may itself hold dots,
  * so the instance is matched as a whole prefix and the rest must be one plain name (haselsim's
  * fibre subcircuit has no nested instances). */
-static long fibre_of(const char *name, const hasel_netlist *nl, int *port)
+static long fibre_of(const char *name, const hasel_name_index *fibres, int *port)
 {
     *port = 0;
-    if (name[0] == '\0' || name[1] != '.') return -1;
-    for (size_t i = 0; nl != NULL && i < nl->n_fibres; ++i) {
-        const char *inst = nl->fibres[i].instance;
-        const size_t len = strlen(inst);
-        if (strncasecmp(name + 2, inst, len) != 0 || name[2 + len] != '.') continue;
-        const char *base = name + 3 + len;
-        if (strchr(base, '.') != NULL) continue;
-        *port = strcmp(base, HASEL_FIBRE_CAP_SOURCE) == 0 || strcmp(base, "g" HASEL_FIBRE_CAPACITOR) == 0 ||
-                strcmp(base, "l" HASEL_FIBRE_CAPACITOR) == 0 || strcmp(base, "b" HASEL_FIBRE_CAPACITOR) == 0;
-        return (long)i;
-    }
-    return -1;
+    if (fibres == NULL || name[0] == '\0' || name[1] != '.') return -1;
+    const char *dot = strrchr(name, '.'); /* the rest has no dot: the instance ends at the last */
+    if (dot == name + 1) return -1;
+    const long i = hasel_name_index_find_n(fibres, name + 2, (size_t)(dot - (name + 2)));
+    if (i < 0) return -1;
+    const char *base = dot + 1;
+    *port = strcmp(base, HASEL_FIBRE_CAP_SOURCE) == 0 || strcmp(base, "g" HASEL_FIBRE_CAPACITOR) == 0 ||
+            strcmp(base, "l" HASEL_FIBRE_CAPACITOR) == 0 || strcmp(base, "b" HASEL_FIBRE_CAPACITOR) == 0;
+    return i;
 }
 
 static int add_unaudited(hasel_audit *a, const char *name, hasel_error *err)
@@ -369,7 +373,7 @@ static int is_a_port_word(const char *t)
     return t[0] == '%' || strcmp(t, "[") == 0 || strcmp(t, "]") == 0 || strcasecmp(t, "null") == 0;
 }
 
-static int add_element(hasel_audit *a, char *card, const hasel_netlist *nl, hasel_error *err)
+static int add_element(hasel_audit *a, char *card, hasel_error *err)
 {
     char *tok[64];
     size_t nt = tokens(card, tok, 64);
@@ -401,7 +405,7 @@ static int add_element(hasel_audit *a, char *card, const hasel_netlist *nl, hase
     a->n++;
     snprintf(x->e.name, sizeof x->e.name, "%s", x->full);
     int port;
-    x->e.fibre = fibre_of(x->full, nl, &port);
+    x->e.fibre = fibre_of(x->full, a->fibre_ix, &port);
     x->e.kind = port ? HASEL_AUDIT_FIBRE_CAPACITOR : kind;
     x->ngroups = 1;
 
@@ -501,8 +505,15 @@ int hasel_audit_alloc(const char *listing, const hasel_netlist *nl, hasel_audit 
 {
     *out = NULL;
     hasel_audit *a = calloc(1, sizeof *a);
-    if (a == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+    if (a == NULL || (a->node_ix = hasel_name_index_alloc(64)) == NULL ||
+        (nl != NULL && (a->fibre_ix = hasel_name_index_alloc(nl->n_fibres)) == NULL)) {
+        hasel_audit_free(a);
+        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+    }
     int s = HASEL_OK;
+    for (size_t i = 0; nl != NULL && s == HASEL_OK && i < nl->n_fibres; ++i)
+        s = hasel_name_index_add(a->fibre_ix, nl->fibres[i].instance, (long)i);
+    if (s != HASEL_OK) s = hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
     /* Cards look like "   95 : rlag ctl ctlf 1k"; the title and analysis lines are skipped, the
      * .model cards read first (an element's node count depends on its model). */
     for (int pass = 0; pass < 2 && s == HASEL_OK; ++pass) {
@@ -531,7 +542,7 @@ int hasel_audit_alloc(const char *listing, const hasel_netlist *nl, hasel_audit 
                         else s = add_model(a, tok, tokens(copy, tok, 3), p, err);
                         free(copy);
                     } else if (pass == 1 && isalpha((unsigned char)*p)) {
-                        s = add_element(a, p, nl, err);
+                        s = add_element(a, p, err);
                     }
                 }
             }
@@ -539,6 +550,8 @@ int hasel_audit_alloc(const char *listing, const hasel_netlist *nl, hasel_audit 
         }
     }
     if (s == HASEL_OK && a->n == 0) s = hasel_error_set(err, HASEL_EINVAL, "the circuit listing holds no element to audit");
+    hasel_name_index_free(a->fibre_ix); /* (the netlist's names are not the audit's to keep) */
+    a->fibre_ix = NULL;
     if (s != HASEL_OK) {
         hasel_audit_free(a);
         return s;
@@ -571,6 +584,8 @@ void hasel_audit_free(hasel_audit *a)
     free(a->pe);
     free(a->ps);
     free(a->pt);
+    hasel_name_index_free(a->node_ix);
+    hasel_name_index_free(a->fibre_ix);
     free(a);
 }
 
@@ -604,12 +619,6 @@ const char *hasel_audit_savecurrents_unsafe(const hasel_audit *a)
     return NULL;
 }
 
-static long find(const char *const *names, size_t n, const char *want)
-{
-    for (size_t i = 0; i < n; ++i)
-        if (strcasecmp(names[i], want) == 0) return (long)i;
-    return -1;
-}
 
 /* "@<name><suffix>" for a device parameter, "<name><suffix>" for a branch (find_current's form). */
 static char *current_name(const char *name, const char *suffix)
@@ -621,11 +630,11 @@ static char *current_name(const char *name, const char *suffix)
 }
 
 /* The vector current_name gives, -1 if absent. */
-static long find_current(const char *const *names, size_t n, const char *name, const char *suffix)
+static long find_current(const hasel_name_index *names, const char *name, const char *suffix)
 {
     char *want = current_name(name, suffix);
     if (want == NULL) return -1;
-    long i = find(names, n, want);
+    long i = hasel_name_index_find(names, want);
     free(want);
     return i;
 }
@@ -653,7 +662,7 @@ static int linear_slots(const hasel_audit *a, entry *x)
 }
 
 /* Builds the element's slots: one per (terminal group, non-ground node). */
-static int make_slots(const hasel_audit *a, entry *x, const char *const *names, size_t n)
+static int make_slots(const hasel_audit *a, entry *x, const hasel_name_index *names)
 {
     x->s = calloc((size_t)x->nterm + 1, sizeof *x->s);
     if (x->s == NULL) return HASEL_ENOMEM;
@@ -670,7 +679,7 @@ static int make_slots(const hasel_audit *a, entry *x, const char *const *names, 
             sl->rank = x->trank[j];
             x->ns++;
         }
-        long v = x->tsuffix[j][0] != '\0' ? find_current(names, n, x->full, x->tsuffix[j]) : -1;
+        long v = x->tsuffix[j][0] != '\0' ? find_current(names, x->full, x->tsuffix[j]) : -1;
         if (v < 0 || sl->rep_n == (size_t)-1) {
             sl->rep_n = (size_t)-1; /* a terminal here without a saved current */
         } else if (sl->rep_n < 4) {
@@ -680,7 +689,7 @@ static int make_slots(const hasel_audit *a, entry *x, const char *const *names, 
     }
     for (size_t k = 0; k < x->ns; ++k)
         if (x->s[k].rep_n == (size_t)-1) x->s[k].rep_n = 0;
-    if (x->extra_suffix[0] != '\0') lin_term(&x->extra, find_current(names, n, x->full, x->extra_suffix), 1.0);
+    if (x->extra_suffix[0] != '\0') lin_term(&x->extra, find_current(names, x->full, x->extra_suffix), 1.0);
     return x->linear != LIN_NONE ? linear_slots(a, x) : HASEL_OK;
 }
 
@@ -701,6 +710,47 @@ static int group_grounded(const entry *x, int g)
     return 0;
 }
 
+/* The slots at each node, in element order (the order the sums below take them in): node nd's are
+ * at[from[nd]] to at[from[nd + 1] - 1]. A scan of every element per node made the set-up
+ * quadratic in the circuit's size. */
+typedef struct incidence {
+    size_t *from;
+    slot **at;
+} incidence;
+
+static int incidence_build(const hasel_audit *a, incidence *in)
+{
+    size_t total = 0;
+    in->from = calloc(a->nn + 2, sizeof *in->from);
+    for (size_t k = 0; in->from != NULL && k < a->n; ++k)
+        for (size_t q = 0; !a->el[k].excluded && q < a->el[k].ns; ++q) ++in->from[a->el[k].s[q].node + 2], ++total;
+    in->at = malloc((total > 0 ? total : 1) * sizeof *in->at);
+    if (in->from == NULL || in->at == NULL) return HASEL_ENOMEM;
+    for (size_t nd = 0; nd < a->nn; ++nd) in->from[nd + 2] += in->from[nd + 1];
+    for (size_t k = 0; k < a->n; ++k)
+        for (size_t q = 0; !a->el[k].excluded && q < a->el[k].ns; ++q)
+            in->at[in->from[a->el[k].s[q].node + 1]++] = &a->el[k].s[q];
+    return HASEL_OK;
+}
+
+/* One pass of Kirchhoff's law over the nodes: a node with one unknown current gets it. */
+static int node_sums(const hasel_audit *a, const incidence *in, int *progress)
+{
+    for (size_t nd = 0; nd < a->nn; ++nd) {
+        if (a->nodes[nd].poisoned) continue;
+        slot *unknown = NULL;
+        size_t nu = 0;
+        for (size_t i = in->from[nd]; i < in->from[nd + 1] && nu < 2; ++i)
+            if (!in->at[i]->known) unknown = in->at[i], ++nu;
+        if (nu != 1) continue;
+        for (size_t i = in->from[nd]; i < in->from[nd + 1]; ++i)
+            if (in->at[i] != unknown && lin_add(&unknown->cur, &in->at[i]->cur, -1.0) != HASEL_OK) return HASEL_ENOMEM;
+        unknown->known = 1;
+        *progress = 1;
+    }
+    return HASEL_OK;
+}
+
 /* Kirchhoff's current law fills the terminal currents ngspice gives not at all (lines, code
  * models, MESFETs, some MOSFET levels) or only at the last Newton iterate (diodes, transistors:
  * through an exponential the iterate's current can be kilowatts off at a 10 kV rectifier): at a
@@ -709,36 +759,13 @@ static int group_grounded(const entry *x, int g)
  * current only where the sums leave no other way, one terminal at a time; an XSPICE port that
  * is still unresolved then is an input that draws no current. Elements left with an unknown
  * terminal are left out and named in unaudited; Tellegen's check shows any remaining error. */
-static int resolve(hasel_audit *a, hasel_error *err)
+static int resolve_with(hasel_audit *a, incidence *in, hasel_error *err)
 {
+    if (incidence_build(a, in) != HASEL_OK) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
     for (;;) {
         int progress = 0;
-        /* node sums */
-        for (size_t nd = 0; nd < a->nn; ++nd) {
-            if (a->nodes[nd].poisoned) continue;
-            slot *unknown = NULL;
-            size_t nu = 0;
-            for (size_t k = 0; k < a->n && nu < 2; ++k) {
-                entry *x = &a->el[k];
-                if (x->excluded) continue;
-                for (size_t q = 0; q < x->ns; ++q)
-                    if (x->s[q].node == (int)nd && !x->s[q].known) {
-                        unknown = &x->s[q];
-                        ++nu;
-                    }
-            }
-            if (nu != 1) continue;
-            for (size_t k = 0; k < a->n; ++k) {
-                entry *x = &a->el[k];
-                if (x->excluded) continue;
-                for (size_t q = 0; q < x->ns; ++q)
-                    if (x->s[q].node == (int)nd && &x->s[q] != unknown &&
-                        lin_add(&unknown->cur, &x->s[q].cur, -1.0) != HASEL_OK)
-                        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
-            }
-            unknown->known = 1;
-            progress = 1;
-        }
+        if (node_sums(a, in, &progress) != HASEL_OK)
+            return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
         /* device sums */
         for (size_t k = 0; k < a->n; ++k) {
             entry *x = &a->el[k];
@@ -792,6 +819,15 @@ static int resolve(hasel_audit *a, hasel_error *err)
     return HASEL_OK;
 }
 
+static int resolve(hasel_audit *a, hasel_error *err)
+{
+    incidence in = {NULL, NULL};
+    const int s = resolve_with(a, &in, err);
+    free(in.from);
+    free(in.at);
+    return s;
+}
+
 static int plan_build(hasel_audit *a)
 {
     size_t ns = 0, nt = 0;
@@ -820,9 +856,9 @@ static int plan_build(hasel_audit *a)
 }
 
 /* Slots and their currents from the vector names (hasel_audit_index without the plan). */
-static int index_names(hasel_audit *a, const char *const *names, size_t n, hasel_error *err)
+static int index_with(hasel_audit *a, const hasel_name_index *names, hasel_error *err)
 {
-    for (size_t i = 0; i < a->nn; ++i) a->nodes[i].iv = find(names, n, a->nodes[i].name);
+    for (size_t i = 0; i < a->nn; ++i) a->nodes[i].iv = hasel_name_index_find(names, a->nodes[i].name);
     for (size_t k = 0; k < a->n; ++k) {
         entry *x = &a->el[k];
         for (int j = 0; j < x->nterm; ++j) {
@@ -838,7 +874,7 @@ static int index_names(hasel_audit *a, const char *const *names, size_t n, hasel
             if (x->ctrl[j] >= 0 && a->nodes[x->ctrl[j]].iv < 0)
                 return hasel_error_set(err, HASEL_EINTERNAL, "audit: no voltage vector for control node '%s' of %s",
                                        a->nodes[x->ctrl[j]].name, x->full);
-        if (make_slots(a, x, names, n) != HASEL_OK) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+        if (make_slots(a, x, names) != HASEL_OK) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
         if (!x->hard) continue;
         for (size_t q = 0; q < x->ns; ++q) {
             if (x->s[q].rep_n == 0)
@@ -851,6 +887,15 @@ static int index_names(hasel_audit *a, const char *const *names, size_t n, hasel
         }
     }
     return resolve(a, err);
+}
+
+static int index_names(hasel_audit *a, const char *const *names, size_t n, hasel_error *err)
+{
+    hasel_name_index *ix = hasel_name_index_of(names, n);
+    if (ix == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+    const int s = index_with(a, ix, err);
+    hasel_name_index_free(ix);
+    return s;
 }
 
 int hasel_audit_index(hasel_audit *a, const char *const *names, size_t n, hasel_error *err)

@@ -116,6 +116,11 @@ int hasel_netlist_meas_saves(const hasel_netlist *nl, char ***lines, size_t *n, 
 int hasel_netlist_option_given(const hasel_netlist *nl, const char *option, char *file, size_t size, unsigned *line,
                                hasel_error *err);
 
+/* Where the deck (included files too, .control blocks and unselected .lib sections not) has a card
+ * `directive` (".probe", any case): its file and *line, or *line = 0 when it has none. */
+int hasel_netlist_card_given(const hasel_netlist *nl, const char *directive, char *file, size_t size, unsigned *line,
+                             hasel_error *err);
+
 /* The length of line before the inline comments ngspice knows (";", "//", "$" at the start or after
  * a blank): what of a card ngspice reads. */
 size_t hasel_netlist_code_length(const char *line);

@@ -513,6 +513,27 @@ int hasel_netlist_option_given(const hasel_netlist *nl, const char *option, char
     return s;
 }
 
+static int directive_card(void *user, const card *c, hasel_error *err)
+{
+    (void)err;
+    option_find *f = user;
+    char word[64];
+    if (f->line != 0 || !word_at(c->text, 0, word, sizeof word) || strcasecmp(word, f->option) != 0) return HASEL_OK;
+    snprintf(f->file, f->size, "%s", c->file);
+    f->line = c->line;
+    return HASEL_OK;
+}
+
+int hasel_netlist_card_given(const hasel_netlist *nl, const char *directive, char *file, size_t size, unsigned *line,
+                             hasel_error *err)
+{
+    option_find f = {directive, file, size, 0};
+    if (size > 0) file[0] = '\0';
+    int s = deck_walk(nl, directive_card, &f, err);
+    *line = f.line;
+    return s;
+}
+
 /* ---- parameter overrides ---- */
 
 /* Splits "name=value" tokens; calls each(name, value) with both NUL-terminated in buf. */

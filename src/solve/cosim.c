@@ -15,6 +15,7 @@
 #include "../circuit/netlist_policy.h"
 #include "../circuit/ngspice_bridge.h"
 #include "../circuit/fibre_names.h"
+#include "../circuit/name_index.h"
 #include "../fibre/breakdown.h"
 #include "../scene/scene.h"
 
@@ -212,20 +213,13 @@ static int cb_sync(void *user, double t, double *delta, double olddelta, int red
     return HASEL_OK;
 }
 
-static long find_vector(const char *const *names, size_t n, const char *want)
-{
-    for (size_t i = 0; i < n; ++i)
-        if (strcasecmp(names[i], want) == 0) return (long)i;
-    return -1;
-}
-
-static int node_index(const char *const *names, size_t n, const char *node, long *out, hasel_error *err)
+static int node_index(const hasel_name_index *names, const char *node, long *out, hasel_error *err)
 {
     if (strcmp(node, "0") == 0 || strcasecmp(node, "gnd") == 0) {
         *out = -1;
         return HASEL_OK;
     }
-    *out = find_vector(names, n, node);
+    *out = hasel_name_index_find(names, node);
     if (*out < 0) return hasel_error_set(err, HASEL_EINTERNAL, "no vector for node '%s'", node);
     return HASEL_OK;
 }
@@ -244,47 +238,52 @@ static int index_vectors(cosim_ctx *c, hasel_error *err)
     size_t n = 0;
     int s = hasel_spice_vector_names(c->spice, &names, &n, err);
     if (s == HASEL_OK) s = hasel_audit_index(c->r->audit, names, n, err);
+    hasel_name_index *ix = s == HASEL_OK ? hasel_name_index_of(names, n) : NULL;
+    if (s == HASEL_OK && ix == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     const size_t ne = hasel_audit_count(c->r->audit);
     if (s == HASEL_OK && (c->supply = malloc((ne > 0 ? ne : 1) * sizeof *c->supply)) == NULL)
-        return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+        s = hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     for (size_t k = 0; s == HASEL_OK && k < ne; ++k)
         if (is_supply(hasel_audit_get(c->r->audit, k))) c->supply[c->nsupply++] = k;
     for (size_t i = 0; s == HASEL_OK && i < c->nf; ++i) {
         fibre_state *f = &c->f[i];
-        s = node_index(names, n, c->nl->fibres[i].node_p, &f->ip, err);
-        if (s == HASEL_OK) s = node_index(names, n, c->nl->fibres[i].node_n, &f->in, err);
+        s = node_index(ix, c->nl->fibres[i].node_p, &f->ip, err);
+        if (s == HASEL_OK) s = node_index(ix, c->nl->fibres[i].node_n, &f->in, err);
         if (s != HASEL_OK) break;
         /* The mechanics see the active layer, p to d (docs/dynamics.md, "Charge retention"). */
         char dname[300];
         snprintf(dname, sizeof dname, "%s.d", c->nl->fibres[i].instance);
         const int retention = c->nl->fibres[i].retention;
-        f->id = retention ? find_vector(names, n, dname) : f->in;
+        f->id = retention ? hasel_name_index_find(ix, dname) : f->in;
         /* A hasel_fibre defined in an included file (an exported table fibre, docs/spice-export.md)
          * would stand in for haselsim's own: its control source would be missing. */
         char vname[300]; /* instance names of any length (the audit's test: 70 characters) */
         snprintf(vname, sizeof vname, "%s#branch", c->nl->fibres[i].source);
-        if (find_vector(names, n, vname) < 0 || (retention && f->id < 0))
-            return hasel_error_set(err, HASEL_EINVAL,
-                                   "%s: fibre %s is not haselsim's hasel_fibre (an included file defines a subcircuit "
-                                   "of that name, e.g. an exported table fibre: include it only in netlists for "
-                                   "plain ngspice)",
-                                   c->nl->path, c->nl->fibres[i].instance);
+        if (hasel_name_index_find(ix, vname) < 0 || (retention && f->id < 0)) {
+            s = hasel_error_set(err, HASEL_EINVAL,
+                                "%s: fibre %s is not haselsim's hasel_fibre (an included file defines a subcircuit "
+                                "of that name, e.g. an exported table fibre: include it only in netlists for "
+                                "plain ngspice)",
+                                c->nl->path, c->nl->fibres[i].instance);
+            break;
+        }
         /* ngspice builds `Cf ... Q=` from a G, an L and a B; the L's current is the charge. */
         char qname[300];
         snprintf(qname, sizeof qname, "l.%s.l" HASEL_FIBRE_CAPACITOR "#branch", c->nl->fibres[i].instance);
-        f->iq = find_vector(names, n, qname);
+        f->iq = hasel_name_index_find(ix, qname);
         f->nt = hasel_audit_terminal(c->r->audit, (long)i, c->nl->fibres[i].node_p, f->ti, f->ts, TERMINAL_MAX);
         if (f->nt == 0)
             s = hasel_error_set(err, HASEL_EINTERNAL, "fibre %s: no element at its + node", c->nl->fibres[i].instance);
     }
     if (s == HASEL_OK && c->o->node_limit > 0.0) {
         c->node = malloc((n > 0 ? n : 1) * sizeof *c->node);
-        if (c->node == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
-        for (size_t k = 0; k < n; ++k)
+        if (c->node == NULL) s = hasel_error_set(err, HASEL_ENOMEM, "out of memory");
+        for (size_t k = 0; c->node != NULL && k < n; ++k)
             if (strchr(names[k], '#') == NULL && names[k][0] != '@' && strcmp(names[k], "time") != 0 &&
                 strncmp(names[k], "i(", 2) != 0)
                 c->node[c->nnode++] = (long)k;
     }
+    hasel_name_index_free(ix);
     c->indexed = 1;
     return s;
 }
@@ -753,6 +752,18 @@ static int load_circuit(cosim_ctx *c, hasel_error *err)
     size_t nmeas = 0;
     if (s == HASEL_OK) s = hasel_netlist_meas_saves(c->nl, &meas, &nmeas, err);
     if (s == HASEL_OK) s = hasel_netlist_fibre_check(c->nl, err);
+    /* ngspice's .probe puts a 0 V source into every probed terminal, on nodes of its own that
+     * .save all does not give: the audit would miss them, and what .probe asks for (each
+     * terminal's current and power) is the audit's own output. */
+    char pfile[512];
+    unsigned pline = 0;
+    if (s == HASEL_OK) s = hasel_netlist_card_given(c->nl, ".probe", pfile, sizeof pfile, &pline, err);
+    if (s == HASEL_OK && pline > 0)
+        s = hasel_error_set(err, HASEL_EINVAL,
+                            "%s:%u: .probe is not supported in a co-simulation: remove it, and .save the currents "
+                            "you want in circuit.raw (.save @r1[i]; every element's energy is in the audit, "
+                            "summary.json; docs/netlists.md)",
+                            pfile, pline);
     if (s == HASEL_OK && c->o->params != NULL) s = hasel_netlist_params_lines(c->nl, c->o->params, &params, &np, err);
     static const char *const save_all[] = {".save all"};
     if (s == HASEL_OK) s = load_lines(c, params, np, save_all, 1, options, err);

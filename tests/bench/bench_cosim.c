@@ -92,26 +92,39 @@ static int bus(int n, int repeats, int reference, const char *dir)
         return 1;
     }
     double *tc = calloc((size_t)repeats, sizeof *tc), *ti = calloc((size_t)repeats, sizeof *ti);
-    double *cpu = calloc((size_t)repeats, sizeof *cpu);
+    double *cpu = calloc((size_t)repeats, sizeof *cpu), *setup = calloc((size_t)repeats, sizeof *setup);
+    double *marginal = calloc((size_t)repeats, sizeof *marginal);
     double strain_c = 0.0, strain_i = 0.0;
-    size_t points = 0;
+    size_t points = 0, setup_points = 0;
     long steps = 0;
-    int fail = tc == NULL || ti == NULL || cpu == NULL;
+    int fail = tc == NULL || ti == NULL || cpu == NULL || setup == NULL || marginal == NULL;
     for (int k = 0; k < repeats && !fail; ++k) {
         hasel_cosim_options o;
         hasel_cosim_options_from_scene(&o, s);
-        o.mech.t_end = 25e-3;
         o.max_step = 25e-6;
         o.reference = reference;
         o.sampled_fibres = 1; /* (fibre 0's peak strain is all this reads) */
+        /* The set-up alone (netlist, child, load, index, the fibres' tables) and two circuit steps:
+         * what every run pays once, whatever its length. */
+        o.mech.t_end = 2 * o.max_step;
         hasel_cosim_result *r = hasel_cosim_alloc();
-        double t0 = now(), c0 = cpu_children();
+        double c0 = cpu_children();
+        fail = r == NULL || hasel_cosim_run(&m, net, &o, r, &err) != HASEL_OK;
+        setup[k] = cpu_children() - c0;
+        if (!fail) setup_points = r->npoints;
+        hasel_cosim_free(r);
+        if (fail) break;
+        o.mech.t_end = 25e-3;
+        r = hasel_cosim_alloc();
+        double t0 = now();
+        c0 = cpu_children();
         fail = r == NULL || hasel_cosim_run(&m, net, &o, r, &err) != HASEL_OK;
         tc[k] = now() - t0;
         cpu[k] = cpu_children() - c0;
         if (!fail) {
             strain_c = r->fibre[0]->max_strain;
             points = r->npoints;
+            marginal[k] = (cpu[k] - setup[k]) / (double)(points - setup_points) / n;
         }
         hasel_cosim_free(r);
         const hasel_transient_options to = {s->rtol, s->atol, 0.0, 25e-3, 251, 0.0};
@@ -130,13 +143,18 @@ static int bus(int n, int repeats, int reference, const char *dir)
         qsort(tc, (size_t)repeats, sizeof *tc, cmp_double);
         qsort(ti, (size_t)repeats, sizeof *ti, cmp_double);
         qsort(cpu, (size_t)repeats, sizeof *cpu, cmp_double);
-        printf("%6d%s %12.3f %9.3f %9zu %12.1f %12.3f %8ld %10.1f %12.2e\n", n, reference ? "ref" : "   ", tc[repeats / 2],
-               cpu[repeats / 2], points, 1e6 * cpu[repeats / 2] / (double)points / n, 1e3 * ti[repeats / 2], steps, tc[repeats / 2] / ti[repeats / 2],
-               fabs(strain_c - strain_i) / strain_i);
+        qsort(setup, (size_t)repeats, sizeof *setup, cmp_double);
+        qsort(marginal, (size_t)repeats, sizeof *marginal, cmp_double);
+        printf("%6d%s %12.3f %9.3f %9zu %12.1f %9.3f %12.2f %12.3f %8ld %10.1f %12.2e\n", n, reference ? "ref" : "   ",
+               tc[repeats / 2], cpu[repeats / 2], points, 1e6 * cpu[repeats / 2] / (double)points / n,
+               setup[repeats / 2], 1e6 * marginal[repeats / 2], 1e3 * ti[repeats / 2], steps,
+               tc[repeats / 2] / ti[repeats / 2], fabs(strain_c - strain_i) / strain_i);
     }
     free(tc);
     free(ti);
     free(cpu);
+    free(setup);
+    free(marginal);
     free(s);
     return fail;
 }
@@ -267,9 +285,10 @@ int main(int argc, char **argv)
     const int ns[] = {1, 10, 80, 320};
     if (!only_muscle) {
         printf("# N fibres on a bus, 10 ms ramp to 8 kV, 25 ms; circuit step cap 25 us; median of %d\n", repeats);
-        printf("# us/pt/fibre from the child's CPU time (the wall time on a shared machine carries the others' load)\n");
-        printf("%9s %12s %9s %9s %12s %12s %8s %10s %12s\n", "fibres", "cosim_s", "cpu_s", "points", "us/pt/fibre",
-               "ideal_ms", "steps", "ratio", "strain_diff");
+        printf("# us/pt/fibre from the child's CPU time (the wall time on a shared machine carries the others' load);\n"
+               "# setup_s: the CPU time of the same run stopped after two circuit steps; marginal: us/pt/fibre without it\n");
+        printf("%9s %12s %9s %9s %12s %9s %12s %12s %8s %10s %12s\n", "fibres", "cosim_s", "cpu_s", "points",
+               "us/pt/fibre", "setup_s", "marginal", "ideal_ms", "steps", "ratio", "strain_diff");
         if (only_bus && argc > 3)
             for (int k = 3; k < argc; ++k) fails += bus(atoi(argv[k]), repeats, 0, dir);
         else {

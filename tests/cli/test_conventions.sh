@@ -3,7 +3,7 @@
 # `.tran` sets the run's length and step cap, `.meas` results reach summary.json (checked against
 # the closed form of an RC charge), `[drive] parameters` finds .param cards in includes and .lib
 # sections and honours `*@range`, keys that have no effect with the drive are refused, `[output]
-# raw` and `csv_interval`, a sweep over a netlist parameter (charge time and energies against the
+# raw` and `csv_interval`, `.probe` refused, a sweep over a netlist parameter (charge time and energies against the
 # closed forms of a capacitor charged through a resistor), and the progress line on a terminal.
 # Usage: test_conventions.sh HASELSIM_BINARY SOURCE_DIR
 set -u
@@ -93,6 +93,15 @@ X1 fp 0 hasel_fibre
 EOF2
 printf '[drive]\nkind = netlist\nnetlist = vdsc.cir\n[load]\nforce = 1\nmass = 10m\n[output]\nplots = none\n' >vdsc.ini
 expect 2 "vdsc.cir:8: \.options savecurrents: m1's model answers fewer currents than savecurrents asks for" -- run vdsc.ini --out x
+# A .probe card (ngspice's 0 V sources on nodes of its own, which the audit would miss) is refused
+# with its file and line, before ngspice runs; so is one in an included file.
+sed 's/^\.tran 1u 5m 0 2u/.probe i(R1)\n&/' rc.cir >probe.cir
+sed 's/rc.cir/probe.cir/' meas.ini >probe.ini
+expect 2 "probe.cir:11: \.probe is not supported in a co-simulation" -- run probe.ini --out x
+printf '* probes\n.PROBE alli\n' >lib/probes.lib
+sed 's|^\.include lib/params.lib|&\n.include lib/probes.lib|' rc.cir >probeinc.cir
+sed 's/rc.cir/probeinc.cir/' meas.ini >probeinc.ini
+expect 2 "probes.lib:2: \.probe is not supported in a co-simulation" -- run probeinc.ini --out x
 
 # A truncated .meas card (it would crash ngspice 39) is refused before ngspice sees it.
 sed 's/^\.measure tran late.*/.meas tran late FIND v(b)/' rc.cir >trunc.cir
