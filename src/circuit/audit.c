@@ -9,6 +9,7 @@
 #include <ctype.h>
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -45,7 +46,10 @@ enum { LIN_NONE = 0, LIN_RESISTOR, LIN_VCCS };
 typedef struct entry {
     _Alignas(64) double p_last;
     double i_last;
-    hasel_audit_element e;
+    uint32_t s0;                 /* its slots in the plan (plan_build) */
+    uint16_t ns_plan;
+    uint8_t plan_flags;          /* PLAN_* */
+    hasel_audit_element e;       /* (its name, from byte 40 on, is in the next line) */
     char *full;                  /* the whole name (e.name may be cut) */
     int nterm;
     int term[MAX_TERM];          /* node index, -1 for ground */
@@ -66,6 +70,9 @@ typedef struct entry {
     slot *s;
     size_t ns;
 } entry;
+
+_Static_assert(offsetof(entry, e) + offsetof(hasel_audit_element, name) <= 64,
+               "what an accepted point reads and updates of an element is one cache line");
 
 _Static_assert(offsetof(entry, e) + offsetof(hasel_audit_element, name) <= 64,
                "an entry's per-point fields fit one cache line");
@@ -93,19 +100,18 @@ typedef struct model {
 } model;
 
 /* The per-point plan (plan_build): each audited element's slots and their currents' terms, in the
- * order hasel_audit_accept sums them, in three flat arrays. Read through the entries, an accepted
- * point touched some eight scattered cache lines per element (the slots, each current's two
- * arrays, the node table), which the fibres' steppers had evicted by the next point
- * (docs/performance.md). */
-typedef struct {
-    size_t s0, ns; /* its slots in the plan */
-    int excluded, term0_ground, zero_ok;
-} plan_entry;
+ * order hasel_audit_accept sums them, in two flat arrays; where an element's slots start is in its
+ * entry's first line. Read through the entries, an accepted point touched some eight scattered
+ * cache lines per element (the slots, each current's two arrays, the node table), which the fibres'
+ * steppers had evicted by the next point (docs/performance.md). The slot is 16 bytes and the
+ * element's part 8, in 32-bit indices: half and a quarter of the lines of size_t fields (eleventh
+ * round). */
+enum { PLAN_EXCLUDED = 1, PLAN_TERM0_GROUND = 2, PLAN_ZERO_OK = 4 };
 
 typedef struct {
-    long iv;            /* the slot's node's voltage vector (-1: none) */
-    size_t t0, nt;      /* its current's terms in the plan */
-    int grounded, first; /* group 0; the current into the element's first terminal */
+    int32_t iv;               /* the slot's node's voltage vector (-1: none) */
+    uint32_t t0, nt;          /* its current's terms in the plan */
+    uint8_t grounded, first;  /* group 0; the current into the element's first terminal */
 } plan_slot;
 
 typedef struct {
@@ -114,7 +120,6 @@ typedef struct {
 } plan_term;
 
 struct hasel_audit {
-    plan_entry *pe;
     plan_slot *ps;
     plan_term *pt;
     entry *el;
@@ -405,7 +410,7 @@ static int add_element(hasel_audit *a, char *card, hasel_error *err)
     a->n++;
     snprintf(x->e.name, sizeof x->e.name, "%s", x->full);
     int port;
-    x->e.fibre = fibre_of(x->full, a->fibre_ix, &port);
+    x->e.fibre = (int)fibre_of(x->full, a->fibre_ix, &port);
     x->e.kind = port ? HASEL_AUDIT_FIBRE_CAPACITOR : kind;
     x->ngroups = 1;
 
@@ -581,7 +586,6 @@ void hasel_audit_free(hasel_audit *a)
     free(a->nodes);
     free(a->models);
     free(a->unaudited);
-    free(a->pe);
     free(a->ps);
     free(a->pt);
     hasel_name_index_free(a->node_ix);
@@ -831,26 +835,29 @@ static int resolve(hasel_audit *a, hasel_error *err)
 static int plan_build(hasel_audit *a)
 {
     size_t ns = 0, nt = 0;
-    free(a->pe);
     free(a->ps);
     free(a->pt);
+    a->ps = NULL;
+    a->pt = NULL;
     for (size_t k = 0; k < a->n; ++k)
         for (size_t q = 0; !a->el[k].excluded && q < a->el[k].ns; ++q) ++ns, nt += a->el[k].s[q].cur.n;
-    a->pe = malloc((a->n > 0 ? a->n : 1) * sizeof *a->pe);
+    if (ns > UINT32_MAX || nt > UINT32_MAX) return HASEL_ENOMEM; /* (the plan's 32-bit indices) */
     a->ps = malloc((ns > 0 ? ns : 1) * sizeof *a->ps);
     a->pt = malloc((nt > 0 ? nt : 1) * sizeof *a->pt);
-    if (a->pe == NULL || a->ps == NULL || a->pt == NULL) return HASEL_ENOMEM;
+    if (a->ps == NULL || a->pt == NULL) return HASEL_ENOMEM;
     ns = nt = 0;
     for (size_t k = 0; k < a->n; ++k) {
-        const entry *x = &a->el[k];
-        a->pe[k] = (plan_entry){ns, 0, x->excluded, x->term[0] < 0, x->zero_ok};
+        entry *x = &a->el[k];
+        x->s0 = (uint32_t)ns;
+        x->plan_flags = (uint8_t)((x->excluded ? PLAN_EXCLUDED : 0) | (x->term[0] < 0 ? PLAN_TERM0_GROUND : 0) |
+                                  (x->zero_ok ? PLAN_ZERO_OK : 0));
         for (size_t q = 0; !x->excluded && q < x->ns; ++q) {
             const slot *sl = &x->s[q];
-            a->ps[ns++] = (plan_slot){a->nodes[sl->node].iv, nt, sl->cur.n, sl->group == 0,
+            a->ps[ns++] = (plan_slot){(int32_t)a->nodes[sl->node].iv, (uint32_t)nt, (uint32_t)sl->cur.n, sl->group == 0,
                                       x->term[0] >= 0 && sl->node == x->term[0] && sl->group == 0};
             for (size_t m = 0; m < sl->cur.n; ++m) a->pt[nt++] = (plan_term){sl->cur.idx[m], sl->cur.c[m]};
         }
-        a->pe[k].ns = ns - a->pe[k].s0;
+        x->ns_plan = (uint16_t)(ns - x->s0);
     }
     return HASEL_OK;
 }
@@ -1017,25 +1024,25 @@ void hasel_audit_accept(hasel_audit *a, double t, const double *values)
     const double dt = a->npoints > 0 ? t - a->t_last : 0.0;
     double sum = 0.0, scale = 0.0;
     for (size_t k = 0; k < a->n; ++k) {
-        const plan_entry *pe = &a->pe[k];
-        if (pe->excluded) continue;
         entry *x = &a->el[k];
+        if (x->plan_flags & PLAN_EXCLUDED) continue;
+        const size_t s0 = x->s0, s1 = s0 + x->ns_plan;
         /* p = sum over nodes of v_node * (current into the element from that node): for a
          * two-terminal branch (v1 - v2) i, for sources too. The element's current is the one
          * into its first terminal (from ground: minus the others). */
         double p = 0.0, i = 0.0, i_ground = 0.0;
-        for (size_t q = pe->s0; q < pe->s0 + pe->ns; ++q) {
+        for (size_t q = s0; q < s1; ++q) {
             const plan_slot *sl = &a->ps[q];
             const double c = plan_eval(a, sl, values);
             p += at(values, sl->iv) * c;
             if (sl->grounded) i_ground -= c;
             if (sl->first) i = c;
         }
-        if (pe->term0_ground) i = i_ground;
-        if (pe->zero_ok) /* a code model: its first port is often an input; the busiest port */
-            for (size_t q = pe->s0; q < pe->s0 + pe->ns; ++q) {
+        if (x->plan_flags & PLAN_TERM0_GROUND) i = i_ground;
+        if (x->plan_flags & PLAN_ZERO_OK) /* a code model: its first port is often an input; the busiest port */
+            for (size_t q = s0; q < s1; ++q) {
                 const double c = plan_eval(a, &a->ps[q], values);
-                if (q == pe->s0 || fabs(c) > fabs(i)) i = c;
+                if (q == s0 || fabs(c) > fabs(i)) i = c;
             }
         sum += p;
         scale += fabs(p);

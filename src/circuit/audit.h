@@ -35,7 +35,7 @@ enum hasel_audit_kind {
 /* The name last: what every accepted point updates comes first (audit.c, struct entry). */
 typedef struct hasel_audit_element {
     int kind;         /* enum hasel_audit_kind */
-    long fibre;       /* index of the netlist fibre it belongs to, -1 for the driver's own */
+    int fibre;        /* index of the netlist fibre it belongs to, -1 for the driver's own */
     double absorbed;  /* J: integral of the power flowing into it, where positive */
     double delivered; /* J: integral of the power flowing out of it, where positive */
     double peak_current; /* A, largest |i| (multi-terminal devices: the current into their first

@@ -335,7 +335,17 @@ static source_value *find_source(hasel_spice *s, const char *name)
 {
     /* ngspice asks for the sources in the same order on every iteration, which may run backwards
      * through the list: try the one before the last first, then those after it, so that N sources
-     * cost N comparisons per iteration, not N^2 / 2. */
+     * cost N comparisons per iteration, not N^2 / 2. It passes its instance's own name, the same
+     * pointer at every call: the neighbours are tried by address before any name is read (a
+     * strcmp with the wrong neighbour read its name's line at every call, docs/performance.md). */
+    if (s->n_sources > 0) {
+        const size_t n = s->n_sources, near[3] = {(s->source_hint + n - 1) % n, (s->source_hint + 1) % n, s->source_hint};
+        for (int k = 0; k < 3; ++k)
+            if (s->sources[near[k]].key == name) {
+                s->source_hint = near[k];
+                return &s->sources[near[k]];
+            }
+    }
     for (size_t k = 0; k < s->n_sources; ++k) {
         const size_t off = k == 0 ? s->n_sources - 1 : k == s->n_sources - 1 ? 0 : k;
         const size_t i = (s->source_hint + off) % s->n_sources;

@@ -7,6 +7,8 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 #include <strings.h>
 #include <time.h>
@@ -61,24 +63,28 @@ static void segment_restart(segment *s, double t0, double v0)
 
 /* What every accepted point reads of every fibre comes first and the model (2.7 kB, read by
  * its stepper) last, so that those fields share a few cache lines (the callback's cache misses at
- * 80 fibres: 7 % fewer, docs/performance.md). */
+ * 80 fibres: 7 % fewer, docs/performance.md). Records are aligned to the cache line, the first
+ * line what the accepted-point callback reads, the second what ngspice's Newton iterations ask
+ * (cb_source), the third the current's terms: unaligned, records of 2.6 kB straddled those lines
+ * differently fibre by fibre (eleventh round). */
 typedef struct {
-    long ip, in;                 /* indices of its nodes in the accepted vector (-1: ground) */
+    _Alignas(64) long ip;        /* indices of its nodes in the accepted vector (-1: ground) */
+    long in;
     long id;                     /* its internal node d, between the active layer and the trapped charge
                                   * (in, without charge retention: hasel_fibre_slim has no d) */
     long iq;                     /* the vector holding its capacitor's charge (-1: none) */
     double v_last, q_last, dvdt; /* at the last accepted point; dv/dt over the last step */
     double vb;                   /* the larger of its terminal and active-layer voltages there, V */
-    size_t nt;
-    long ti[TERMINAL_MAX];       /* currents into its + node, and their signs */
-    double ts[TERMINAL_MAX];
     double t_c, alpha_c, rate_c; /* committed state */
     double alpha_lo, alpha_hi;   /* its pouch's stroke, alpha0 to alpha_end (circuit_alpha, at every
                                   * Newton iteration: the model's lines stay out of the cache) */
-    double bkpt;                 /* the stop time last given to ngspice as a breakpoint (0: none) */
     double cache_t, cache_c;     /* the capacitance last answered, and for which t; valid while */
-    int cache_ok;                /* the committed state has not changed (Newton asks many times) */
     const char *asked;           /* the address of its source's name as ngspice asks for it (fixed in a run) */
+    int cache_ok;                /* the committed state has not changed (Newton asks many times) */
+    uint32_t nt;
+    int32_t ti[TERMINAL_MAX];    /* currents into its + node, and their signs */
+    double ts[TERMINAL_MAX];
+    double bkpt;                 /* the stop time last given to ngspice as a breakpoint (0: none) */
     hasel_capacitance_table *table; /* its C(alpha), tabulated once (NULL: the one of the fibre before, or none) */
     hasel_transient_stepper *st;  /* its stepper: its own, or its group's (lead: it advances the group) */
     size_t lane;                  /* its lane in st */
@@ -86,6 +92,10 @@ typedef struct {
     segment seg;
     hasel_model model;          /* the scene's model, its voltage from `seg` */
 } fibre_state;
+
+_Static_assert(offsetof(fibre_state, t_c) == 64 && offsetof(fibre_state, cache_ok) == 128 &&
+                   offsetof(fibre_state, ts) + 2 * sizeof(double) <= 192,
+               "a fibre record's first three lines: the point's fields, Newton's, the current's terms");
 
 typedef struct {
     const hasel_cosim_options *o;
@@ -271,7 +281,9 @@ static int index_vectors(cosim_ctx *c, hasel_error *err)
         char qname[300];
         snprintf(qname, sizeof qname, "l.%s.l" HASEL_FIBRE_CAPACITOR "#branch", c->nl->fibres[i].instance);
         f->iq = hasel_name_index_find(ix, qname);
-        f->nt = hasel_audit_terminal(c->r->audit, (long)i, c->nl->fibres[i].node_p, f->ti, f->ts, TERMINAL_MAX);
+        long ti[TERMINAL_MAX];
+        f->nt = (uint32_t)hasel_audit_terminal(c->r->audit, (long)i, c->nl->fibres[i].node_p, ti, f->ts, TERMINAL_MAX);
+        for (uint32_t k = 0; k < f->nt; ++k) f->ti[k] = (int32_t)ti[k];
         if (f->nt == 0)
             s = hasel_error_set(err, HASEL_EINTERNAL, "fibre %s: no element at its + node", c->nl->fibres[i].instance);
     }
@@ -480,7 +492,7 @@ static int cb_accepted(void *user, double t, const double *values, size_t nvalue
                 return hasel_error_set(err, HASEL_ESOLVER, "fibre %s: the circuit ran away (%.3g V across the fibre) at t = %.9g s",
                                        c->nl->fibres[i].instance, isfinite(v) && fabs(v) <= 1e9 ? va : v, t);
             double cur = 0.0;
-            for (size_t k = 0; k < f->nt; ++k) cur += f->ts[k] * vec(values, f->ti[k]);
+            for (uint32_t k = 0; k < f->nt; ++k) cur += f->ts[k] * vec(values, f->ti[k]);
             total += cur;
             if (fabs(v) > r->peak_fibre_voltage) r->peak_fibre_voltage = fabs(v);
             sr->v[sr->n * c->nf + i] = v;
@@ -656,7 +668,8 @@ static int setup_fibres(cosim_ctx *c, const hasel_model *m, hasel_error *err)
 {
     hasel_cosim_result *r = c->r;
     const size_t nf = c->nl->n_fibres;
-    c->f = calloc(nf, sizeof *c->f);
+    c->f = aligned_alloc(_Alignof(fibre_state), (nf > 0 ? nf : 1) * sizeof *c->f);
+    if (c->f != NULL) memset(c->f, 0, (nf > 0 ? nf : 1) * sizeof *c->f);
     r->fibre = calloc(nf, sizeof *r->fibre);
     r->fibre_name = calloc(nf, sizeof *r->fibre_name);
     r->margins = calloc(nf, sizeof *r->margins);

@@ -22,7 +22,7 @@ int hasel_model_add_effect(hasel_model *m, const hasel_effect_type *t, const has
     memset(p, 0, t->params_size);
     int st = t->setup(p, s, &m->pouch, err);
     if (st != HASEL_OK) return st;
-    m->params_at[m->neffects] = at;
+    m->params_at[m->neffects] = (uint16_t)at;
     m->params_used = at + t->params_size;
     m->effect[m->neffects++] = t;
     return HASEL_OK;

@@ -7,6 +7,8 @@
 #include "../fibre/capacitance.h"
 #include "../drive/drive.h"
 
+#include <stdint.h>
+
 #define HASEL_MODEL_MAX_EFFECTS 16 /* >= the rows of hasel_effect_table (checked at assembly) */
 #define HASEL_MODEL_MAX_STATES 16  /* extra states of one effect (checked at assembly) */
 #define HASEL_MODEL_PARAMS_BYTES 2048 /* the effects' parameter structs together (checked at assembly) */
@@ -22,7 +24,6 @@ typedef struct hasel_model {
     int precision;
     int count;                /* identical fibres in parallel */
     double stray_capacitance; /* F */
-    hasel_drive drive;
     hasel_voltage_input input; /* NULL: the ideal drive; else the voltage comes from here */
     void *input_user;
     int supply_by_work;       /* with an input and no series resistance: the source's energy booked as the
@@ -57,13 +58,19 @@ typedef struct hasel_model {
     /* Each effect's own parameter struct, packed one after the other (params_at: where each starts,
      * aligned for any type): a right-hand side reads every effect's, and in slots of the largest's
      * size every small one took a cache line of its own (docs/performance.md, tenth round). */
-    size_t params_at[HASEL_MODEL_MAX_EFFECTS];
+    uint16_t params_at[HASEL_MODEL_MAX_EFFECTS]; /* (< HASEL_MODEL_PARAMS_BYTES) */
     size_t params_used;
     union {
         max_align_t align_;
         unsigned char bytes[HASEL_MODEL_PARAMS_BYTES];
     } params;
+    /* The ideal drive, after the parameters: a co-simulation's fibres never read it (their voltage
+     * is the input), and between the fields every right-hand side reads it took a line and a half
+     * of each fibre's model (docs/performance.md, eleventh round). */
+    hasel_drive drive;
 } hasel_model;
+
+_Static_assert(HASEL_MODEL_PARAMS_BYTES <= UINT16_MAX, "params_at holds an offset into the parameters");
 
 /* The parameter struct of the model's effect i (i < neffects). */
 static inline const void *hasel_model_params(const hasel_model *m, size_t i) { return m->params.bytes + m->params_at[i]; }

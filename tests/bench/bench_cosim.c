@@ -1,9 +1,10 @@
 /* Benchmark: what the circuit costs. N identical fibres (the paper's optimum, 1 N on 10 g each) on
  * one bus behind 10 kohm, ramped 0 -> 8 kV over 10 ms and held to 25 ms: once as a netlist in
  * ngspice with every fibre its own variable capacitor and its own mechanics (solve/cosim.c), once as
- * the ideal-source engine with one fibre of count N behind the same resistor (no ngspice). For
- * N = 1, 10, 80, 320: the median wall time, the accepted circuit points and the agreement of the peak
- * strain; then the same bus through the reference path (hasel_cosim_options.reference: the engine
+ * the ideal-source engine with one fibre of count N behind the same resistor pulling N loads (no
+ * ngspice; count fibres pull one load, docs/scenes.md). For N = 1, 10, 80, 320: the median wall
+ * time, the accepted circuit points, the set-up's share (a run of two circuit steps) and the agreement
+ * of the peak and final strain (strain_diff, end_diff: relative to the peak); then the same bus through the reference path (hasel_cosim_options.reference: the engine
  * before the muscle-scale work), once each, for the ratio. Then the muscle of
  * examples/muscle-netlist.ini (spread, every fibre on its own 100 kohm channel, 60 ms, step cap
  * 25 us) at 1, 10, 80 and 320 fibres. Also each shipped netlist example once. Prints tables; asserts
@@ -23,6 +24,7 @@
 
 #include "analysis/bundle.h"
 #include "analysis/muscle_circuit.h"
+#include "effects/effect.h"
 #include "scene/scene.h"
 #include "solve/cosim.h"
 #include "../testscene.h"
@@ -87,14 +89,18 @@ static int bus(int n, int repeats, int reference, const char *dir)
     mono.fall = 0.0;
     mono.series_resistance = 10e3;
     mono.count = n;
-    if (hasel_model_assemble(&m, s, &err) || hasel_model_assemble(&mm, &mono, &err)) {
+    /* count fibres in parallel pull one load (docs/scenes.md): the netlist's fibres pull one each,
+     * so the reference's load is n of them. */
+    const double force = hasel_effect_value(s, "load", "force"), mass = hasel_effect_value(s, "load", "mass");
+    if (hasel_effect_set(&mono, "load", "force", n * force, &err) || hasel_effect_set(&mono, "load", "mass", n * mass, &err) ||
+        hasel_model_assemble(&m, s, &err) || hasel_model_assemble(&mm, &mono, &err)) {
         fprintf(stderr, "bench_cosim: %s\n", err.message);
         return 1;
     }
     double *tc = calloc((size_t)repeats, sizeof *tc), *ti = calloc((size_t)repeats, sizeof *ti);
     double *cpu = calloc((size_t)repeats, sizeof *cpu), *setup = calloc((size_t)repeats, sizeof *setup);
     double *marginal = calloc((size_t)repeats, sizeof *marginal);
-    double strain_c = 0.0, strain_i = 0.0;
+    double strain_c = 0.0, strain_i = 0.0, end_c = 0.0, end_i = 0.0;
     size_t points = 0, setup_points = 0;
     long steps = 0;
     int fail = tc == NULL || ti == NULL || cpu == NULL || setup == NULL || marginal == NULL;
@@ -123,6 +129,7 @@ static int bus(int n, int repeats, int reference, const char *dir)
         cpu[k] = cpu_children() - c0;
         if (!fail) {
             strain_c = r->fibre[0]->max_strain;
+            end_c = r->fibre[0]->samples[r->fibre[0]->n - 1].strain;
             points = r->npoints;
             marginal[k] = (cpu[k] - setup[k]) / (double)(points - setup_points) / n;
         }
@@ -134,6 +141,7 @@ static int bus(int n, int repeats, int reference, const char *dir)
         ti[k] = now() - t0;
         if (!fail) {
             strain_i = tr->max_strain;
+            end_i = tr->samples[tr->n - 1].strain;
             steps = tr->stats.steps;
         }
         hasel_transient_free(tr);
@@ -145,10 +153,10 @@ static int bus(int n, int repeats, int reference, const char *dir)
         qsort(cpu, (size_t)repeats, sizeof *cpu, cmp_double);
         qsort(setup, (size_t)repeats, sizeof *setup, cmp_double);
         qsort(marginal, (size_t)repeats, sizeof *marginal, cmp_double);
-        printf("%6d%s %12.3f %9.3f %9zu %12.1f %9.3f %12.2f %12.3f %8ld %10.1f %12.2e\n", n, reference ? "ref" : "   ",
+        printf("%6d%s %12.3f %9.3f %9zu %12.1f %9.3f %12.2f %12.3f %8ld %10.1f %12.2e %12.2e\n", n, reference ? "ref" : "   ",
                tc[repeats / 2], cpu[repeats / 2], points, 1e6 * cpu[repeats / 2] / (double)points / n,
                setup[repeats / 2], 1e6 * marginal[repeats / 2], 1e3 * ti[repeats / 2], steps,
-               tc[repeats / 2] / ti[repeats / 2], fabs(strain_c - strain_i) / strain_i);
+               tc[repeats / 2] / ti[repeats / 2], fabs(strain_c - strain_i) / strain_i, fabs(end_c - end_i) / strain_i);
     }
     free(tc);
     free(ti);
@@ -287,8 +295,8 @@ int main(int argc, char **argv)
         printf("# N fibres on a bus, 10 ms ramp to 8 kV, 25 ms; circuit step cap 25 us; median of %d\n", repeats);
         printf("# us/pt/fibre from the child's CPU time (the wall time on a shared machine carries the others' load);\n"
                "# setup_s: the CPU time of the same run stopped after two circuit steps; marginal: us/pt/fibre without it\n");
-        printf("%9s %12s %9s %9s %12s %9s %12s %12s %8s %10s %12s\n", "fibres", "cosim_s", "cpu_s", "points",
-               "us/pt/fibre", "setup_s", "marginal", "ideal_ms", "steps", "ratio", "strain_diff");
+        printf("%9s %12s %9s %9s %12s %9s %12s %12s %8s %10s %12s %12s\n", "fibres", "cosim_s", "cpu_s", "points",
+               "us/pt/fibre", "setup_s", "marginal", "ideal_ms", "steps", "ratio", "strain_diff", "end_diff");
         if (only_bus && argc > 3)
             for (int k = 3; k < argc; ++k) fails += bus(atoi(argv[k]), repeats, 0, dir);
         else {

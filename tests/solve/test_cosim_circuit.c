@@ -7,7 +7,8 @@
  *     from the capacitance model's analytic derivative (ngspice differentiates the charge itself);
  * (3) the energy books close on every shipped netlist: Tellegen's theorem over all elements, the
  *     circuit's charge-based energy into each fibre against the fibre's mechanical books;
- * (4) 80 fibres on one bus equal one fibre of count 80 in the monolithic engine (no ngspice);
+ * (4) 80 fibres on one bus, each pulling its load, equal one fibre of count 80 pulling the 80 loads in
+ *     the monolithic engine (no ngspice): the peak and final strain, the final voltage;
  * (5) the coupling converges to the monolithic engine as the circuit step shrinks, with the
  *     observed order printed (and bounded: first order expected, docs/cosimulation.md);
  * (6) ngspice options passed as hasel_cosim_options.spice_options act as the same `.options` line
@@ -25,6 +26,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "circuit/audit.h"
+#include "effects/effect.h"
 #include "report/cosim_report.h"
 #include "scene/scene.h"
 #include "solve/cosim.h"
@@ -394,8 +396,12 @@ static void test_eighty_fibres_on_a_bus(void **state)
     hasel_cosim_result *r = run(&m, net, &o);
     assert_int_equal(r->nfibres, N);
 
-    /* The reference: one fibre of count 80 behind the same 10 kohm, no ngspice. */
+    /* The reference: one fibre of count 80 behind the same 10 kohm pulling the 80 fibres' loads (count
+     * fibres pull one load, docs/scenes.md), no ngspice. With one load between them the peak strain
+     * still agreed (both reach the stop) and the rest of the run did not: the final strain then
+     * differs threefold. */
     hasel_scene *mono = malloc(sizeof *mono);
+    assert_non_null(mono);
     *mono = *s;
     mono->drive_kind = HASEL_DRIVE_IDEAL;
     mono->design.fibre.voltage = 8000.0;
@@ -404,22 +410,38 @@ static void test_eighty_fibres_on_a_bus(void **state)
     mono->fall = 0.0;
     mono->series_resistance = 10e3;
     mono->count = N;
+    assert_int_equal(hasel_effect_set(mono, "load", "force", N * hasel_effect_value(s, "load", "force"), &err), HASEL_OK);
+    assert_int_equal(hasel_effect_set(mono, "load", "mass", N * hasel_effect_value(s, "load", "mass"), &err), HASEL_OK);
     hasel_model mm;
     assert_int_equal(hasel_model_assemble(&mm, mono, &err), HASEL_OK);
     hasel_transient_result *ref = hasel_transient_alloc();
     const hasel_transient_options to = {s->rtol, s->atol, 0.0, 25e-3, 11, 0.0};
     assert_int_equal(hasel_transient_run(&mm, &to, ref, &err), HASEL_OK);
-    double lo = 1.0, hi = 0.0;
+    double lo = 1.0, hi = 0.0, dfin = 0.0, dv = 0.0;
     for (size_t i = 0; i < N; ++i) {
-        lo = fmin(lo, r->fibre[i]->max_strain);
-        hi = fmax(hi, r->fibre[i]->max_strain);
+        const hasel_transient_result *f = r->fibre[i];
+        lo = fmin(lo, f->max_strain);
+        hi = fmax(hi, f->max_strain);
+        dfin = fmax(dfin, fabs(f->final_strain - ref->final_strain) / ref->max_strain);
+        dv = fmax(dv, fabs(f->samples[f->n - 1].voltage - ref->samples[ref->n - 1].voltage) / 8000.0);
     }
+    /* The bus's lag at the end of the ramp: what makes the count matter. */
+    const hasel_transient_result *f0 = r->fibre[0];
+    double v_ramp = 0.0;
+    for (size_t j = 0; j < f0->n && f0->samples[j].time <= 10e-3; ++j) v_ramp = f0->samples[j].voltage;
     hasel_cosim_books b;
     hasel_cosim_books_get(r, &b);
-    print_message("80 fibres: max strain %.9g .. %.9g (monolithic count 80: %.9g), %zu points, %.2f s; closure %.1e\n",
-                  lo, hi, ref->max_strain, r->npoints, r->wall_s, b.closure_rel);
+    print_message("80 fibres: max strain %.9g .. %.9g (monolithic count 80: %.9g), final strain %.6g (%.6g; %.1e of "
+                  "the peak), final voltage %.1e of 8 kV apart; the bus %.0f V at the ramp's end; %zu points, %.2f s; "
+                  "closure %.1e\n",
+                  lo, hi, ref->max_strain, f0->final_strain, ref->final_strain, dfin, dv, v_ramp, r->npoints, r->wall_s,
+                  b.closure_rel);
+    assert_true(8000.0 - v_ramp > 100.0);
     assert_close(hi, lo, 1e-9, 0.0); /* identical fibres stay identical */
     assert_close(lo, ref->max_strain, 1e-4, 0.0);
+    /* measured 2.2e-6 and 1.4e-6: the solvers' tolerances (rtol 1e-8, the coupling's 1 mrad) */
+    assert_true(dfin < 1e-4);
+    assert_true(dv < 1e-5);
     assert_close(b.closure_rel, 0.0, 0.0, 1e-3);
     hasel_transient_free(ref);
     hasel_cosim_free(r);
