@@ -121,20 +121,36 @@ static int parse_entry(const char *line, hasel_outdir_entry *e)
 
 /* The previous run's manifest into d->prev, each entry marked if the folder still holds it as
  * listed. A manifest that is a link, or not there, lists nothing. */
-static void read_previous(hasel_outdir *d)
+/* Room for one more entry in *list (n used of *cap); HASEL_ENOMEM when there is none. */
+static int entries_grow(hasel_outdir_entry **list, size_t n, size_t *cap)
+{
+    if (n < *cap) return HASEL_OK;
+    const size_t c = *cap ? 2 * *cap : 64;
+    hasel_outdir_entry *grown = realloc(*list, c * sizeof *grown);
+    if (grown == NULL) return HASEL_ENOMEM;
+    *list = grown;
+    *cap = c;
+    return HASEL_OK;
+}
+
+static int read_previous(hasel_outdir *d, hasel_error *err)
 {
     char path[HASEL_PATH_MAX + 32], line[HASEL_OUTDIR_NAME_MAX + 64];
-    if (!join_path(path, sizeof path, d->dir, HASEL_OUTDIR_MANIFEST)) return;
+    if (!join_path(path, sizeof path, d->dir, HASEL_OUTDIR_MANIFEST)) return HASEL_OK;
     int fd = open(path, O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
     struct stat st;
-    if (fd < 0) return;
+    if (fd < 0) return HASEL_OK;
     FILE *fp = fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? fdopen(fd, "r") : NULL;
     if (fp == NULL) {
         close(fd);
-        return;
+        return HASEL_OK;
     }
     while (d->nprev < HASEL_OUTDIR_MAX_FILES && fgets(line, sizeof line, fp) != NULL) {
         line[strcspn(line, "\r\n")] = '\0';
+        if (entries_grow(&d->prev, d->nprev, &d->prev_cap) != HASEL_OK) {
+            fclose(fp);
+            return hasel_error_set(err, HASEL_ENOMEM, "output folder '%s': out of memory for its manifest", d->dir);
+        }
         hasel_outdir_entry *e = &d->prev[d->nprev];
         if (!parse_entry(line, e)) continue;
         char file[HASEL_PATH_MAX + HASEL_OUTDIR_NAME_MAX];
@@ -150,6 +166,7 @@ static void read_previous(hasel_outdir *d)
         ++d->nprev;
     }
     fclose(fp);
+    return HASEL_OK;
 }
 
 /* Is the folder entry name something of haselsim's: the manifest, the staging folder, a previous
@@ -168,6 +185,10 @@ static void release(hasel_outdir *d)
 {
     if (d->lock_fd >= 0) close(d->lock_fd); /* and with it the lock */
     d->lock_fd = -1;
+    free(d->file);
+    free(d->prev);
+    d->file = d->prev = NULL;
+    d->n = d->cap = d->nprev = d->prev_cap = 0;
 }
 
 /* Removes the regular files dir/base.tmp* that an earlier version's interrupted write left. */
@@ -207,7 +228,10 @@ int hasel_outdir_open(hasel_outdir *d, const char *dir, int force, hasel_error *
                                    dir);
         return hasel_error_set(err, HASEL_EIO, "output folder '%s': cannot lock: %s", dir, strerror(e));
     }
-    read_previous(d);
+    if ((s = read_previous(d, err)) != HASEL_OK) {
+        release(d);
+        return s;
+    }
     /* Refuse before touching anything: a refused run leaves the folder as it was. */
     if (!force) {
         DIR *dp = opendir(dir);
@@ -255,6 +279,8 @@ static int list(hasel_outdir *d, const char *name, int is_dir, hasel_error *err)
     if (d->n == HASEL_OUTDIR_MAX_FILES)
         return hasel_error_set(err, HASEL_EINVAL, "output folder '%s': more than %d result files", d->dir,
                                HASEL_OUTDIR_MAX_FILES);
+    if (entries_grow(&d->file, d->n, &d->cap) != HASEL_OK)
+        return hasel_error_set(err, HASEL_ENOMEM, "output folder '%s': out of memory for its file list", d->dir);
     hasel_outdir_entry *e = &d->file[d->n++];
     memset(e, 0, sizeof *e);
     snprintf(e->name, sizeof e->name, "%s", name);
@@ -330,8 +356,8 @@ static int move_into_place(hasel_outdir *d, const int *written, hasel_error *err
 int hasel_outdir_commit(hasel_outdir *d, hasel_error *err)
 {
     if (d->lock_fd < 0) return hasel_error_set(err, HASEL_EINTERNAL, "output folder '%s' is not open", d->dir);
-    int written[HASEL_OUTDIR_MAX_FILES] = {0};
-    int s = HASEL_OK;
+    int *written = calloc(d->n > 0 ? d->n : 1, sizeof *written);
+    int s = written != NULL ? HASEL_OK : hasel_error_set(err, HASEL_ENOMEM, "output folder '%s': out of memory", d->dir);
     for (size_t i = 0; s == HASEL_OK && i < d->n; ++i) {
         hasel_outdir_entry *e = &d->file[i];
         char path[HASEL_PATH_MAX + HASEL_OUTDIR_NAME_MAX + 2];
@@ -354,6 +380,7 @@ int hasel_outdir_commit(hasel_outdir *d, hasel_error *err)
     hasel_cleanup_remove_dir(d->stage);
     release(d);
     hasel_cleanup_block(0);
+    free(written);
     return s;
 }
 

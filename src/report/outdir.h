@@ -22,7 +22,9 @@
 
 #define HASEL_OUTDIR_MANIFEST ".haselsim-run"
 #define HASEL_OUTDIR_STAGE ".haselsim-new"
-#define HASEL_OUTDIR_MAX_FILES 160
+/* Files of one run: a netlist drive writes one per fibre, and a muscle's netlist may hold thousands;
+ * the bound keeps a hostile manifest from taking the memory (an entry is ~130 bytes). */
+#define HASEL_OUTDIR_MAX_FILES 100000
 #define HASEL_OUTDIR_NAME_MAX 96
 
 typedef struct hasel_outdir_entry {
@@ -36,10 +38,10 @@ typedef struct hasel_outdir_entry {
 typedef struct hasel_outdir {
     char dir[HASEL_PATH_MAX];
     char stage[HASEL_PATH_MAX];                  /* dir/HASEL_OUTDIR_STAGE */
-    hasel_outdir_entry file[HASEL_OUTDIR_MAX_FILES]; /* this run's, in order */
-    size_t n;
-    hasel_outdir_entry prev[HASEL_OUTDIR_MAX_FILES]; /* what the previous run's manifest lists */
-    size_t nprev;
+    hasel_outdir_entry *file; /* this run's, in order */
+    size_t n, cap;
+    hasel_outdir_entry *prev; /* what the previous run's manifest lists */
+    size_t nprev, prev_cap;
     int lock_fd; /* the folder, flock'ed; -1 when released */
 } hasel_outdir;
 

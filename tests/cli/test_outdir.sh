@@ -128,5 +128,18 @@ kill -KILL "$long_pid"; wait "$long_pid" 2>/dev/null; long_pid=
 expect 0 "" -- run qs.ini --out killed --quiet
 complete killed && ok || bad "SIGKILL: leftovers not cleared"
 
+# A netlist drive writes a file per fibre: 200 fibres on a bus give 200 fibre-*.csv (the list once
+# held 160 files, and a run of 200 fibres failed at its end), and the next run into the folder
+# reads that manifest whole and replaces the set.
+cp "$src/netlists/hasel_fibre_standin.lib" .
+{ printf '* 200 fibres on a bus\n.include hasel_fibre_standin.lib\nVdrv drv 0 PWL(0 0 1m 2k)\nRs drv bus 10k\n'
+  for k in $(seq 0 199); do printf 'Xf%03d bus 0 hasel_fibre\n' "$k"; done
+  printf '.tran 20u 1m\n.end\n'; } >bus200.cir
+printf '[scene]\nname = bus\nanalysis = transient\n[drive]\nkind = netlist\nnetlist = bus200.cir\n[load]\nforce = 1\nmass = 10m\n[solver]\nmax_step = 10u\n[output]\nplots = none\n' >bus200.ini
+expect 0 "" -- run bus200.ini --out many --quiet
+complete many && [ "$(ls many | grep -c '^fibre-.*\.csv$')" -eq 200 ] && ok || bad "200 fibres: $(ls many | wc -l) files"
+expect 0 "" -- run bus200.ini --out many --quiet
+complete many && [ "$(ls many | grep -c '^fibre-.*\.csv$')" -eq 200 ] && ok || bad "200 fibres, again: $(ls many | wc -l) files"
+
 echo "output folders: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
