@@ -128,6 +128,8 @@ struct hasel_audit {
     size_t nn, ncap;
     hasel_name_index *node_ix;   /* node name -> its index in nodes */
     hasel_name_index *fibre_ix;  /* fibre instance -> its index in the netlist's fibres (alloc only) */
+    size_t *fibre_from, *fibre_el; /* fibre i's elements: fibre_el[fibre_from[i] .. fibre_from[i + 1] - 1] */
+    size_t nfibres;
     model *models;
     size_t nm, mcap;
     char *unaudited;
@@ -506,6 +508,32 @@ static int add_element(hasel_audit *a, char *card, hasel_error *err)
     return HASEL_OK;
 }
 
+/* The per-fibre element lists (hasel_audit_fibre_elements), in element order. */
+static int fibre_lists_build(hasel_audit *a)
+{
+    size_t nf = 0;
+    for (size_t k = 0; k < a->n; ++k)
+        if (a->el[k].e.fibre >= 0 && (size_t)a->el[k].e.fibre + 1 > nf) nf = (size_t)a->el[k].e.fibre + 1;
+    a->fibre_from = calloc(nf + 2, sizeof *a->fibre_from);
+    a->fibre_el = malloc((a->n > 0 ? a->n : 1) * sizeof *a->fibre_el);
+    if (a->fibre_from == NULL || a->fibre_el == NULL) return HASEL_ENOMEM;
+    a->nfibres = nf;
+    for (size_t k = 0; k < a->n; ++k)
+        if (a->el[k].e.fibre >= 0) ++a->fibre_from[a->el[k].e.fibre + 2];
+    for (size_t i = 0; i < nf; ++i) a->fibre_from[i + 2] += a->fibre_from[i + 1];
+    for (size_t k = 0; k < a->n; ++k)
+        if (a->el[k].e.fibre >= 0) a->fibre_el[a->fibre_from[a->el[k].e.fibre + 1]++] = k;
+    return HASEL_OK;
+}
+
+size_t hasel_audit_fibre_elements(const hasel_audit *a, long fibre, const size_t **idx)
+{
+    *idx = NULL;
+    if (a == NULL || fibre < 0 || (size_t)fibre >= a->nfibres) return 0;
+    *idx = a->fibre_el + a->fibre_from[fibre];
+    return a->fibre_from[fibre + 1] - a->fibre_from[fibre];
+}
+
 int hasel_audit_alloc(const char *listing, const hasel_netlist *nl, hasel_audit **out, hasel_error *err)
 {
     *out = NULL;
@@ -555,6 +583,7 @@ int hasel_audit_alloc(const char *listing, const hasel_netlist *nl, hasel_audit 
         }
     }
     if (s == HASEL_OK && a->n == 0) s = hasel_error_set(err, HASEL_EINVAL, "the circuit listing holds no element to audit");
+    if (s == HASEL_OK && fibre_lists_build(a) != HASEL_OK) s = hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
     hasel_name_index_free(a->fibre_ix); /* (the netlist's names are not the audit's to keep) */
     a->fibre_ix = NULL;
     if (s != HASEL_OK) {
@@ -588,6 +617,8 @@ void hasel_audit_free(hasel_audit *a)
     free(a->unaudited);
     free(a->ps);
     free(a->pt);
+    free(a->fibre_from);
+    free(a->fibre_el);
     hasel_name_index_free(a->node_ix);
     hasel_name_index_free(a->fibre_ix);
     free(a);
@@ -1065,8 +1096,11 @@ void hasel_audit_accept(hasel_audit *a, double t, const double *values)
 size_t hasel_audit_terminal(const hasel_audit *a, long fibre, const char *node, long *index, double *sign, size_t max)
 {
     size_t n = 0;
-    for (size_t k = 0; a != NULL && a->indexed && k < a->n; ++k) {
-        const entry *x = &a->el[k];
+    const size_t *own = NULL;
+    const size_t nown = fibre >= 0 ? hasel_audit_fibre_elements(a, fibre, &own) : 0;
+    const size_t nk = fibre >= 0 ? nown : a != NULL ? a->n : 0; /* (the driver's own: every element) */
+    for (size_t j = 0; a != NULL && a->indexed && j < nk; ++j) {
+        const entry *x = &a->el[fibre >= 0 ? own[j] : j];
         if (x->e.fibre != fibre || x->excluded) continue;
         for (size_t q = 0; q < x->ns; ++q) {
             if (strcasecmp(a->nodes[x->s[q].node].name, node) != 0) continue;
@@ -1134,6 +1168,10 @@ int hasel_audit_restore(const hasel_audit_element *el, size_t n, const char *una
     }
     for (size_t k = 0; k < n; ++k) a->el[k].e = el[k];
     a->n = a->cap = n;
+    if (fibre_lists_build(a) != HASEL_OK) {
+        hasel_audit_free(a);
+        return hasel_error_set(err, HASEL_ENOMEM, "out of memory for the audit");
+    }
     memcpy(a->unaudited, ulen > 0 ? unaudited : "", ulen + 1);
     a->unaudited_len = ulen;
     a->npoints = st->npoints;

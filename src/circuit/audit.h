@@ -93,6 +93,9 @@ double hasel_audit_power(const hasel_audit *a, size_t i);
 
 size_t hasel_audit_count(const hasel_audit *a);
 const hasel_audit_element *hasel_audit_get(const hasel_audit *a, size_t i);
+/* The elements of fibre i (>= 0), in element order: their indices into *idx, how many returned
+ * (what a per-fibre sum walks instead of every element: set-up and reports linear in fibres). */
+size_t hasel_audit_fibre_elements(const hasel_audit *a, long fibre, const size_t **idx);
 /* Names of the elements left out, comma-separated ("" if none). */
 const char *hasel_audit_unaudited(const hasel_audit *a);
 

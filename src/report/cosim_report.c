@@ -64,9 +64,11 @@ void hasel_cosim_books_get(const hasel_cosim_result *r, hasel_cosim_books *b)
         for (size_t j = 0; j < fb->nlosses; ++j) b->fibre_losses += fb->loss[j];
         /* Relative to the energy that flowed in, not to the net: on a full cycle most of it returns. */
         double gross = 0.0;
-        for (size_t k = 0; k < hasel_audit_count(a); ++k) {
-            const hasel_audit_element *e = hasel_audit_get(a, k);
-            if (e->fibre == (long)i && e->kind == HASEL_AUDIT_FIBRE_CAPACITOR) gross += e->absorbed;
+        const size_t *own = NULL;
+        const size_t nown = hasel_audit_fibre_elements(a, (long)i, &own);
+        for (size_t j = 0; j < nown; ++j) {
+            const hasel_audit_element *e = hasel_audit_get(a, own[j]);
+            if (e->kind == HASEL_AUDIT_FIBRE_CAPACITOR) gross += e->absorbed;
         }
         const double e = gross > 0.0 ? fabs(r->charge_energy[i] - fb->supply) / gross : 0.0;
         if (e > b->fibre_closure_rel) b->fibre_closure_rel = e;

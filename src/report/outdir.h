@@ -25,7 +25,9 @@
 /* Files of one run: a netlist drive writes one per fibre, and a muscle's netlist may hold thousands;
  * the bound keeps a hostile manifest from taking the memory (an entry is ~130 bytes). */
 #define HASEL_OUTDIR_MAX_FILES 100000
-#define HASEL_OUTDIR_NAME_MAX 96
+/* A result file's name with its terminator: written as name.tmp.XXXXXX first (report/outfile.c),
+ * which must fit the file system's 255 bytes. */
+#define HASEL_OUTDIR_NAME_MAX 245
 
 typedef struct hasel_outdir_entry {
     char name[HASEL_OUTDIR_NAME_MAX];

@@ -554,9 +554,10 @@ static void driver_totals(hasel_cosim_result *r)
 void hasel_cosim_fibre_energy(const hasel_cosim_result *r, size_t i, double *capacitor, double *branches)
 {
     *capacitor = *branches = 0.0;
-    for (size_t k = 0; r != NULL && k < hasel_audit_count(r->audit); ++k) {
-        const hasel_audit_element *e = hasel_audit_get(r->audit, k);
-        if (e->fibre != (long)i) continue;
+    const size_t *own = NULL;
+    const size_t n = r != NULL ? hasel_audit_fibre_elements(r->audit, (long)i, &own) : 0;
+    for (size_t j = 0; j < n; ++j) {
+        const hasel_audit_element *e = hasel_audit_get(r->audit, own[j]);
         const double net = e->absorbed - e->delivered;
         if (e->kind == HASEL_AUDIT_FIBRE_CAPACITOR) *capacitor += net;
         else *branches += net;
@@ -704,7 +705,13 @@ static int setup_fibres(cosim_ctx *c, const hasel_model *m, hasel_error *err)
         f->model.input_user = &f->seg;
         f->alpha_c = f->alpha_lo = f->model.pouch.fibre.alpha0;
         f->alpha_hi = f->model.pouch.alpha_end;
-        snprintf(r->fibre_name[i], sizeof r->fibre_name[i], "%s", c->nl->fibres[i].instance);
+        const hasel_netlist_fibre *nf_i = &c->nl->fibres[i];
+        if (strlen(nf_i->instance) >= sizeof r->fibre_name[i])
+            return hasel_error_set(err, HASEL_EINVAL,
+                                   "%s:%u: fibre instance '%.32s...' has %zu characters: at most %d (its results go "
+                                   "to fibre-<instance>.csv, a file name of at most 244 bytes)",
+                                   c->nl->path, nf_i->line, nf_i->instance, strlen(nf_i->instance), HASEL_COSIM_NAME_MAX - 1);
+        memcpy(r->fibre_name[i], nf_i->instance, strlen(nf_i->instance) + 1);
         r->fibre[i] = hasel_transient_alloc();
         if (r->fibre[i] == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
         r->fibre[i]->latest_only = c->o->sampled_fibres > 0 && i >= c->o->sampled_fibres;

@@ -79,6 +79,12 @@ typedef struct hasel_cosim_series {
     double *supply;  /* W, total power the circuit's sources deliver (sum over sources) */
 } hasel_cosim_series;
 
+/* The longest fibre instance name a run takes, in bytes with its terminator: whole in every result
+ * (summary.json, circuit.csv's columns, fibre-<instance>.csv), so two fibres never share a name,
+ * and fibre-<instance>.csv a result file's name (report/outdir.h: 244 bytes, within the file
+ * system's 255 with the writer's .tmp.XXXXXX). Longer names are refused at set-up. */
+#define HASEL_COSIM_NAME_MAX 235
+
 /* One `.meas` / `.measure` result of the netlist (issue 12): its name as ngspice prints it (lower
  * case) and its value in SI units; ok = 0 when ngspice could not measure it (value NAN). */
 typedef struct hasel_cosim_measure {
@@ -89,7 +95,7 @@ typedef struct hasel_cosim_measure {
 
 typedef struct hasel_cosim_result {
     size_t nfibres;
-    char (*fibre_name)[32];           /* instance names, as written in the netlist */
+    char (*fibre_name)[HASEL_COSIM_NAME_MAX]; /* instance names, whole, as written in the netlist */
     hasel_transient_result **fibre;   /* mechanics and fibre-side books, per fibre (empty with a path) */
     hasel_cosim_margins *margins;     /* per fibre */
     hasel_audit *audit;               /* the energy of every element (owned) */

@@ -141,5 +141,30 @@ complete many && [ "$(ls many | grep -c '^fibre-.*\.csv$')" -eq 200 ] && ok || b
 expect 0 "" -- run bus200.ini --out many --quiet
 complete many && [ "$(ls many | grep -c '^fibre-.*\.csv$')" -eq 200 ] && ok || bad "200 fibres, again: $(ls many | wc -l) files"
 
+# Fibre names are whole in every result: two fibres whose names share their first 41 characters
+# (names were once cut at 31: one fibre-*.csv then held the other's results, and summary.json and
+# circuit.csv named both alike), and a name as long as a result file's name allows (234
+# characters: fibre-<name>.csv is 244 bytes, its writer's name.tmp.XXXXXX 255). One longer is
+# refused before the run, naming the netlist's line.
+a41=$(printf 'a%.0s' $(seq 41)); long=$(printf 'c%.0s' $(seq 232))
+fibres_cir() { { printf '* named fibres\n.include hasel_fibre_standin.lib\nVdrv drv 0 PWL(0 0 1m 2k)\n'
+  local k=0; for name in "$@"; do k=$((k + 1)); printf 'R%d drv f%d %dk\n%s f%d 0 hasel_fibre\n' "$k" "$k" "$k" "$name" "$k"; done
+  printf '.tran 20u 1m\n.end\n'; }; }
+fibres_cir "Xf${a41}1" "Xf${a41}2" >names.cir
+sed 's/bus200.cir/names.cir/' bus200.ini >names.ini
+expect 0 "" -- run names.ini --out names --quiet
+[ -f "names/fibre-Xf${a41}1.csv" ] && [ -f "names/fibre-Xf${a41}2.csv" ] &&
+  [ "$(head -1 names/circuit.csv | tr ',' '\n' | grep -c '^v_Xf')" -eq 2 ] &&
+  [ "$(head -1 names/circuit.csv | tr ',' '\n' | grep '^v_Xf' | sort -u | wc -l)" -eq 2 ] && ok ||
+  bad "long names: $(ls names)"
+fibres_cir "Xf$long" >longest.cir
+sed 's/bus200.cir/longest.cir/' bus200.ini >longest.ini
+expect 0 "" -- run longest.ini --out longest --quiet
+[ -f "longest/fibre-Xf$long.csv" ] && ok || bad "a 234-character name: $(ls longest)"
+fibres_cir "Xf${long}c" >toolong.cir
+sed 's/bus200.cir/toolong.cir/' bus200.ini >toolong.ini
+expect 2 "toolong.cir:5: fibre instance 'Xfcccc.*' has 235 characters: at most 234" -- run toolong.ini --out toolong --quiet
+[ ! -e toolong/summary.json ] && ok || bad "a refused name: results written"
+
 echo "output folders: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
