@@ -2,8 +2,8 @@
 # Every file of effects/ is an effect (or the registry): a new one is picked up without a line here.
 file(GLOB HASEL_EFFECT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/effects/*.c)
 set(HASEL_LIB_SOURCES
-  circuit/ngspice_bridge.c circuit/netlist.c circuit/netlist_cards.c circuit/audit.c circuit/name_index.c circuit/netlist_policy.c
-  status.c units.c sys/cleanup.c sys/blob.c sys/sandbox.c
+  circuit/ngspice_bridge.c circuit/netlist.c circuit/netlist_cards.c circuit/audit.c circuit/netlist_policy.c
+  status.c units.c name_index.c sys/cleanup.c sys/blob.c sys/sandbox.c
   fibre/fibre.c fibre/geometry.c fibre/capacitance.c fibre/force.c fibre/breakdown.c fibre/energy.c fibre/elastica.c fibre/lens_modes.c fibre/pocket.c fibre/pocket_field.c
   muscle/muscle.c muscle/frechet.c
   scene/inifile.c scene/modelfile.c scene/scene.c scene/scene_optimize.c

@@ -48,7 +48,7 @@ set_tests_properties(test_ngspice_bridge PROPERTIES
 hasel_add_test(test_netlist circuit/test_netlist.c)
 hasel_add_test(test_netlist_policy circuit/test_netlist_policy.c)
 hasel_add_test(test_netlist_cards circuit/test_netlist_cards.c)
-hasel_add_test(test_name_index circuit/test_name_index.c)
+hasel_add_test(test_name_index test_name_index.c)
 hasel_add_test(test_effects effects/test_effects.c)
 hasel_add_test(test_lens_modes_effect effects/test_lens_modes_effect.c)
 hasel_add_test(test_transient solve/test_transient.c)

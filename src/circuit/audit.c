@@ -3,7 +3,7 @@
 #include "audit.h"
 
 #include "fibre_names.h"
-#include "name_index.h"
+#include "../name_index.h"
 #include "../units.h"
 
 #include <ctype.h>
@@ -73,9 +73,6 @@ typedef struct entry {
 
 _Static_assert(offsetof(entry, e) + offsetof(hasel_audit_element, name) <= 64,
                "what an accepted point reads and updates of an element is one cache line");
-
-_Static_assert(offsetof(entry, e) + offsetof(hasel_audit_element, name) <= 64,
-               "an entry's per-point fields fit one cache line");
 
 /* n entries, aligned for their first line, zeroed; the first n_old copied from old (freed). */
 static entry *entries_alloc(entry *old, size_t n_old, size_t n)

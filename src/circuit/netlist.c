@@ -4,6 +4,7 @@
 #include "netlist.h"
 
 #include "fibre_names.h"
+#include "../name_index.h"
 #include "../units.h"
 
 #include <ctype.h>
@@ -49,6 +50,7 @@ typedef struct builder {
     size_t cap_lines, cap_fibres;
     const char *name; /* for messages */
     const char *dir;  /* absolute folder for relative includes */
+    hasel_name_index *placed; /* fibre instances so far -> their index (a scan made reading quadratic) */
 } builder;
 
 static char *dup_range(const char *s, size_t n)
@@ -212,10 +214,10 @@ static int add_fibre(builder *b, char *logical, unsigned line, size_t mark, cons
         plen += (size_t)w;
     }
     hasel_netlist *nl = b->nl;
-    for (size_t i = 0; i < nl->n_fibres; ++i)
-        if (strcasecmp(nl->fibres[i].instance, inst) == 0)
-            return hasel_error_set(err, HASEL_EINVAL, "%s:%u: fibre %s is already placed on line %u", b->name, line, inst,
-                                   nl->fibres[i].line);
+    const long placed = hasel_name_index_find(b->placed, inst);
+    if (placed >= 0)
+        return hasel_error_set(err, HASEL_EINVAL, "%s:%u: fibre %s is already placed on line %u", b->name, line, inst,
+                               nl->fibres[placed].line);
     if (nl->n_fibres == b->cap_fibres) {
         size_t cap = b->cap_fibres ? 2 * b->cap_fibres : 8;
         hasel_netlist_fibre *f = realloc(nl->fibres, cap * sizeof *f);
@@ -235,6 +237,8 @@ static int add_fibre(builder *b, char *logical, unsigned line, size_t mark, cons
     f->source = malloc(sl);
     nl->n_fibres++; /* counted now so that free releases whatever was allocated */
     if (!f->instance || !f->node_p || !f->node_n || !f->params || !f->source)
+        return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
+    if (hasel_name_index_add(b->placed, f->instance, (long)(nl->n_fibres - 1)) != HASEL_OK)
         return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", b->name);
     snprintf(f->source, sl, "v.%s." HASEL_FIBRE_CAP_SOURCE, inst);
     lower(f->source);
@@ -429,8 +433,9 @@ int hasel_netlist_parse(const char *text, const char *name, const char *dir, has
         return hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", name);
     }
     nl->path = strdup(name);
-    builder b = {nl, 0, 0, name, absdir};
-    int st = nl->path ? prepare(&b, text, err) : hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", name);
+    builder b = {nl, 0, 0, name, absdir, hasel_name_index_alloc(64)};
+    int st = nl->path && b.placed ? prepare(&b, text, err) : hasel_error_set(err, HASEL_ENOMEM, "%s: out of memory", name);
+    hasel_name_index_free(b.placed);
     free(absdir);
     if (st != HASEL_OK) {
         hasel_netlist_free(nl);

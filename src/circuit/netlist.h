@@ -116,8 +116,9 @@ int hasel_netlist_meas_saves(const hasel_netlist *nl, char ***lines, size_t *n, 
 int hasel_netlist_option_given(const hasel_netlist *nl, const char *option, char *file, size_t size, unsigned *line,
                                hasel_error *err);
 
-/* Where the deck (included files too, .control blocks and unselected .lib sections not) has a card
- * `directive` (".probe", any case): its file and *line, or *line = 0 when it has none. */
+/* Where the deck (included files and .control blocks too, unselected .lib sections not: ngspice 39
+ * acts on a `.probe` in a .control block as well) has a card `directive` (".probe", any case): its
+ * file and *line, or *line = 0 when it has none. */
 int hasel_netlist_card_given(const hasel_netlist *nl, const char *directive, char *file, size_t size, unsigned *line,
                              hasel_error *err);
 

@@ -37,6 +37,7 @@ typedef struct {
     card_fn fn;
     void *user;
     int depth;
+    int control; /* 1: the lines of .control blocks are cards too (what a trusted netlist runs) */
 } walker;
 
 static int walk_lines(walker *w, char **lines, const unsigned *file_line, size_t n, size_t first, const char *file,
@@ -219,6 +220,10 @@ static int walk_lines(walker *w, char **lines, const unsigned *file_line, size_t
         const unsigned line = file_line != NULL ? file_line[start] : (unsigned)start + 1;
         if (control) {
             if (strcmp(word, ".endc") == 0) control = 0;
+            else if (w->control && *l != '\0') {
+                const card c = {l, file, line, 0};
+                s = w->fn(w->user, &c, err);
+            }
             continue;
         }
         if (strcmp(word, ".control") == 0) {
@@ -260,15 +265,20 @@ static int walk_lines(walker *w, char **lines, const unsigned *file_line, size_t
 }
 
 /* Every card of the netlist and what it includes, in the order ngspice reads them. */
-static int deck_walk(const hasel_netlist *nl, card_fn fn, void *user, hasel_error *err)
+static int deck_walk_with(const hasel_netlist *nl, card_fn fn, void *user, int control, hasel_error *err)
 {
-    walker w = {fn, user, 0};
+    walker w = {fn, user, 0, control};
     char *dir = dir_of(nl->path);
     if (dir == NULL) return hasel_error_set(err, HASEL_ENOMEM, "out of memory");
     /* Line 0 is the title, whatever it holds. */
     int s = walk_lines(&w, nl->lines, nl->file_line, nl->n_lines, 1, nl->path, dir, NULL, err);
     free(dir);
     return s;
+}
+
+static int deck_walk(const hasel_netlist *nl, card_fn fn, void *user, hasel_error *err)
+{
+    return deck_walk_with(nl, fn, user, 0, err);
 }
 
 /* The n-th whitespace-separated word of text into out (0-based, cut to size - 1); 0 if there is none. */
@@ -529,7 +539,7 @@ int hasel_netlist_card_given(const hasel_netlist *nl, const char *directive, cha
 {
     option_find f = {directive, file, size, 0};
     if (size > 0) file[0] = '\0';
-    int s = deck_walk(nl, directive_card, &f, err);
+    int s = deck_walk_with(nl, directive_card, &f, 1, err);
     *line = f.line;
     return s;
 }

@@ -24,15 +24,25 @@ static int plain_name(const char *name)
            hasel_utf8_first_unprintable(name, n) == n;
 }
 
-/* Is name a temporary file of base that an interrupted write of an earlier version left
- * (base.tmp.XXXXXX from mkstemp, base.tmpNNNN with a process id)? */
-static int is_temporary_of(const char *name, const char *base)
+/* What follows ".tmp" in a temporary file an interrupted write of an earlier version left
+ * (base.tmp.XXXXXX from mkstemp, base.tmpNNNN with a process id). */
+static int temporary_suffix(const char *rest)
 {
-    const size_t n = strlen(base);
-    if (strncmp(name, base, n) != 0 || strncmp(name + n, ".tmp", 4) != 0) return 0;
-    const char *rest = name + n + 4;
     if (rest[0] == '.' && strlen(rest + 1) == 6) return 1;
     return rest[0] != '\0' && strspn(rest, "0123456789") == strlen(rest);
+}
+
+/* Is name such a temporary of the manifest or of a file the previous run listed? Each ".tmp" in
+ * it may end the base. */
+static int temporary_of_ours(const hasel_outdir *d, const char *name)
+{
+    for (const char *p = strstr(name, ".tmp"); p != NULL; p = strstr(p + 1, ".tmp")) {
+        if (!temporary_suffix(p + 4)) continue;
+        const size_t n = (size_t)(p - name);
+        if (n == strlen(HASEL_OUTDIR_MANIFEST) && strncmp(name, HASEL_OUTDIR_MANIFEST, n) == 0) return 1;
+        if (d->prev_ix != NULL && hasel_name_index_find_n(d->prev_ix, name, n) >= 0) return 1;
+    }
+    return 0;
 }
 
 int hasel_outdir_hash_file(const char *path, uint64_t *hash, long long *size, hasel_error *err)
@@ -119,8 +129,6 @@ static int parse_entry(const char *line, hasel_outdir_entry *e)
     return 1;
 }
 
-/* The previous run's manifest into d->prev, each entry marked if the folder still holds it as
- * listed. A manifest that is a link, or not there, lists nothing. */
 /* Room for one more entry in *list (n used of *cap); HASEL_ENOMEM when there is none. */
 static int entries_grow(hasel_outdir_entry **list, size_t n, size_t *cap)
 {
@@ -133,6 +141,8 @@ static int entries_grow(hasel_outdir_entry **list, size_t n, size_t *cap)
     return HASEL_OK;
 }
 
+/* The previous run's manifest into d->prev, each entry marked if the folder still holds it as
+ * listed. A manifest that is a link, or not there, lists nothing. */
 static int read_previous(hasel_outdir *d, hasel_error *err)
 {
     char path[HASEL_PATH_MAX + 32], line[HASEL_OUTDIR_NAME_MAX + 64];
@@ -166,6 +176,13 @@ static int read_previous(hasel_outdir *d, hasel_error *err)
         ++d->nprev;
     }
     fclose(fp);
+    /* Indexed with the entries that still match first: a name listed twice is ours if either is. */
+    if ((d->prev_ix = hasel_name_index_alloc_exact(d->nprev)) == NULL)
+        return hasel_error_set(err, HASEL_ENOMEM, "output folder '%s': out of memory for its manifest", d->dir);
+    for (int pass = 0; pass < 2; ++pass)
+        for (size_t i = 0; i < d->nprev; ++i)
+            if (d->prev[i].matches == (pass == 0) && hasel_name_index_add(d->prev_ix, d->prev[i].name, (long)i) != HASEL_OK)
+                return hasel_error_set(err, HASEL_ENOMEM, "output folder '%s': out of memory for its manifest", d->dir);
     return HASEL_OK;
 }
 
@@ -173,12 +190,9 @@ static int read_previous(hasel_outdir *d, hasel_error *err)
  * run's entry as it was listed, or a leftover temporary of one? */
 static int ours(const hasel_outdir *d, const char *name)
 {
-    if (strcmp(name, HASEL_OUTDIR_MANIFEST) == 0 || strcmp(name, HASEL_OUTDIR_STAGE) == 0 ||
-        is_temporary_of(name, HASEL_OUTDIR_MANIFEST))
-        return 1;
-    for (size_t i = 0; i < d->nprev; ++i)
-        if ((d->prev[i].matches && strcmp(name, d->prev[i].name) == 0) || is_temporary_of(name, d->prev[i].name)) return 1;
-    return 0;
+    if (strcmp(name, HASEL_OUTDIR_MANIFEST) == 0 || strcmp(name, HASEL_OUTDIR_STAGE) == 0) return 1;
+    const long i = d->prev_ix != NULL ? hasel_name_index_find(d->prev_ix, name) : -1;
+    return (i >= 0 && d->prev[i].matches) || temporary_of_ours(d, name);
 }
 
 static void release(hasel_outdir *d)
@@ -188,6 +202,9 @@ static void release(hasel_outdir *d)
     free(d->file);
     free(d->prev);
     d->file = d->prev = NULL;
+    hasel_name_index_free(d->file_ix);
+    hasel_name_index_free(d->prev_ix);
+    d->file_ix = d->prev_ix = NULL;
     d->n = d->cap = d->nprev = d->prev_cap = 0;
 }
 
@@ -199,9 +216,7 @@ static void remove_old_temporaries(const hasel_outdir *d)
     char path[2 * HASEL_PATH_MAX];
     struct stat st;
     for (struct dirent *e; (e = readdir(dp)) != NULL;) {
-        int old = is_temporary_of(e->d_name, HASEL_OUTDIR_MANIFEST);
-        for (size_t i = 0; !old && i < d->nprev; ++i) old = is_temporary_of(e->d_name, d->prev[i].name);
-        if (old && join_path(path, sizeof path, d->dir, e->d_name) && lstat(path, &st) == 0 && S_ISREG(st.st_mode))
+        if (temporary_of_ours(d, e->d_name) && join_path(path, sizeof path, d->dir, e->d_name) && lstat(path, &st) == 0 && S_ISREG(st.st_mode))
             unlink(path);
     }
     closedir(dp);
@@ -270,20 +285,37 @@ int hasel_outdir_open(hasel_outdir *d, const char *dir, int force, hasel_error *
     return HASEL_OK;
 }
 
+/* The index of this run's names anew: it holds pointers into the list, which moved. */
+static int reindex_files(hasel_outdir *d)
+{
+    hasel_name_index_free(d->file_ix);
+    d->file_ix = hasel_name_index_alloc_exact(d->cap);
+    for (size_t i = 0; d->file_ix != NULL && i < d->n; ++i)
+        if (hasel_name_index_add(d->file_ix, d->file[i].name, (long)i) != HASEL_OK) {
+            hasel_name_index_free(d->file_ix);
+            d->file_ix = NULL;
+        }
+    return d->file_ix != NULL ? HASEL_OK : HASEL_ENOMEM;
+}
+
 static int list(hasel_outdir *d, const char *name, int is_dir, hasel_error *err)
 {
     if (d->lock_fd < 0) return hasel_error_set(err, HASEL_EINTERNAL, "output folder '%s' is not open", d->dir);
     if (!plain_name(name)) return hasel_error_set(err, HASEL_EINVAL, "output file name '%s' is not a plain name", name);
-    for (size_t i = 0; i < d->n; ++i)
-        if (strcmp(d->file[i].name, name) == 0) return HASEL_OK;
+    if (d->file_ix != NULL && hasel_name_index_find(d->file_ix, name) >= 0) return HASEL_OK;
     if (d->n == HASEL_OUTDIR_MAX_FILES)
         return hasel_error_set(err, HASEL_EINVAL, "output folder '%s': more than %d result files", d->dir,
                                HASEL_OUTDIR_MAX_FILES);
-    if (entries_grow(&d->file, d->n, &d->cap) != HASEL_OK)
+    const hasel_outdir_entry *before = d->file;
+    if (entries_grow(&d->file, d->n, &d->cap) != HASEL_OK || (d->file != before && reindex_files(d) != HASEL_OK))
         return hasel_error_set(err, HASEL_ENOMEM, "output folder '%s': out of memory for its file list", d->dir);
     hasel_outdir_entry *e = &d->file[d->n++];
     memset(e, 0, sizeof *e);
     snprintf(e->name, sizeof e->name, "%s", name);
+    if (hasel_name_index_add(d->file_ix, e->name, (long)(d->n - 1)) != HASEL_OK) {
+        --d->n;
+        return hasel_error_set(err, HASEL_ENOMEM, "output folder '%s': out of memory for its file list", d->dir);
+    }
     e->is_dir = is_dir;
     e->size = -1;
     return HASEL_OK;

@@ -19,6 +19,7 @@
 #include <stdint.h>
 
 #include "../scene/inifile.h"
+#include "../name_index.h"
 
 #define HASEL_OUTDIR_MANIFEST ".haselsim-run"
 #define HASEL_OUTDIR_STAGE ".haselsim-new"
@@ -44,6 +45,7 @@ typedef struct hasel_outdir {
     size_t n, cap;
     hasel_outdir_entry *prev; /* what the previous run's manifest lists */
     size_t nprev, prev_cap;
+    hasel_name_index *file_ix, *prev_ix; /* their names (a scan per name made a folder of thousands quadratic) */
     int lock_fd; /* the folder, flock'ed; -1 when released */
 } hasel_outdir;
 

@@ -17,7 +17,7 @@
 #include "../circuit/netlist_policy.h"
 #include "../circuit/ngspice_bridge.h"
 #include "../circuit/fibre_names.h"
-#include "../circuit/name_index.h"
+#include "../name_index.h"
 #include "../fibre/breakdown.h"
 #include "../scene/scene.h"
 

@@ -102,6 +102,10 @@ printf '* probes\n.PROBE alli\n' >lib/probes.lib
 sed 's|^\.include lib/params.lib|&\n.include lib/probes.lib|' rc.cir >probeinc.cir
 sed 's/rc.cir/probeinc.cir/' meas.ini >probeinc.ini
 expect 2 "probes.lib:2: \.probe is not supported in a co-simulation" -- run probeinc.ini --out x
+# ngspice acts on a .probe in a .control block too (a trusted netlist runs it): refused the same way.
+sed 's/^\.tran 1u 5m 0 2u/.control\n.probe alli\n.endc\n&/' rc.cir >ctlprobe.cir
+sed 's/rc.cir/ctlprobe.cir/' meas.ini >ctlprobe.ini
+expect 2 "ctlprobe.cir:12: \.probe is not supported in a co-simulation" -- run ctlprobe.ini --out x --trust-netlist
 
 # A truncated .meas card (it would crash ngspice 39) is refused before ngspice sees it.
 sed 's/^\.measure tran late.*/.meas tran late FIND v(b)/' rc.cir >trunc.cir

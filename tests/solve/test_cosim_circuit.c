@@ -439,7 +439,7 @@ static void test_eighty_fibres_on_a_bus(void **state)
     assert_true(8000.0 - v_ramp > 100.0);
     assert_close(hi, lo, 1e-9, 0.0); /* identical fibres stay identical */
     assert_close(lo, ref->max_strain, 1e-4, 0.0);
-    /* measured 2.2e-6 and 1.4e-6: the solvers' tolerances (rtol 1e-8, the coupling's 1 mrad) */
+    /* measured 2.2e-6 and 1.1e-6: the solvers' tolerances (rtol 1e-8, the coupling's 1 mrad) */
     assert_true(dfin < 1e-4);
     assert_true(dv < 1e-5);
     assert_close(b.closure_rel, 0.0, 0.0, 1e-3);

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The modules' layers (docs/architecture.md "Layers"): which folders of src/ a folder's files may
-# include. A module may include its own folder and the top-level status.h / units.h; an include of
+# include. A module may include its own folder and the top-level status.h / units.h / name_index.h; an include of
 # a folder not in its row is a layering violation (the input layer calling up into the solvers, a
 # strategy library reaching for scenes). Reads the sources only: no build needed.
 # Usage: test_layers.sh SRC_DIR

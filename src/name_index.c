@@ -1,10 +1,10 @@
 /* Name index (see name_index.h): open addressing with linear probing over a power-of-two table,
- * kept at most half full; the hash is FNV-1a over the lower-cased bytes, so that names differing
- * only in case meet in one slot, and equality is the same ASCII case folding strcasecmp does in
- * the C locale. */
+ * kept at most half full; the hash is FNV-1a over the bytes, lower-cased unless the index is exact,
+ * so that names differing only in case meet in one slot, and equality is the same ASCII case
+ * folding strcasecmp does in the C locale. */
 #include "name_index.h"
 
-#include "../status.h"
+#include "status.h"
 
 #include <ctype.h>
 #include <stdint.h>
@@ -20,28 +20,32 @@ typedef struct slot {
 struct hasel_name_index {
     slot *s;
     size_t mask, n;
+    int exact; /* 1: case matters */
 };
 
-static uint64_t hash(const char *name, size_t len)
+static unsigned fold(int exact, char c) { return exact ? (unsigned char)c : (unsigned)tolower((unsigned char)c); }
+
+static uint64_t hash(int exact, const char *name, size_t len)
 {
     uint64_t h = 14695981039346656037u;
-    for (size_t i = 0; i < len; ++i) h = (h ^ (unsigned char)tolower((unsigned char)name[i])) * 1099511628211u;
+    for (size_t i = 0; i < len; ++i) h = (h ^ fold(exact, name[i])) * 1099511628211u;
     return h;
 }
 
-static int same(const slot *s, const char *name, size_t len)
+static int same(int exact, const slot *s, const char *name, size_t len)
 {
     if (s->len != len) return 0;
+    if (exact) return memcmp(s->name, name, len) == 0;
     for (size_t i = 0; i < len; ++i)
-        if (tolower((unsigned char)s->name[i]) != tolower((unsigned char)name[i])) return 0;
+        if (fold(0, s->name[i]) != fold(0, name[i])) return 0;
     return 1;
 }
 
 /* The slot of name, or the empty one where it would go. */
-static slot *probe(slot *s, size_t mask, const char *name, size_t len)
+static slot *probe(slot *s, size_t mask, int exact, const char *name, size_t len)
 {
-    for (size_t i = (size_t)hash(name, len) & mask;; i = (i + 1) & mask)
-        if (s[i].name == NULL || same(&s[i], name, len)) return &s[i];
+    for (size_t i = (size_t)hash(exact, name, len) & mask;; i = (i + 1) & mask)
+        if (s[i].name == NULL || same(exact, &s[i], name, len)) return &s[i];
 }
 
 static int table_alloc(hasel_name_index *x, size_t slots)
@@ -52,7 +56,7 @@ static int table_alloc(hasel_name_index *x, size_t slots)
     return HASEL_OK;
 }
 
-hasel_name_index *hasel_name_index_alloc(size_t expected)
+static hasel_name_index *index_alloc(size_t expected, int exact)
 {
     hasel_name_index *x = calloc(1, sizeof *x);
     size_t slots = 16;
@@ -61,8 +65,13 @@ hasel_name_index *hasel_name_index_alloc(size_t expected)
         free(x);
         return NULL;
     }
+    x->exact = exact;
     return x;
 }
+
+hasel_name_index *hasel_name_index_alloc(size_t expected) { return index_alloc(expected, 0); }
+
+hasel_name_index *hasel_name_index_alloc_exact(size_t expected) { return index_alloc(expected, 1); }
 
 void hasel_name_index_free(hasel_name_index *x)
 {
@@ -79,7 +88,7 @@ static int grow(hasel_name_index *x)
         return HASEL_ENOMEM;
     }
     for (size_t i = 0; i <= old.mask; ++i)
-        if (old.s[i].name != NULL) *probe(x->s, x->mask, old.s[i].name, old.s[i].len) = old.s[i];
+        if (old.s[i].name != NULL) *probe(x->s, x->mask, x->exact, old.s[i].name, old.s[i].len) = old.s[i];
     free(old.s);
     return HASEL_OK;
 }
@@ -88,7 +97,7 @@ int hasel_name_index_add(hasel_name_index *x, const char *name, long value)
 {
     const size_t len = strlen(name);
     if (2 * (x->n + 1) > x->mask + 1 && grow(x) != HASEL_OK) return HASEL_ENOMEM;
-    slot *s = probe(x->s, x->mask, name, len);
+    slot *s = probe(x->s, x->mask, x->exact, name, len);
     if (s->name != NULL) return HASEL_OK;
     *s = (slot){name, len, value};
     ++x->n;
@@ -108,7 +117,7 @@ hasel_name_index *hasel_name_index_of(const char *const *names, size_t n)
 
 long hasel_name_index_find_n(const hasel_name_index *x, const char *name, size_t len)
 {
-    const slot *s = probe(x->s, x->mask, name, len);
+    const slot *s = probe(x->s, x->mask, x->exact, name, len);
     return s->name != NULL ? s->value : -1;
 }
 
