@@ -486,62 +486,65 @@ int hasel_netlist_meas_saves(const hasel_netlist *nl, char ***lines, size_t *n, 
     return s;
 }
 
-/* ---- .options ---- */
+/* ---- the first card that says something: an option, a directive ---- */
 
 typedef struct {
-    const char *option;
+    const char *want;             /* the option, or the directive */
+    int (*says)(const card *c, const char *want);
     char *file;
     size_t size;
     unsigned line;
-} option_find;
+} card_find;
 
-static int option_card(void *user, const card *c, hasel_error *err)
+static int find_card(void *user, const card *c, hasel_error *err)
 {
     (void)err;
-    option_find *f = user;
-    char word[64];
-    if (f->line != 0 || !word_at(c->text, 0, word, sizeof word)) return HASEL_OK;
-    if (strcasecmp(word, ".option") != 0 && strcasecmp(word, ".options") != 0 && strcasecmp(word, ".opt") != 0)
-        return HASEL_OK;
-    const size_t len = strlen(f->option);
-    for (size_t k = 1; word_at(c->text, k, word, sizeof word); ++k)
-        if (strncasecmp(word, f->option, len) == 0 && (word[len] == '\0' || word[len] == '=')) {
-            snprintf(f->file, f->size, "%s", c->file);
-            f->line = c->line;
-            break;
-        }
+    card_find *f = user;
+    if (f->line == 0 && f->says(c, f->want)) {
+        snprintf(f->file, f->size, "%s", c->file);
+        f->line = c->line;
+    }
     return HASEL_OK;
+}
+
+/* The first card of the deck for which says holds: its file and line (*line = 0: none). */
+static int first_card(const hasel_netlist *nl, int control, int (*says)(const card *, const char *), const char *want,
+                      char *file, size_t size, unsigned *line, hasel_error *err)
+{
+    card_find f = {want, says, file, size, 0};
+    if (size > 0) file[0] = '\0';
+    int s = deck_walk_with(nl, find_card, &f, control, err);
+    *line = f.line;
+    return s;
+}
+
+static int sets_option(const card *c, const char *option)
+{
+    char word[64];
+    if (!word_at(c->text, 0, word, sizeof word)) return 0;
+    if (strcasecmp(word, ".option") != 0 && strcasecmp(word, ".options") != 0 && strcasecmp(word, ".opt") != 0) return 0;
+    const size_t len = strlen(option);
+    for (size_t k = 1; word_at(c->text, k, word, sizeof word); ++k)
+        if (strncasecmp(word, option, len) == 0 && (word[len] == '\0' || word[len] == '=')) return 1;
+    return 0;
+}
+
+static int is_directive(const card *c, const char *directive)
+{
+    char word[64];
+    return word_at(c->text, 0, word, sizeof word) && strcasecmp(word, directive) == 0;
 }
 
 int hasel_netlist_option_given(const hasel_netlist *nl, const char *option, char *file, size_t size, unsigned *line,
                                hasel_error *err)
 {
-    option_find f = {option, file, size, 0};
-    if (size > 0) file[0] = '\0';
-    int s = deck_walk(nl, option_card, &f, err);
-    *line = f.line;
-    return s;
-}
-
-static int directive_card(void *user, const card *c, hasel_error *err)
-{
-    (void)err;
-    option_find *f = user;
-    char word[64];
-    if (f->line != 0 || !word_at(c->text, 0, word, sizeof word) || strcasecmp(word, f->option) != 0) return HASEL_OK;
-    snprintf(f->file, f->size, "%s", c->file);
-    f->line = c->line;
-    return HASEL_OK;
+    return first_card(nl, 0, sets_option, option, file, size, line, err);
 }
 
 int hasel_netlist_card_given(const hasel_netlist *nl, const char *directive, char *file, size_t size, unsigned *line,
                              hasel_error *err)
 {
-    option_find f = {directive, file, size, 0};
-    if (size > 0) file[0] = '\0';
-    int s = deck_walk_with(nl, directive_card, &f, 1, err);
-    *line = f.line;
-    return s;
+    return first_card(nl, 1, is_directive, directive, file, size, line, err);
 }
 
 /* ---- parameter overrides ---- */

@@ -69,8 +69,10 @@ typedef struct hasel_effect_key {
      def, req}
 #define HASEL_EFFECT_SWITCH(key, def) {{.section = "effects", .name = key, .kind = HASEL_INI_SWITCH}, def, NULL}
 
-/* Storage of one effect's parameter struct inside the model: no allocation, copied with the model. */
-#define HASEL_EFFECT_PARAMS_MAX 640 /* the largest: inertia's Chebyshev table of the liquid's mass (600 bytes) */
+/* The largest parameter struct an effect may have (inertia's, with the Chebyshev table of the
+ * liquid's mass: 600 bytes). The model packs its effects' structs (solve/model.h, hasel_model_params);
+ * this union holds one on its own (an effect set up outside a model, as the effects' tests do). */
+#define HASEL_EFFECT_PARAMS_MAX 640
 typedef union hasel_effect_params {
     max_align_t align_;
     unsigned char bytes[HASEL_EFFECT_PARAMS_MAX];

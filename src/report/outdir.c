@@ -306,8 +306,8 @@ static int list(hasel_outdir *d, const char *name, int is_dir, hasel_error *err)
     if (d->n == HASEL_OUTDIR_MAX_FILES)
         return hasel_error_set(err, HASEL_EINVAL, "output folder '%s': more than %d result files", d->dir,
                                HASEL_OUTDIR_MAX_FILES);
-    const hasel_outdir_entry *before = d->file;
-    if (entries_grow(&d->file, d->n, &d->cap) != HASEL_OK || (d->file != before && reindex_files(d) != HASEL_OK))
+    const size_t cap = d->cap; /* (grown: the list moved, and the index points into it) */
+    if (entries_grow(&d->file, d->n, &d->cap) != HASEL_OK || (d->cap != cap && reindex_files(d) != HASEL_OK))
         return hasel_error_set(err, HASEL_ENOMEM, "output folder '%s': out of memory for its file list", d->dir);
     hasel_outdir_entry *e = &d->file[d->n++];
     memset(e, 0, sizeof *e);
